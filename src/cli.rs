@@ -1,0 +1,83 @@
+//! Command-line arguments (clap). Everything here is parsing and help text; the work is
+//! done by library calls in `main.rs`.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+use tetbound::io::Format;
+
+const EXIT_CODES: &str = "\
+Exit codes:
+  0  success
+  2  bad input or usage (malformed file, unknown format, bad flag)
+  3  the requested bound was not reached (improve)";
+
+/// Improve tetrahedral meshes to a guaranteed aspect-ratio distortion bound.
+///
+/// tetbound reads meshes made by TetGen, CGAL Mesh_3 (Medit .mesh), Gmsh or VTK, and
+/// measures every tet's aspect-ratio distortion K: the condition number
+/// sigma_max/sigma_min of the affine map from a regular tet onto it (1 for a regular
+/// tet). K <= 5 implies every dihedral angle lies in [16.1, 148.4] degrees.
+#[derive(Parser, Debug)]
+#[command(name = "tetbound", version, after_help = EXIT_CODES)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+    /// Number of threads for all parallel work (default: all cores). Results do not
+    /// depend on it.
+    #[arg(long, global = true, value_name = "N")]
+    pub threads: Option<usize>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Print one CSV row of quality measures per mesh (the "before" half of the
+    /// paper's Table 1).
+    ///
+    /// Columns: mesh, generator, vertices, tets, boundary_faces, inverted, degenerate,
+    /// k_max, k_mean, k_p99, dihedral_min, dihedral_max, tets_over_bound (empty
+    /// without --bound). Angles in degrees.
+    #[command(after_help = EXIT_CODES)]
+    Quality(QualityArgs),
+    /// Read a mesh in one format and write it in another (VTK output carries per-tet
+    /// K, dihedral angles and an inverted flag for ParaView).
+    #[command(after_help = EXIT_CODES)]
+    Convert(ConvertArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct QualityArgs {
+    /// Mesh files: .node/.ele (or the TetGen prefix, e.g. mesh.1), .mesh, .vtk, .msh.
+    #[arg(required = true, value_name = "MESH")]
+    pub meshes: Vec<PathBuf>,
+    /// Read every input in this format instead of guessing from the extension.
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
+    /// Also count the tets with K above this bound (column tets_over_bound).
+    #[arg(long, value_name = "K")]
+    pub bound: Option<f64>,
+    /// Write the CSV here instead of stdout (atomically: all or nothing).
+    #[arg(long, short, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Also write one CSV row per tet: mesh, tet, region, k, volume, dihedral_min,
+    /// dihedral_max, inverted.
+    #[arg(long, value_name = "FILE")]
+    pub per_tet: Option<PathBuf>,
+    /// Print an aligned table for people instead of CSV.
+    #[arg(long)]
+    pub table: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ConvertArgs {
+    /// Input mesh.
+    pub input: PathBuf,
+    /// Output mesh; its format follows the extension. Must differ from the input.
+    pub output: PathBuf,
+    /// Input format, when the extension does not tell.
+    #[arg(long, value_enum)]
+    pub from: Option<Format>,
+    /// Output format, when the extension does not tell.
+    #[arg(long, value_enum)]
+    pub to: Option<Format>,
+}

@@ -1,0 +1,131 @@
+//! Medit `.mesh` ASCII files, as CGAL Mesh_3 writes them (`CGAL::IO::write_MEDIT`).
+//!
+//! Sections read: `MeshVersionFormatted`, `Dimension`, `Vertices` (x y z ref),
+//! `Triangles` (a b c ref), `Tetrahedra` (a b c d ref), `End`. Any other section
+//! (Edges, Corners, Ridges, Normals, ...) is skipped, not fatal. Coordinates are read
+//! with every digit written, whatever precision `MeshVersionFormatted` announces: CGAL
+//! heads its files "1" (single precision) but prints 17 significant digits, and
+//! honouring the header would move pinned vertices. Indices are 1-based.
+//!
+//! Written files say `MeshVersionFormatted 2` (double precision), which is what the
+//! shortest round-trip digits tetbound prints are.
+
+use std::io::Write;
+use std::path::Path;
+
+use super::text::{capacity, check_distinct_at, Tokens};
+use crate::error::Result;
+use crate::mesh::Mesh;
+
+/// Reads a Medit mesh from `text` (the contents of `path`).
+pub fn read(path: &Path, text: &str) -> Result<Mesh> {
+    let mut t = Tokens::new(path, text, Some('#'));
+    let mut mesh = Mesh::default();
+    let mut seen_version = false;
+    while let Some(word) = t.next_opt() {
+        match word {
+            "MeshVersionFormatted" => {
+                t.i64("the format version")?;
+                seen_version = true;
+            }
+            _ if !seen_version => {
+                return Err(t.err(format!("not a Medit file: expected 'MeshVersionFormatted', found '{}'", word)))
+            }
+            "Dimension" => {
+                let d = t.i64("the dimension")?;
+                if d != 3 {
+                    return Err(t.err(format!("dimension is {}, tetbound reads 3-D meshes only", d)));
+                }
+            }
+            "Vertices" => read_vertices(&mut t, text.len(), &mut mesh)?,
+            "Triangles" => {
+                let nv = n_known(&mesh);
+                read_cells::<3>(&mut t, text.len(), "triangle", &mut mesh.faces, &mut mesh.face_markers, nv)?
+            }
+            "Tetrahedra" => {
+                let nv = n_known(&mesh);
+                read_cells::<4>(&mut t, text.len(), "tetrahedron", &mut mesh.tets, &mut mesh.regions, nv)?
+            }
+            "End" => break,
+            other if other.starts_with(|c: char| c.is_ascii_alphabetic()) => skip_section(&mut t),
+            other => return Err(t.err(format!("expected a section keyword, found '{}'", other))),
+        }
+    }
+    if !seen_version {
+        return Err(t.err("empty file: expected 'MeshVersionFormatted'"));
+    }
+    Ok(mesh)
+}
+
+/// The vertex count when Vertices came first (so indices can be checked with their line).
+fn n_known(mesh: &Mesh) -> Option<usize> {
+    (!mesh.vertices.is_empty()).then_some(mesh.vertices.len())
+}
+
+/// Reads the Vertices section: a count, then x y z ref per vertex.
+fn read_vertices(t: &mut Tokens, len: usize, mesh: &mut Mesh) -> Result<()> {
+    if !mesh.vertices.is_empty() {
+        return Err(t.err("a second Vertices section"));
+    }
+    let n = t.count("the number of vertices", u32::MAX as usize)?;
+    mesh.vertices.reserve(capacity(n, len, 8));
+    mesh.vertex_refs.reserve(capacity(n, len, 8));
+    for _ in 0..n {
+        mesh.vertices.push([t.f64("x")?, t.f64("y")?, t.f64("z")?]);
+        mesh.vertex_refs.push(t.label("a vertex reference")?);
+    }
+    Ok(())
+}
+
+/// Reads a cell section of N-vertex cells, each followed by its reference label.
+fn read_cells<const N: usize>(
+    t: &mut Tokens,
+    len: usize,
+    kind: &str,
+    cells: &mut Vec<[u32; N]>,
+    labels: &mut Vec<i32>,
+    n_vertices: Option<usize>,
+) -> Result<()> {
+    let n = t.count(&format!("the number of {} cells", kind), u32::MAX as usize)?;
+    cells.reserve(capacity(n, len, 2 * N + 2));
+    labels.reserve(capacity(n, len, 2 * N + 2));
+    for _ in 0..n {
+        let mut cell = [0u32; N];
+        for v in cell.iter_mut() {
+            *v = t.vertex(1, n_vertices)?;
+        }
+        check_distinct_at(t.file(), t.line(), kind, &cell, 1)?;
+        cells.push(cell);
+        labels.push(t.label("a reference label")?);
+    }
+    Ok(())
+}
+
+/// Skips an unknown section: everything up to the next keyword.
+fn skip_section(t: &mut Tokens) {
+    while let Some(tok) = t.peek() {
+        if tok.starts_with(|c: char| c.is_ascii_alphabetic()) {
+            return;
+        }
+        t.next_opt();
+    }
+}
+
+/// Writes `mesh` as a Medit mesh (1-based, double precision, with references).
+pub fn write(w: &mut dyn Write, mesh: &Mesh) -> std::io::Result<()> {
+    writeln!(w, "MeshVersionFormatted 2\nDimension 3\nVertices\n{}", mesh.vertices.len())?;
+    for (p, r) in mesh.vertices.iter().zip(&mesh.vertex_refs) {
+        writeln!(w, "{:?} {:?} {:?} {}", p[0], p[1], p[2], r)?;
+    }
+    if !mesh.faces.is_empty() {
+        writeln!(w, "Triangles\n{}", mesh.faces.len())?;
+        for (f, m) in mesh.faces.iter().zip(&mesh.face_markers) {
+            writeln!(w, "{} {} {} {}", f[0] + 1, f[1] + 1, f[2] + 1, m)?;
+        }
+    }
+    writeln!(w, "Tetrahedra\n{}", mesh.tets.len())?;
+    for (c, r) in mesh.tets.iter().zip(&mesh.regions) {
+        writeln!(w, "{} {} {} {} {}", c[0] + 1, c[1] + 1, c[2] + 1, c[3] + 1, r)?;
+    }
+    writeln!(w, "End")
+}

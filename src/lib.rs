@@ -1,0 +1,14 @@
+//! tetbound: improve tetrahedral meshes to a guaranteed aspect-ratio distortion bound.
+//!
+//! The method is Aigerman & Lipman, "Injective and Bounded Distortion Mappings in 3D"
+//! (SIGGRAPH 2013). This crate reads TetGen, Medit (CGAL Mesh_3), VTK and Gmsh meshes,
+//! measures them (`quality`), and reports the paper's Table-1 columns (`report`).
+
+pub mod error;
+pub mod io;
+pub mod mesh;
+pub mod quality;
+pub mod report;
+
+pub use error::{Error, Result};
+pub use mesh::Mesh;

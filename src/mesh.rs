@@ -1,0 +1,189 @@
+//! The tetrahedral mesh: vertices, tets, region labels and boundary-face markers,
+//! plus the topology checks every reader runs before a mesh reaches the numerics.
+//!
+//! Orientation convention: a tet `[a, b, c, d]` is positively oriented when
+//! `det[b - a, c - a, d - a] > 0` (right-handed, as in VTK, Gmsh and Medit). Readers
+//! convert each format's own convention to this one (see `crate::io`).
+
+use rayon::prelude::*;
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// A point in 3-space.
+pub type Point = [f64; 3];
+
+/// A tetrahedral mesh as read from a file.
+///
+/// `regions`, `vertex_refs` and `face_markers` are 0 where the file gives no label.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex coordinates.
+    pub vertices: Vec<Point>,
+    /// One integer label per vertex (Medit reference, TetGen boundary marker).
+    pub vertex_refs: Vec<i32>,
+    /// Tets as four vertex indices, positively oriented (see module docs).
+    pub tets: Vec<[u32; 4]>,
+    /// Region (subdomain) label per tet.
+    pub regions: Vec<i32>,
+    /// Triangles listed in the file (boundary and interface faces), as vertex indices.
+    pub faces: Vec<[u32; 3]>,
+    /// Marker per listed triangle.
+    pub face_markers: Vec<i32>,
+    /// The program that wrote the file, when the file says so (e.g. "tetgen -pq1.2").
+    pub generator: Option<String>,
+}
+
+/// What `Mesh::topology` found: problems that do not stop tetbound but that a user
+/// should hear about.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Topology {
+    /// Boundary faces (owned by exactly one tet), oriented outward for positive tets.
+    pub boundary: Vec<[u32; 3]>,
+    /// Faces shared by more than two tets.
+    pub non_manifold_faces: usize,
+    /// Vertices that no tet references.
+    pub unreferenced_vertices: usize,
+}
+
+/// The face opposite local vertex i, ordered so its normal points out of a positive tet.
+pub const OPPOSITE_FACE: [[usize; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
+
+impl Mesh {
+    /// The four corner points of tet `t`.
+    pub fn tet_points(&self, t: usize) -> [Point; 4] {
+        self.tets[t].map(|v| self.vertices[v as usize])
+    }
+
+    /// Checks what a numerics routine relies on and returns an error naming `file`
+    /// on the first violation: array lengths agree, every coordinate is finite,
+    /// every index is in range, no tet repeats a vertex.
+    pub fn validate(&self, file: &Path) -> Result<()> {
+        self.check_lengths(file)?;
+        if let Some(i) = self.vertices.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
+            return Err(Error::mesh(file, format!("vertex {} has a non-finite coordinate", i + 1)));
+        }
+        let n = self.vertices.len();
+        for (t, tet) in self.tets.iter().enumerate() {
+            check_cell(file, "tet", t, tet, n)?;
+        }
+        for (f, face) in self.faces.iter().enumerate() {
+            check_cell(file, "triangle", f, face, n)?;
+        }
+        Ok(())
+    }
+
+    fn check_lengths(&self, file: &Path) -> Result<()> {
+        if self.vertex_refs.len() != self.vertices.len()
+            || self.regions.len() != self.tets.len()
+            || self.face_markers.len() != self.faces.len()
+        {
+            return Err(Error::mesh(file, "label arrays do not match element counts"));
+        }
+        if self.tets.is_empty() {
+            return Err(Error::mesh(file, "the file holds no tetrahedra"));
+        }
+        Ok(())
+    }
+
+    /// Boundary faces, non-manifold faces and unreferenced vertices, from connectivity
+    /// alone. Assumes `validate` passed.
+    pub fn topology(&self) -> Topology {
+        let mut keys: Vec<([u32; 3], u32)> = self
+            .tets
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(t, tet)| {
+                (0..4).map(move |i| {
+                    let mut k = OPPOSITE_FACE[i].map(|j| tet[j]);
+                    k.sort_unstable();
+                    (k, (t * 4 + i) as u32)
+                })
+            })
+            .collect();
+        keys.par_sort_unstable();
+        let mut topo = Topology::default();
+        let mut i = 0;
+        while i < keys.len() {
+            let mut j = i + 1;
+            while j < keys.len() && keys[j].0 == keys[i].0 {
+                j += 1;
+            }
+            match j - i {
+                1 => {
+                    let (t, local) = ((keys[i].1 / 4) as usize, (keys[i].1 % 4) as usize);
+                    topo.boundary.push(OPPOSITE_FACE[local].map(|k| self.tets[t][k]));
+                }
+                2 => {}
+                _ => topo.non_manifold_faces += 1,
+            }
+            i = j;
+        }
+        let mut used = vec![false; self.vertices.len()];
+        for tet in &self.tets {
+            for &v in tet {
+                used[v as usize] = true;
+            }
+        }
+        topo.unreferenced_vertices = used.iter().filter(|u| !**u).count();
+        topo
+    }
+
+    /// Marks each vertex that lies on a boundary face.
+    pub fn boundary_vertices(boundary: &[[u32; 3]], n_vertices: usize) -> Vec<bool> {
+        let mut on = vec![false; n_vertices];
+        for f in boundary {
+            for &v in f {
+                on[v as usize] = true;
+            }
+        }
+        on
+    }
+
+    /// Reverses the orientation of every tet (swaps its last two vertices).
+    pub fn flip_all(&mut self) {
+        self.tets.par_iter_mut().for_each(|t| t.swap(2, 3));
+    }
+
+    /// The axis-aligned bounding box (min, max) of the vertices.
+    pub fn bounding_box(&self) -> (Point, Point) {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in &self.vertices {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Length of the bounding-box diagonal: the scale that displacements are reported against.
+    pub fn bbox_diagonal(&self) -> f64 {
+        let (lo, hi) = self.bounding_box();
+        (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt()
+    }
+}
+
+/// Checks one cell's indices: in range and pairwise distinct.
+fn check_cell(file: &Path, kind: &str, index: usize, cell: &[u32], n: usize) -> Result<()> {
+    for &v in cell {
+        if v as usize >= n {
+            return Err(Error::mesh(
+                file,
+                format!("{} {} refers to vertex {} but there are only {} vertices", kind, index + 1, v as u64 + 1, n),
+            ));
+        }
+    }
+    for a in 0..cell.len() {
+        for b in a + 1..cell.len() {
+            if cell[a] == cell[b] {
+                return Err(Error::mesh(
+                    file,
+                    format!("{} {} repeats vertex {}", kind, index + 1, cell[a] as u64 + 1),
+                ));
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,79 @@
+//! Shared test helpers: real surfaces from Debian's libcgal-demo, meshed by Debian's tetgen.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The archive of CGAL's sample data shipped by Debian's libcgal-demo.
+pub const CGAL_DATA: &str = "/usr/share/doc/libcgal-dev/data.tar.gz";
+
+/// A fresh scratch directory for one test, under cargo's target tmpdir.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create scratch dir");
+    dir
+}
+
+/// Extracts `data/meshes/<name>.off` from libcgal-demo's archive into `dir`.
+pub fn surface(name: &str, dir: &Path) -> PathBuf {
+    assert!(Path::new(CGAL_DATA).exists(), "{} missing: apt-get install libcgal-demo", CGAL_DATA);
+    let out = dir.join(format!("{}.off", name));
+    let member = format!("data/meshes/{}.off", name);
+    let bytes = Command::new("tar").args(["xzf", CGAL_DATA, "-O", &member]).output().expect("run tar");
+    assert!(bytes.status.success() && !bytes.stdout.is_empty(), "cannot extract {}", member);
+    std::fs::write(&out, bytes.stdout).expect("write surface");
+    out
+}
+
+/// Meshes libcgal-demo's surface `name` with `tetgen <switches>` in a scratch dir and
+/// returns the output prefix (`<dir>/<name>.1`).
+pub fn tetgen_mesh(name: &str, switches: &str, test: &str) -> PathBuf {
+    let dir = scratch(test);
+    let off = surface(name, &dir);
+    let status = Command::new("tetgen")
+        .arg(format!("-Q{}", switches.trim_start_matches('-')))
+        .arg(&off)
+        .status()
+        .expect("tetgen not found: apt-get install tetgen");
+    assert!(status.success(), "tetgen {} {} failed", switches, off.display());
+    dir.join(format!("{}.1", name))
+}
+
+/// The CGAL Mesh_3 fixtures committed under tests/data/cgal.
+pub fn cgal_fixtures() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("tests/data/cgal")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().map_or(false, |e| e == "mesh"))
+        .collect();
+    v.sort();
+    assert!(!v.is_empty(), "no CGAL fixtures in {}", dir.display());
+    v
+}
+
+/// A small deterministic random generator (SplitMix64) for property tests.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
+    }
+    /// Uniform index below n.
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+}
