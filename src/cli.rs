@@ -39,6 +39,17 @@ pub enum Command {
     /// without --bound). Angles in degrees.
     #[command(after_help = EXIT_CODES)]
     Quality(QualityArgs),
+    /// Move the vertices of a mesh until every tet has K <= the bound and none is
+    /// inverted (Aigerman & Lipman 2013, Section 5.3); connectivity, regions and
+    /// markers are kept.
+    ///
+    /// One progress line per iteration goes to stderr: iteration, Dist to the previous
+    /// map, max K, tets over the bound, inverted tets, seconds. The output is written
+    /// only when the result is certified (every tet K <= bound, none inverted, checked
+    /// on the final vertex positions); otherwise tetbound says what it reached and
+    /// exits with code 3 (see --best).
+    #[command(after_help = EXIT_CODES)]
+    Improve(ImproveArgs),
     /// Read a mesh in one format and write it in another (VTK output carries per-tet
     /// K, dihedral angles and an inverted flag for ParaView).
     #[command(after_help = EXIT_CODES)]
@@ -80,4 +91,49 @@ pub struct ConvertArgs {
     /// Output format, when the extension does not tell.
     #[arg(long, value_enum)]
     pub to: Option<Format>,
+}
+
+#[derive(Args, Debug)]
+pub struct ImproveArgs {
+    /// Input mesh: .node/.ele (or the TetGen prefix), .mesh, .vtk, .msh.
+    pub input: PathBuf,
+    /// Output mesh; its format follows the extension (or --to). Written only when certified.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: PathBuf,
+    /// The bound on every tet's aspect-ratio distortion K (K <= 5 puts every dihedral
+    /// angle in [16.1, 148.4] degrees).
+    #[arg(short = 'K', long = "bound", value_name = "K", default_value_t = 5.0)]
+    pub k: f64,
+    /// How boundary vertices may move: free (the paper's setting; the surface may move
+    /// and the report says how far) or pin (boundary vertices stay bit for bit).
+    #[arg(long, value_enum, default_value_t = tetbound::boundary::BoundaryMode::Free)]
+    pub boundary: tetbound::boundary::BoundaryMode,
+    /// Short for --boundary pin.
+    #[arg(long, conflicts_with = "boundary")]
+    pub pin_boundary: bool,
+    /// Append the Table-1 row of this run to this CSV file (created with a header).
+    #[arg(long, value_name = "CSV")]
+    pub report: Option<PathBuf>,
+    /// When the bound is not reached, write the best flip-free iterate here anyway
+    /// (it is NOT certified; the exit code stays 3).
+    #[arg(long, value_name = "FILE")]
+    pub best: Option<PathBuf>,
+    /// Give up after this many QPs.
+    #[arg(long, default_value_t = 30, value_name = "N")]
+    pub max_iterations: usize,
+    /// Per tet: only x1 <= K x3 (the paper's Section 4.5 choice) or all six x_k <= K x_l.
+    #[arg(long, value_enum, default_value_t = tetbound::projection::qp::Constraints::Single)]
+    pub constraints: tetbound::projection::qp::Constraints,
+    /// Each QP aims at K (1 - margin) so the certificate holds strictly.
+    #[arg(long, default_value_t = 0.005, value_name = "FRACTION")]
+    pub margin: f64,
+    /// Input format, when the extension does not tell.
+    #[arg(long, value_enum)]
+    pub from: Option<Format>,
+    /// Output format, when the extension does not tell.
+    #[arg(long, value_enum)]
+    pub to: Option<Format>,
+    /// No progress lines on stderr.
+    #[arg(short, long)]
+    pub quiet: bool,
 }

@@ -5,8 +5,12 @@
 //! measures them (`quality`), and reports the paper's Table-1 columns (`report`).
 
 pub mod error;
+pub mod improve;
 pub mod io;
+pub mod linalg;
 pub mod mesh;
+pub mod boundary;
+pub mod projection;
 pub mod quality;
 pub mod report;
 

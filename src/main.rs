@@ -8,9 +8,12 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
-use cli::{Cli, Command, ConvertArgs, QualityArgs};
+use cli::{Cli, Command, ConvertArgs, ImproveArgs, QualityArgs};
 use tetbound::io::{self, CellData};
 use tetbound::report::{self, QualityRow};
+use tetbound::boundary::BoundaryMode;
+use tetbound::improve::{self, ImproveSettings};
+use tetbound::projection::{self, Ending};
 use tetbound::{quality, Error, Result};
 
 fn main() -> ExitCode {
@@ -38,6 +41,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Quality(args) => quality_cmd(&args),
         Command::Convert(args) => convert_cmd(&args),
+        Command::Improve(args) => improve_cmd(&args),
     }
 }
 
@@ -90,17 +94,75 @@ fn quality_cmd(args: &QualityArgs) -> Result<()> {
     }
 }
 
-/// `tetbound convert`: read, then write in the output's format (VTK gets quality data).
-fn convert_cmd(args: &ConvertArgs) -> Result<()> {
-    refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&Some(args.output.clone()), &None])?;
-    let (mesh, _) = load(&args.input, args.from)?;
-    let q = quality::mesh_quality(&mesh);
+/// `tetbound improve`: project, certify, and write the mesh only when certified.
+fn improve_cmd(args: &ImproveArgs) -> Result<()> {
+    refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&Some(args.output.clone()), &args.best])?;
+    if !(args.margin >= 0.0 && args.margin < 0.5) {
+        return Err(Error::Usage(format!("--margin {} must lie in [0, 0.5)", args.margin)));
+    }
+    let (mesh, topo) = load(&args.input, args.from)?;
+    let boundary = if args.pin_boundary { BoundaryMode::Pin } else { args.boundary };
+    let settings = ImproveSettings {
+        boundary,
+        projection: projection::Settings {
+            k: args.k,
+            margin: args.margin,
+            max_iterations: args.max_iterations,
+            constraints: args.constraints,
+            ..Default::default()
+        },
+    };
+    let quiet = args.quiet;
+    if !quiet {
+        eprintln!("{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}", "iter", "Dist", "max K", "over K", "inverted", "seconds");
+    }
+    let run = improve::improve(&mesh, &topo, &settings, |it| {
+        if !quiet {
+            let c = &it.certificate;
+            eprintln!("{:>4}  {:>10.3e}  {:>12.6}  {:>8}  {:>8}  {:>8.2}", it.n, it.dist, c.max_k, c.over_bound, c.inverted, it.seconds);
+        }
+    })?;
+    let mode = format!("{:?}", boundary).to_lowercase();
+    if let Some(r) = &args.report {
+        report::append_csv(r, &[report::ImproveRow::new(&report::mesh_name(&args.input), &run, args.k, &mode)])?;
+    }
+    if !quiet {
+        eprintln!(
+            "tetbound: K {:.4} -> {:.4}, dihedral [{:.2}, {:.2}] -> [{:.2}, {:.2}] deg, {} iterations, {:.2} s, boundary moved up to {:.3}% of the bbox diagonal, volume {:+.3}%",
+            run.before.k_max, run.after.k_max, run.before.dihedral_min, run.before.dihedral_max, run.after.dihedral_min,
+            run.after.dihedral_max, run.outcome.history.len(), run.seconds, 100.0 * run.boundary_displacement, 100.0 * run.volume_change
+        );
+    }
+    match &run.outcome.ending {
+        Ending::Certified => write_with_quality(&args.output, &run.mesh, args.to),
+        Ending::NotReached(why) => {
+            if let Some(best) = &args.best {
+                let mut m = run.mesh.clone();
+                m.vertices = run.outcome.best.clone();
+                write_with_quality(best, &m, args.to)?;
+                eprintln!("tetbound: wrote the best iterate (NOT certified: max K {:.4}, {} inverted) to {}", run.outcome.best_certificate.max_k, run.outcome.best_certificate.inverted, best.display());
+            }
+            Err(Error::NotReached(format!("{}; no output written to {}", why, args.output.display())))
+        }
+    }
+}
+
+/// Writes a mesh with its per-tet quality (kept by formats that can hold it).
+fn write_with_quality(path: &Path, mesh: &tetbound::Mesh, format: Option<io::Format>) -> Result<()> {
+    let q = quality::mesh_quality(mesh);
     let k: Vec<f64> = q.iter().map(|t| t.k).collect();
     let dmin: Vec<f64> = q.iter().map(|t| t.dihedral_min).collect();
     let dmax: Vec<f64> = q.iter().map(|t| t.dihedral_max).collect();
     let inv: Vec<bool> = q.iter().map(|t| t.inverted()).collect();
     let cells = CellData { k: &k, dihedral_min: &dmin, dihedral_max: &dmax, inverted: &inv };
-    io::write(&args.output, &mesh, args.to, Some(&cells))
+    io::write(path, mesh, format, Some(&cells))
+}
+
+/// `tetbound convert`: read, then write in the output's format (VTK gets quality data).
+fn convert_cmd(args: &ConvertArgs) -> Result<()> {
+    refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&Some(args.output.clone()), &None])?;
+    let (mesh, _) = load(&args.input, args.from)?;
+    write_with_quality(&args.output, &mesh, args.to)
 }
 
 /// Refuses any output path that names an input file (tetbound never overwrites inputs).

@@ -89,19 +89,7 @@ impl Mesh {
     /// Boundary faces, non-manifold faces and unreferenced vertices, from connectivity
     /// alone. Assumes `validate` passed.
     pub fn topology(&self) -> Topology {
-        let mut keys: Vec<([u32; 3], u32)> = self
-            .tets
-            .par_iter()
-            .enumerate()
-            .flat_map_iter(|(t, tet)| {
-                (0..4).map(move |i| {
-                    let mut k = OPPOSITE_FACE[i].map(|j| tet[j]);
-                    k.sort_unstable();
-                    (k, (t * 4 + i) as u32)
-                })
-            })
-            .collect();
-        keys.par_sort_unstable();
+        let keys = sorted_face_keys(&self.tets);
         let mut topo = Topology::default();
         let mut i = 0;
         while i < keys.len() {
@@ -186,4 +174,43 @@ fn check_cell(file: &Path, kind: &str, index: usize, cell: &[u32], n: usize) -> 
         }
     }
     Ok(())
+}
+
+/// For each tet, the tet across each of its four faces (None on the boundary or at a
+/// non-manifold face).
+pub fn face_neighbours(tets: &[[u32; 4]]) -> Vec<[Option<u32>; 4]> {
+    let keys = sorted_face_keys(tets);
+    let mut out = vec![[None; 4]; tets.len()];
+    let mut i = 0;
+    while i < keys.len() {
+        let mut j = i + 1;
+        while j < keys.len() && keys[j].0 == keys[i].0 {
+            j += 1;
+        }
+        if j - i == 2 {
+            let (a, b) = (keys[i].1, keys[i + 1].1);
+            out[(a / 4) as usize][(a % 4) as usize] = Some(b / 4);
+            out[(b / 4) as usize][(b % 4) as usize] = Some(a / 4);
+        }
+        i = j;
+    }
+    out
+}
+
+/// Every tet face as (sorted vertex triple, 4 * tet + local face), sorted, so equal
+/// faces are adjacent. Sorting the full key makes the order independent of threads.
+fn sorted_face_keys(tets: &[[u32; 4]]) -> Vec<([u32; 3], u32)> {
+    let mut keys: Vec<([u32; 3], u32)> = tets
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(t, tet)| {
+            (0..4).map(move |i| {
+                let mut k = OPPOSITE_FACE[i].map(|j| tet[j]);
+                k.sort_unstable();
+                (k, (t * 4 + i) as u32)
+            })
+        })
+        .collect();
+    keys.par_sort_unstable();
+    keys
 }

@@ -134,3 +134,99 @@ fn shorten(s: &str) -> String {
 pub fn mesh_name(path: &Path) -> String {
     path.display().to_string()
 }
+
+/// One row of `tetbound improve --report`: the paper's Table 1 (mesh, K before/after,
+/// dihedral range before/after) plus what a user needs to judge the run.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct ImproveRow {
+    pub mesh: String,
+    /// "certified" or "not_reached".
+    pub status: String,
+    /// Why the bound was not reached; empty when certified.
+    pub reason: String,
+    /// The requested bound K.
+    pub bound: f64,
+    /// free or pin.
+    pub boundary: String,
+    pub vertices: usize,
+    pub tets: usize,
+    pub k_before: f64,
+    pub k_after: f64,
+    pub dihedral_min_before: f64,
+    pub dihedral_max_before: f64,
+    pub dihedral_min_after: f64,
+    pub dihedral_max_after: f64,
+    pub inverted_before: usize,
+    pub inverted_after: usize,
+    /// QPs solved.
+    pub iterations: usize,
+    pub seconds: f64,
+    /// Dist from the output map to the input (volume-normalised, paper Section 3).
+    pub dist_to_input: f64,
+    /// Largest boundary-vertex displacement over the bounding-box diagonal.
+    pub boundary_displacement: f64,
+    /// Relative change of the total volume.
+    pub volume_change: f64,
+    /// Tets with all four vertices pinned, and their worst K (the pinned floor).
+    pub frozen_tets: usize,
+    pub frozen_k: f64,
+}
+
+impl ImproveRow {
+    /// The row of an improvement run on the mesh named `name`.
+    pub fn new(name: &str, run: &crate::improve::Improvement, bound: f64, boundary: &str) -> ImproveRow {
+        let reason = match &run.outcome.ending {
+            crate::projection::Ending::Certified => String::new(),
+            crate::projection::Ending::NotReached(why) => why.clone(),
+        };
+        ImproveRow {
+            mesh: name.to_string(),
+            status: if run.certified() { "certified" } else { "not_reached" }.into(),
+            reason,
+            bound,
+            boundary: boundary.into(),
+            vertices: run.mesh.vertices.len(),
+            tets: run.mesh.tets.len(),
+            k_before: run.before.k_max,
+            k_after: run.after.k_max,
+            dihedral_min_before: run.before.dihedral_min,
+            dihedral_max_before: run.before.dihedral_max,
+            dihedral_min_after: run.after.dihedral_min,
+            dihedral_max_after: run.after.dihedral_max,
+            inverted_before: run.before.inverted,
+            inverted_after: run.after.inverted,
+            iterations: run.outcome.history.len(),
+            seconds: run.seconds,
+            dist_to_input: run.outcome.dist_to_source,
+            boundary_displacement: run.boundary_displacement,
+            volume_change: run.volume_change,
+            frozen_tets: run.floor.tets.len(),
+            frozen_k: run.floor.k,
+        }
+    }
+}
+
+/// Appends `rows` to the CSV at `path` (writing the header when the file is new),
+/// atomically: the old contents plus the new rows go to a temporary file that replaces
+/// it. A file whose header differs is refused rather than mixed.
+pub fn append_csv<T: Serialize>(path: &Path, rows: &[T]) -> crate::Result<()> {
+    let mut fresh = Vec::new();
+    write_csv(&mut fresh, rows).map_err(|e| crate::Error::io(path, e))?;
+    let old = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+        Err(e) => return Err(crate::Error::io(path, e)),
+    };
+    let header_end = fresh.iter().position(|&b| b == b'\n').map_or(fresh.len(), |i| i + 1);
+    let body = if old.is_empty() {
+        &fresh[..]
+    } else if old.starts_with(&fresh[..header_end]) {
+        &fresh[header_end..]
+    } else {
+        return Err(crate::Error::Usage(format!("{}: exists with different columns; not appending", path.display())));
+    };
+    crate::io::write_atomic(path, |w| {
+        w.write_all(&old)?;
+        w.write_all(body)
+    })
+}

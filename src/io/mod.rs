@@ -94,10 +94,13 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Loaded> {
             let m = tetgen::read(path)?;
             (m, tetgen::with_ext(path, "ele"))
         }
+        Format::Medit => (medit::read(path, &read_text(path)?)?, path.to_path_buf()),
         other => {
-            let text = read_text(path)?;
+            // binary VTK/Gmsh files start with an ASCII header that the readers refuse
+            // clearly; lossy decoding lets them see it
+            let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+            let text = String::from_utf8_lossy(&bytes);
             let m = match other {
-                Format::Medit => medit::read(path, &text)?,
                 Format::Vtk => vtk::read(path, &text)?,
                 _ => gmsh::read(path, &text)?,
             };

@@ -1,0 +1,109 @@
+//! Mesh improvement (paper Section 5.3): map a regular reference tet onto every input
+//! tet and project that map onto the K-bounded-distortion maps. Connectivity, regions
+//! and markers are kept; only vertex positions change.
+
+use std::time::Instant;
+
+use crate::boundary::{self, BoundaryMode, Floor};
+use crate::error::{Error, Result};
+use crate::mesh::{Mesh, Topology};
+use crate::projection::{self, reference::Reference, Ending, Iteration, Outcome, Problem};
+use crate::quality::{self, Summary};
+
+/// What to improve towards.
+#[derive(Clone, Debug)]
+pub struct ImproveSettings {
+    pub boundary: BoundaryMode,
+    /// The projection's settings; `projection.k` is the bound K.
+    pub projection: projection::Settings,
+}
+
+/// An improvement run: the output mesh (certified when `outcome.ending` is Certified)
+/// and the measurements that go into the Table-1 row.
+pub struct Improvement {
+    pub mesh: Mesh,
+    pub outcome: Outcome,
+    pub before: Summary,
+    pub after: Summary,
+    /// The tets that pinning freezes, and their worst K.
+    pub floor: Floor,
+    /// Largest displacement of a boundary vertex over the bounding-box diagonal.
+    pub boundary_displacement: f64,
+    /// (output volume - input volume) / input volume.
+    pub volume_change: f64,
+    pub seconds: f64,
+}
+
+impl Improvement {
+    /// True when the output is certified.
+    pub fn certified(&self) -> bool {
+        self.outcome.ending == Ending::Certified
+    }
+}
+
+/// Improves `mesh` (with `topo` from `mesh.topology()`) so every tet has K <= settings'
+/// bound and none is inverted. Refuses at once, with Error::NotReached, a pinned run
+/// whose frozen tets already exceed the bound.
+pub fn improve(mesh: &Mesh, topo: &Topology, settings: &ImproveSettings, progress: impl FnMut(&Iteration)) -> Result<Improvement> {
+    let start = Instant::now();
+    let k = settings.projection.k;
+    if !(k > 1.0) || !k.is_finite() {
+        return Err(Error::Usage(format!("the bound K must be a finite number > 1 (got {})", k)));
+    }
+    let q = quality::mesh_quality(mesh);
+    let pinned = boundary::pinned(mesh, topo, settings.boundary);
+    let floor = boundary::floor(mesh, &pinned, &q);
+    check_floor(&floor, k)?;
+    let reference = Reference::regular(mesh);
+    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned };
+    let outcome = projection::project(&problem, &mesh.vertices, &settings.projection, progress);
+    let mut out = mesh.clone();
+    out.vertices = outcome.vertices.clone();
+    let after = quality::summarize(&quality::mesh_quality(&out));
+    Ok(Improvement {
+        boundary_displacement: max_displacement(mesh, &out, topo),
+        volume_change: total_volume(&out) / total_volume(mesh) - 1.0,
+        before: quality::summarize(&q),
+        after,
+        floor,
+        mesh: out,
+        outcome,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Refuses a bound below the floor set by frozen tets.
+fn check_floor(floor: &Floor, k: f64) -> Result<()> {
+    if floor.inverted > 0 {
+        return Err(Error::NotReached(format!(
+            "{} tets with all four vertices pinned are inverted or flat: no motion of the other vertices can fix them",
+            floor.inverted
+        )));
+    }
+    if floor.k > k {
+        return Err(Error::NotReached(format!(
+            "K = {} is below the floor {:.4} set by the {} tets whose four vertices are all on the pinned boundary (they cannot change); ask for K > {:.4} or free the boundary",
+            k, floor.k, floor.tets.len(), floor.k
+        )));
+    }
+    Ok(())
+}
+
+/// Largest boundary-vertex displacement relative to the input's bounding-box diagonal.
+fn max_displacement(a: &Mesh, b: &Mesh, topo: &Topology) -> f64 {
+    let on = Mesh::boundary_vertices(&topo.boundary, a.vertices.len());
+    let d = a
+        .vertices
+        .iter()
+        .zip(&b.vertices)
+        .zip(&on)
+        .filter(|(_, &on)| on)
+        .map(|((p, q), _)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt())
+        .fold(0.0, f64::max);
+    d / a.bbox_diagonal()
+}
+
+/// Sum of signed tet volumes.
+fn total_volume(m: &Mesh) -> f64 {
+    (0..m.tets.len()).map(|t| quality::signed_volume(&m.tet_points(t))).sum()
+}

@@ -1,0 +1,55 @@
+//! The certificate: the only place that says a map is K-bounded and flip-free.
+//!
+//! It recomputes, from the final vertex positions alone, every tet's differential
+//! B_j = P_j R_j^-1 and its distortion with `quality::condition_number` (an independent
+//! formula, not the SSVD the loop uses), and its orientation from det P_j. Nothing the
+//! solver reports is trusted.
+
+use rayon::prelude::*;
+
+use super::reference::Reference;
+use crate::mesh::Point;
+use crate::quality::{condition_number, edge_matrix};
+
+/// What the certificate measured on one map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Certificate {
+    /// Largest K(B_j) over all tets (infinity if one is degenerate).
+    pub max_k: f64,
+    /// Tets with K(B_j) > bound or det <= 0.
+    pub over_bound: usize,
+    /// Tets with det B_j <= 0.
+    pub inverted: usize,
+    /// The bound checked against.
+    pub bound: f64,
+}
+
+impl Certificate {
+    /// True when every tet has K <= bound and none is inverted.
+    pub fn holds(&self) -> bool {
+        self.over_bound == 0 && self.inverted == 0 && self.max_k <= self.bound
+    }
+}
+
+/// Distortion and orientation of every tet's differential under `vertices`.
+pub fn per_tet(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference) -> Vec<(f64, bool)> {
+    tets.par_iter()
+        .enumerate()
+        .map(|(j, t)| {
+            let p = edge_matrix(&t.map(|v| vertices[v as usize]));
+            let b = p * reference.r_inv[j];
+            (condition_number(&b), !(p.determinant() > 0.0))
+        })
+        .collect()
+}
+
+/// Checks the map given by `vertices` against `bound`.
+pub fn certify(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference, bound: f64) -> Certificate {
+    let t = per_tet(vertices, tets, reference);
+    Certificate {
+        max_k: t.iter().map(|x| x.0).fold(1.0, f64::max),
+        over_bound: t.iter().filter(|x| x.1 || !(x.0 <= bound)).count(),
+        inverted: t.iter().filter(|x| x.1).count(),
+        bound,
+    }
+}

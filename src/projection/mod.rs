@@ -1,0 +1,339 @@
+//! The projection loop: Algorithm 1 of Aigerman & Lipman (2013) with the single
+//! constraint of Section 4.5, applied to mesh improvement as in Section 5.3.
+//!
+//! Each iteration: the signed SVD of every differential B_j^n = U_j S_j V_j^T; one convex
+//! QP for the closest map in Dist subject to the linear rows on diag(U_j^T B_j(w) V_j)
+//! (`qp`, `solver`); the new map's certificate (`certificate`). The loop ends when the
+//! map is certified (every K(B_j) <= K, none inverted, measured independently) and
+//! Dist(Psi^{n+1}, Psi^n) is negligible, or when it can tell it will not get there.
+//!
+//! Internally each QP aims at K' = K (1 - margin) so the certificate at K holds strictly.
+//! The gauge (the objective is translation invariant) is fixed by eliminating one vertex
+//! per connected component that has no pinned vertex; with a free boundary the result
+//! is then translated so the vertex centroid stays where it was.
+
+pub mod certificate;
+pub mod qp;
+pub mod reference;
+pub mod solver;
+
+use nalgebra::{Matrix3, Matrix4x3};
+use rayon::prelude::*;
+use std::time::Instant;
+
+use crate::linalg::ssvd::ssvd_all;
+use crate::mesh::Point;
+use certificate::{certify, Certificate};
+use qp::{Constraints, Unknowns};
+use reference::Reference;
+use solver::{QpSettings, QpStatus};
+
+/// Settings of one projection.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// The bound K on every tet's distortion.
+    pub k: f64,
+    /// Relative margin: each QP aims at K (1 - margin).
+    pub margin: f64,
+    /// Stop once certified and Dist(Psi^{n+1}, Psi^n) is below this.
+    pub dist_tolerance: f64,
+    /// Give up after this many QPs.
+    pub max_iterations: usize,
+    /// Which inequalities each tet contributes.
+    pub constraints: Constraints,
+    /// QP solver settings.
+    pub qp: QpSettings,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            k: 5.0,
+            margin: 0.005,
+            dist_tolerance: 1e-6,
+            max_iterations: 30,
+            constraints: Constraints::Single,
+            qp: QpSettings::default(),
+        }
+    }
+}
+
+/// One line of progress: what the loop measured after an iteration.
+#[derive(Clone, Debug)]
+pub struct Iteration {
+    /// 1-based iteration number.
+    pub n: usize,
+    /// Dist(Psi^{n}, Psi^{n-1}) (volume-normalised).
+    pub dist: f64,
+    /// The certificate of Psi^n.
+    pub certificate: Certificate,
+    /// Seconds spent in the SSVD, the QP assembly and the solver, and in all.
+    pub ssvd_seconds: f64,
+    pub assembly_seconds: f64,
+    pub solve_seconds: f64,
+    pub seconds: f64,
+    /// Solver status and interior-point iterations.
+    pub qp_status: QpStatus,
+    pub qp_iterations: u32,
+    /// QP size: unknowns and constraint rows.
+    pub qp_unknowns: usize,
+    pub qp_rows: usize,
+}
+
+/// Why a projection ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ending {
+    /// Certified: every tet K <= bound, none inverted.
+    Certified,
+    /// The bound was not reached; the text says what happened.
+    NotReached(String),
+}
+
+/// The result of a projection.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    pub ending: Ending,
+    /// The final map's vertex positions (certified when `ending` is Certified).
+    pub vertices: Vec<Point>,
+    /// The flip-free iterate with the smallest max K (or the last one), for users who
+    /// ask for it explicitly when the bound was not reached.
+    pub best: Vec<Point>,
+    pub best_certificate: Certificate,
+    /// Per-iteration measurements.
+    pub history: Vec<Iteration>,
+    /// Dist from the final map to the source map Psi^0.
+    pub dist_to_source: f64,
+}
+
+/// The problem the loop works on: a connectivity, reference frames and which vertices
+/// may move.
+pub struct Problem<'a> {
+    pub tets: &'a [[u32; 4]],
+    pub reference: &'a Reference,
+    /// Vertices that keep their positions bit for bit.
+    pub pinned: &'a [bool],
+}
+
+/// Projects the map given by `source` vertex positions onto the K-bounded-distortion
+/// maps (Algorithm 1). `progress` is called after every iteration.
+pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut progress: impl FnMut(&Iteration)) -> Outcome {
+    let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(qp::gradient_operator).collect();
+    let fixed = gauge(problem.tets, problem.pinned);
+    let unknowns = Unknowns::new(&fixed);
+    let scale = (problem.reference.weight.iter().sum::<f64>() / problem.tets.len().max(1) as f64).cbrt();
+    let hessian = qp::hessian(problem.tets, &grads, &problem.reference.weight, &unknowns, scale);
+    let free_gauge = !problem.pinned.iter().any(|&p| p);
+    let aim = settings.k * (1.0 - settings.margin);
+    let mut state = LoopState::new(source, certify(source, problem.tets, problem.reference, settings.k));
+    for n in 1..=settings.max_iterations {
+        let start = Instant::now();
+        let b = differentials(&state.current, problem.tets, &grads);
+        let svd = ssvd_all(&b);
+        let ssvd_seconds = start.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let (a, rhs, _) = qp::constraints(problem.tets, &grads, &svd, &unknowns, aim, settings.constraints, scale);
+        let assembly_seconds = t.elapsed().as_secs_f64();
+        let sol = solver::solve(&hessian, &a, &rhs, &settings.qp);
+        let mut report = Iteration {
+            n,
+            dist: f64::NAN,
+            certificate: state.certificate,
+            ssvd_seconds,
+            assembly_seconds,
+            solve_seconds: sol.seconds,
+            seconds: 0.0,
+            qp_status: sol.status.clone(),
+            qp_iterations: sol.iterations,
+            qp_unknowns: 3 * unknowns.count,
+            qp_rows: rhs.len(),
+        };
+        if !sol.status.usable() {
+            report.seconds = start.elapsed().as_secs_f64();
+            progress(&report);
+            state.history.push(report);
+            let why = match sol.status {
+                QpStatus::Infeasible => format!("the QP of iteration {} is infeasible: no map near the current one satisfies K <= {} (the bound may be too small, or pinned vertices forbid it)", n, settings.k),
+                QpStatus::Failed(s) => format!("the QP solver stopped at iteration {} with status {}", n, s),
+                _ => unreachable!(),
+            };
+            return state.finish(Ending::NotReached(why), problem, source, &grads);
+        }
+        let next = apply(&state.current, &sol.x, &unknowns, scale, free_gauge);
+        report.dist = dist(&state.current, &next, problem.tets, &grads, &problem.reference.weight);
+        report.certificate = certify(&next, problem.tets, problem.reference, settings.k);
+        report.seconds = start.elapsed().as_secs_f64();
+        progress(&report);
+        state.advance(next, report);
+        if let Some(ending) = state.verdict(settings) {
+            return state.finish(ending, problem, source, &grads);
+        }
+    }
+    let last = state.certificate;
+    let why = format!("{} iterations reached without a certified map (max K {:.4}, {} tets over the bound, {} inverted)", settings.max_iterations, last.max_k, last.over_bound, last.inverted);
+    let ending = if last.holds() { Ending::Certified } else { Ending::NotReached(why) };
+    state.finish(ending, problem, source, &grads)
+}
+
+/// What the loop carries from one iteration to the next.
+struct LoopState {
+    current: Vec<Point>,
+    certificate: Certificate,
+    best: Vec<Point>,
+    best_certificate: Certificate,
+    history: Vec<Iteration>,
+}
+
+impl LoopState {
+    fn new(source: &[Point], c: Certificate) -> LoopState {
+        LoopState { current: source.to_vec(), certificate: c, best: source.to_vec(), best_certificate: c, history: Vec::new() }
+    }
+
+    /// Makes `next` the current map and remembers the best flip-free iterate.
+    fn advance(&mut self, next: Vec<Point>, report: Iteration) {
+        let c = report.certificate;
+        let better = (c.inverted, c.max_k) < (self.best_certificate.inverted, self.best_certificate.max_k)
+            || (c.inverted == self.best_certificate.inverted && c.max_k <= self.best_certificate.max_k);
+        if better {
+            self.best = next.clone();
+            self.best_certificate = c;
+        }
+        self.current = next;
+        self.certificate = c;
+        self.history.push(report);
+    }
+
+    /// Success, a detected failure, or None to go on.
+    fn verdict(&self, s: &Settings) -> Option<Ending> {
+        let h = &self.history;
+        let last = h.last()?;
+        if last.certificate.holds() && last.dist < s.dist_tolerance {
+            return Some(Ending::Certified);
+        }
+        if !last.certificate.max_k.is_finite() {
+            return Some(Ending::NotReached(format!("tets collapsed to zero volume at iteration {}", last.n)));
+        }
+        const PATIENCE: usize = 6;
+        if h.len() >= PATIENCE {
+            let recent = &h[h.len() - PATIENCE..];
+            let flips_stay = recent.iter().all(|r| r.certificate.inverted > 0)
+                && recent.last().map(|r| r.certificate.inverted) >= recent.first().map(|r| r.certificate.inverted);
+            if flips_stay {
+                return Some(Ending::NotReached(format!("{} tets stay inverted after {} iterations", last.certificate.inverted, last.n)));
+            }
+            let linear = recent.windows(2).all(|w| w[1].dist > 0.5 * w[0].dist) && !last.certificate.holds();
+            if linear {
+                return Some(Ending::NotReached(format!(
+                    "stalled: Dist shrinks only linearly (last {:.3e}) with max K {:.4} and {} tets over the bound after {} iterations",
+                    last.dist, last.certificate.max_k, last.certificate.over_bound, last.n
+                )));
+            }
+        }
+        None
+    }
+
+    /// Packs the outcome.
+    fn finish(self, ending: Ending, problem: &Problem, source: &[Point], grads: &[Matrix4x3<f64>]) -> Outcome {
+        let (vertices, ending) = match ending {
+            Ending::Certified if self.certificate.holds() => (self.current, Ending::Certified),
+            Ending::Certified => (self.current, Ending::NotReached("the final map failed its certificate".into())),
+            other => (self.current, other),
+        };
+        let dist_to_source = dist(source, &vertices, problem.tets, grads, &problem.reference.weight);
+        Outcome { ending, vertices, best: self.best, best_certificate: self.best_certificate, history: self.history, dist_to_source }
+    }
+}
+
+/// Fixed vertices: the pinned ones plus, in every connected component with no pinned
+/// vertex, its lowest-numbered vertex (the gauge).
+fn gauge(tets: &[[u32; 4]], pinned: &[bool]) -> Vec<bool> {
+    let mut parent: Vec<u32> = (0..pinned.len() as u32).collect();
+    fn root(p: &mut [u32], mut x: u32) -> u32 {
+        while p[x as usize] != x {
+            p[x as usize] = p[p[x as usize] as usize];
+            x = p[x as usize];
+        }
+        x
+    }
+    for t in tets {
+        for &v in &t[1..] {
+            let (a, b) = (root(&mut parent, t[0]), root(&mut parent, v));
+            parent[a.max(b) as usize] = a.min(b);
+        }
+    }
+    let mut fixed = pinned.to_vec();
+    let mut anchored = vec![false; pinned.len()];
+    for v in 0..pinned.len() {
+        let r = root(&mut parent, v as u32) as usize;
+        anchored[r] |= pinned[v];
+    }
+    let used: Vec<bool> = {
+        let mut u = vec![false; pinned.len()];
+        tets.iter().flatten().for_each(|&v| u[v as usize] = true);
+        u
+    };
+    for v in 0..pinned.len() {
+        let r = root(&mut parent, v as u32) as usize;
+        if !anchored[r] && used[v] {
+            fixed[v] = true;
+            anchored[r] = true;
+        }
+        if !used[v] {
+            fixed[v] = true;
+        }
+    }
+    fixed
+}
+
+/// B_j = P_j R_j^-1 = [w_a w_b w_c w_d] G_j for every tet.
+pub fn differentials(w: &[Point], tets: &[[u32; 4]], grads: &[Matrix4x3<f64>]) -> Vec<Matrix3<f64>> {
+    tets.par_iter()
+        .zip(grads.par_iter())
+        .map(|(t, g)| {
+            let m = nalgebra::Matrix3x4::from_fn(|k, c| w[t[c] as usize][k]);
+            m * g
+        })
+        .collect()
+}
+
+/// Dist(Psi, Phi) = sqrt( sum_j |t_j| ||B_j(Psi) - B_j(Phi)||_F^2 / sum_j |t_j| ).
+pub fn dist(a: &[Point], b: &[Point], tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], weight: &[f64]) -> f64 {
+    let terms: Vec<f64> = tets
+        .par_iter()
+        .enumerate()
+        .map(|(j, t)| {
+            let d = nalgebra::Matrix3x4::from_fn(|k, c| a[t[c] as usize][k] - b[t[c] as usize][k]);
+            weight[j] * (d * grads[j]).norm_squared()
+        })
+        .collect();
+    (terms.iter().sum::<f64>() / weight.iter().sum::<f64>()).sqrt()
+}
+
+/// The next map: current positions plus the solved displacements (unknowns are d / s).
+/// Eliminated vertices keep their positions exactly; with `recentre`, the whole map is
+/// then translated so the vertex centroid does not move.
+fn apply(current: &[Point], x: &[f64], u: &Unknowns, s: f64, recentre: bool) -> Vec<Point> {
+    let n = u.count;
+    let mut next: Vec<Point> = current
+        .iter()
+        .zip(&u.index)
+        .map(|(p, i)| match i {
+            Some(i) => std::array::from_fn(|k| p[k] + s * x[k * n + *i as usize]),
+            None => *p,
+        })
+        .collect();
+    if recentre && !next.is_empty() {
+        let mut shift = [0.0; 3];
+        for (p, q) in current.iter().zip(&next) {
+            for k in 0..3 {
+                shift[k] += q[k] - p[k];
+            }
+        }
+        let m = next.len() as f64;
+        for p in next.iter_mut() {
+            for k in 0..3 {
+                p[k] -= shift[k] / m;
+            }
+        }
+    }
+    next
+}

@@ -1,0 +1,178 @@
+//! Assembly of the convex QP of one iteration of Algorithm 1 (paper Sections 4 and 4.5).
+//!
+//! Unknowns are the displacements d = w - w^n of the free vertices (pinned vertices and
+//! one gauge vertex per connected component are eliminated), coordinate-major:
+//! unknown (v, k) sits at k * n_free + index(v). Because B_j^n is itself the
+//! differential of Psi^n, the objective Dist(Psi w, Psi^n)^2 = sum_j |t_j| ||B_j(d)||_F^2
+//! is d^T L d per coordinate, with L = sum_j |t_j| G_j G_j^T the volume-weighted
+//! Laplacian (G_j = D R_j^-1 the tet's gradient operator): no linear term at all.
+//! Constraints, per tet with a free vertex: the diagonal x of U_j^T B_j(w) V_j obeys
+//! x_1 <= K x_3 (Section 4.5), or all six x_k <= K x_l; x(w^n) = sigma_j, so each row is
+//! a^T d <= K sigma_3 - sigma_1 (resp. K sigma_l - sigma_k).
+//!
+//! All quantities are scaled by a length `s` (the cube root of the reference volume)
+//! so that the solver sees O(1) numbers: the unknowns are d / s.
+
+use clarabel::algebra::CscMatrix;
+use nalgebra::{Matrix3, Matrix4x3, Vector3};
+use rayon::prelude::*;
+
+use crate::linalg::ssvd::Ssvd;
+
+/// Which inequalities of Algorithm 1 each tet contributes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+pub enum Constraints {
+    /// x_1 <= K x_3 only (the paper's Section 4.5 choice: one row per tet).
+    Single,
+    /// All six x_k <= K x_l, k != l (Algorithm 1 as printed).
+    All,
+}
+
+/// The gradient operator G_j = D R_j^-1 (4x3): B_j(w) = [w_a w_b w_c w_d] G_j.
+pub fn gradient_operator(r_inv: &Matrix3<f64>) -> Matrix4x3<f64> {
+    let d = Matrix4x3::new(-1.0, -1.0, -1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+    d * r_inv
+}
+
+/// The numbering of the unknowns: `index[v]` is vertex v's unknown, None if eliminated.
+#[derive(Clone, Debug)]
+pub struct Unknowns {
+    pub index: Vec<Option<u32>>,
+    pub count: usize,
+}
+
+impl Unknowns {
+    /// Numbers the vertices not marked `fixed`, in vertex order.
+    pub fn new(fixed: &[bool]) -> Unknowns {
+        let mut count = 0;
+        let index = fixed
+            .iter()
+            .map(|&f| {
+                (!f).then(|| {
+                    count += 1;
+                    (count - 1) as u32
+                })
+            })
+            .collect();
+        Unknowns { index, count }
+    }
+}
+
+/// Triplets (row, col, value) summed into a CSC matrix of the given shape. Sorting by
+/// (col, row) and then summing in input order keeps the result independent of threads.
+pub fn csc_from_triplets(rows: usize, cols: usize, mut t: Vec<(u32, u32, f64)>) -> CscMatrix<f64> {
+    t.sort_by_key(|&(r, c, _)| (c, r));
+    let mut colptr = vec![0usize; cols + 1];
+    let mut rowval = Vec::with_capacity(t.len());
+    let mut nzval: Vec<f64> = Vec::with_capacity(t.len());
+    let mut last: Option<(u32, u32)> = None;
+    for (r, c, v) in t {
+        if last == Some((r, c)) {
+            *nzval.last_mut().expect("an entry exists") += v;
+            continue;
+        }
+        last = Some((r, c));
+        rowval.push(r as usize);
+        nzval.push(v);
+        colptr[c as usize + 1] += 1;
+    }
+    for c in 0..cols {
+        colptr[c + 1] += colptr[c];
+    }
+    CscMatrix::new(rows, cols, colptr, rowval, nzval)
+}
+
+/// The objective's Hessian P = 2 s^2 / V blockdiag(L, L, L), upper triangle, for
+/// unknowns d / s (V = total weight, so Dist is volume-normalised).
+pub fn hessian(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], weight: &[f64], u: &Unknowns, s: f64) -> CscMatrix<f64> {
+    let total: f64 = weight.iter().sum();
+    let n = u.count as u32;
+    let local: Vec<(u32, u32, f64)> = tets
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(j, tet)| {
+            let g = &grads[j];
+            let c = 2.0 * s * s * weight[j] / total;
+            let mut out = Vec::with_capacity(30);
+            for a in 0..4 {
+                for b in 0..4 {
+                    if let (Some(ia), Some(ib)) = (u.index[tet[a] as usize], u.index[tet[b] as usize]) {
+                        if ia <= ib {
+                            let v = c * g.row(a).dot(&g.row(b));
+                            for k in 0..3 {
+                                out.push((ia + k * n, ib + k * n, v));
+                            }
+                        }
+                    }
+                }
+            }
+            out.into_iter()
+        })
+        .collect();
+    csc_from_triplets(3 * u.count, 3 * u.count, local)
+}
+
+/// The (k, l) pairs x_k <= K x_l of each tet, 0-based.
+fn pairs(c: Constraints) -> &'static [(usize, usize)] {
+    match c {
+        Constraints::Single => &[(0, 2)],
+        Constraints::All => &[(0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1)],
+    }
+}
+
+/// The constraint rows A d/s <= b, one block per tet with a free vertex. Returns A, b
+/// and, per row, the tet it belongs to.
+pub fn constraints(
+    tets: &[[u32; 4]],
+    grads: &[Matrix4x3<f64>],
+    svd: &[Ssvd],
+    u: &Unknowns,
+    k: f64,
+    which: Constraints,
+    s: f64,
+) -> (CscMatrix<f64>, Vec<f64>, Vec<u32>) {
+    let n = u.count as u32;
+    let active: Vec<u32> = (0..tets.len() as u32)
+        .filter(|&j| tets[j as usize].iter().any(|&v| u.index[v as usize].is_some()))
+        .collect();
+    let per = pairs(which).len();
+    let rows: Vec<(Vec<(u32, u32, f64)>, f64)> = active
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(r, &j)| {
+            let (tet, g, sv) = (&tets[j as usize], &grads[j as usize], &svd[j as usize]);
+            pairs(which).iter().enumerate().map(move |(p, &(a, b))| {
+                let row = (r * per + p) as u32;
+                let coeff = row_coefficients(g, sv, a, b, k);
+                let mut t = Vec::with_capacity(12);
+                for (corner, &v) in tet.iter().enumerate() {
+                    if let Some(i) = u.index[v as usize] {
+                        for c in 0..3 {
+                            t.push((row, i + c as u32 * n, s * coeff[corner][c]));
+                        }
+                    }
+                }
+                (t, k * sv.sigma[b] - sv.sigma[a])
+            })
+        })
+        .collect();
+    let b: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    let owner: Vec<u32> = active.iter().flat_map(|&j| std::iter::repeat(j).take(per)).collect();
+    let triplets: Vec<(u32, u32, f64)> = rows.into_iter().flat_map(|r| r.0).collect();
+    (csc_from_triplets(b.len(), 3 * u.count, triplets), b, owner)
+}
+
+/// Coefficients of x_a(d) - K x_b(d) in the displacement d of each corner and coordinate,
+/// where x_i(d) = u_i^T (D G) v_i = sum over corners c and coordinates k of
+/// d_{c,k} U_{k,i} (G v_i)_c.
+fn row_coefficients(g: &Matrix4x3<f64>, sv: &Ssvd, a: usize, b: usize, k: f64) -> [[f64; 3]; 4] {
+    let ga = g * Vector3::from(sv.v.column(a));
+    let gb = g * Vector3::from(sv.v.column(b));
+    let mut out = [[0.0; 3]; 4];
+    for (c, row) in out.iter_mut().enumerate() {
+        for (coord, x) in row.iter_mut().enumerate() {
+            *x = sv.u[(coord, a)] * ga[c] - k * sv.u[(coord, b)] * gb[c];
+        }
+    }
+    out
+}

@@ -1,0 +1,101 @@
+//! The QP solver behind one small interface: min 1/2 x^T P x  s.t.  A x <= b, solved by
+//! clarabel's interior-point method with its faer sparse factorisation.
+//!
+//! Settings that matter here (measured): tolerances near 1e-12 (the default 1e-8 leaves
+//! Dist stuck, 1e-14 stalls), banner off, one solver thread so the result is the same
+//! bit for bit whatever the thread count of the rest of tetbound.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use std::time::Instant;
+
+/// Solver knobs exposed to the projection loop.
+#[derive(Clone, Debug)]
+pub struct QpSettings {
+    /// Gap and feasibility tolerance.
+    pub tolerance: f64,
+    /// Interior-point iteration limit.
+    pub max_iterations: u32,
+}
+
+impl Default for QpSettings {
+    fn default() -> Self {
+        QpSettings { tolerance: 1e-12, max_iterations: 200 }
+    }
+}
+
+/// How the solve ended, as far as the projection loop cares.
+#[derive(Clone, Debug, PartialEq)]
+pub enum QpStatus {
+    /// Solved to tolerance (clarabel's Solved).
+    Solved,
+    /// Solved to clarabel's reduced tolerances (AlmostSolved).
+    AlmostSolved,
+    /// The constraints cannot all hold.
+    Infeasible,
+    /// Anything else (iteration limit, numerical trouble): the iterate is not usable.
+    Failed(String),
+}
+
+impl QpStatus {
+    /// True when the solution may become the next map.
+    pub fn usable(&self) -> bool {
+        matches!(self, QpStatus::Solved | QpStatus::AlmostSolved)
+    }
+}
+
+/// The solver's answer.
+#[derive(Clone, Debug)]
+pub struct QpSolution {
+    pub x: Vec<f64>,
+    pub status: QpStatus,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Wall time of setup (symbolic + first numeric factorisation) and solve, seconds.
+    pub seconds: f64,
+}
+
+/// Solves min 1/2 x^T P x subject to A x <= b (P upper triangular CSC).
+pub fn solve(p: &CscMatrix<f64>, a: &CscMatrix<f64>, b: &[f64], s: &QpSettings) -> QpSolution {
+    let start = Instant::now();
+    let n = p.n;
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .direct_solve_method("faer".to_string())
+        .max_threads(1)
+        .presolve_enable(false)
+        .max_iter(s.max_iterations)
+        .tol_gap_abs(s.tolerance)
+        .tol_gap_rel(s.tolerance)
+        .tol_feas(s.tolerance)
+        .tol_ktratio(s.tolerance.max(1e-10))
+        .build();
+    let settings = match settings {
+        Ok(x) => x,
+        Err(e) => return failed(n, format!("solver settings rejected: {}", e), start),
+    };
+    let q = vec![0.0; n];
+    let cones = [NonnegativeConeT(b.len())];
+    let mut solver = match DefaultSolver::new(p, &q, a, b, &cones, settings) {
+        Ok(x) => x,
+        Err(e) => return failed(n, format!("solver setup failed: {:?}", e), start),
+    };
+    solver.solve();
+    let status = match solver.solution.status {
+        SolverStatus::Solved => QpStatus::Solved,
+        SolverStatus::AlmostSolved => QpStatus::AlmostSolved,
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => QpStatus::Infeasible,
+        other => QpStatus::Failed(format!("{:?}", other)),
+    };
+    QpSolution {
+        x: solver.solution.x.clone(),
+        status,
+        iterations: solver.solution.iterations,
+        seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+/// A failed solution carrying `why`.
+fn failed(n: usize, why: String, start: Instant) -> QpSolution {
+    QpSolution { x: vec![0.0; n], status: QpStatus::Failed(why), iterations: 0, seconds: start.elapsed().as_secs_f64() }
+}
