@@ -76,8 +76,9 @@ pub fn cofactor(a: &Matrix3<f64>) -> Matrix3<f64> {
     Matrix3::from_columns(&[c0, c1, c2])
 }
 
-/// ||A||_2, from the largest eigenvalue of A^T A by the closed form for symmetric 3x3
-/// matrices (accurate for the largest eigenvalue, which is all K needs).
+/// ||A||_2: the square root of the largest eigenvalue of A^T A, from nalgebra's
+/// symmetric eigensolver (accurate to rounding relative to ||A||^2 even when eigenvalues
+/// coincide, where closed-form cubic roots lose half the digits).
 pub fn largest_singular_value(a: &Matrix3<f64>) -> f64 {
     let scale = a.amax();
     if scale == 0.0 || !scale.is_finite() {
@@ -85,21 +86,8 @@ pub fn largest_singular_value(a: &Matrix3<f64>) -> f64 {
     }
     let b = a / scale;
     let m = b.transpose() * b;
-    largest_symmetric_eigenvalue(&m).max(0.0).sqrt() * scale
-}
-
-/// The largest eigenvalue of a symmetric 3x3 matrix (trigonometric closed form).
-fn largest_symmetric_eigenvalue(m: &Matrix3<f64>) -> f64 {
-    let p1 = m[(0, 1)].powi(2) + m[(0, 2)].powi(2) + m[(1, 2)].powi(2);
-    let q = m.trace() / 3.0;
-    let p2 = (m[(0, 0)] - q).powi(2) + (m[(1, 1)] - q).powi(2) + (m[(2, 2)] - q).powi(2) + 2.0 * p1;
-    if p2 == 0.0 {
-        return q;
-    }
-    let p = (p2 / 6.0).sqrt();
-    let b = (m - Matrix3::identity() * q) / p;
-    let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
-    q + 2.0 * p * (r.acos() / 3.0).cos()
+    let largest = m.symmetric_eigenvalues().max();
+    largest.max(0.0).sqrt() * scale
 }
 
 /// K of a tet: the condition number of A = P R^-1 (paper, Section 3).

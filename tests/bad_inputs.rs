@@ -49,7 +49,7 @@ fn corpus() -> Vec<Case> {
         case("medit NaN", md(&MEDIT.replace("0 1 0 1\n", "0 NaN 0 1\n")), "m.mesh", "finite number", "m.mesh:7"),
         case("medit index out of range", md(&MEDIT.replace("1 2 3 4 1", "1 2 3 9 1")), "m.mesh", "vertex index 9 is out of range", "m.mesh:11"),
         case("medit repeated vertex", md(&MEDIT.replace("1 2 3 4 1", "1 2 2 4 1")), "m.mesh", "lists vertex 2 twice", "m.mesh:11"),
-        case("medit wrong count", md(&MEDIT.replace("Tetrahedra\n1\n", "Tetrahedra\n2\n")), "m.mesh", "unexpected end of file", "m.mesh:"),
+        case("medit wrong count", md(&MEDIT.replace("Tetrahedra\n1\n", "Tetrahedra\n2\n")), "m.mesh", "found 'End'", "m.mesh:12"),
         case("medit negative count", md(&MEDIT.replace("Vertices\n4", "Vertices\n-4")), "m.mesh", "out of range", "m.mesh:4"),
         case("unknown extension", vec![("m.xyz", "1 2 3".into())], "m.xyz", "cannot tell the mesh format", "m.xyz"),
         case("missing file", vec![], "absent.mesh", "No such file", "absent.mesh"),

@@ -58,7 +58,7 @@ fn classic_sliver_matches_closed_form_dihedrals_and_k() {
             let s = (pm * regular_edges_inverse()).singular_values();
             let kref = s.max() / s.min();
             let k = aspect_ratio_distortion(&p, &regular_edges_inverse());
-            assert!((k - kref).abs() < 1e-9 * kref, "h={} K {} vs {}", h, k, kref);
+            assert!((k - kref).abs() < 1e-12 * kref, "h={} K {} vs {}", h, k, kref);
         }
     }
 }
@@ -66,13 +66,16 @@ fn classic_sliver_matches_closed_form_dihedrals_and_k() {
 #[test]
 fn k_of_a_tet_with_known_singular_values_is_exact_even_for_slivers() {
     let mut rng = Rng(7);
-    for &s3 in &[1.0, 0.2, 1e-4, 1e-8, 1e-12] {
+    for &s3 in &[0.5, 0.2, 1e-4, 1e-8, 1e-12] {
         let (u, v) = (random_rotation(&mut rng), random_rotation(&mut rng));
         let a = u * Matrix3::from_diagonal(&Vector3::new(1.0, 0.5, s3)) * v.transpose();
         let p = tet_from_edges(&(a * regular_edges()));
         let k = aspect_ratio_distortion(&p, &regular_edges_inverse());
         let exact = 1.0 / s3;
-        assert!((k - exact).abs() < 1e-6 * exact, "s3={} K={} exact={}", s3, k, exact);
+        // storing A in f64 already moves sigma_3 by ~1e-16 ||A||, so the attainable
+        // relative accuracy is ~1e-15 / s3
+        let tol = 1e-12f64.max(1e-15 / s3);
+        assert!((k - exact).abs() < tol * exact, "s3={} K={} exact={}", s3, k, exact);
     }
 }
 
@@ -115,6 +118,12 @@ fn similarity_transforms_keep_k_and_dihedrals() {
     }
 }
 
+/// The extreme dihedral angles of tets with K <= 5, from an independent pattern search
+/// (tests/data/dihedral_extremes.py): 16.0989 and 148.4137 degrees. The paper's
+/// Table 1 quotes them rounded, as [16.1, 148.4].
+const K5_DIHEDRAL_MIN: f64 = 16.098933951056782;
+const K5_DIHEDRAL_MAX: f64 = 148.4136619034721;
+
 #[test]
 fn k_at_most_5_implies_dihedrals_within_16_1_and_148_4_degrees() {
     let mut rng = Rng(2013);
@@ -128,13 +137,15 @@ fn k_at_most_5_implies_dihedrals_within_16_1_and_148_4_degrees() {
         let a = u * Matrix3::from_diagonal(&Vector3::new(s1, s2, s3)) * v.transpose();
         let p = tet_from_edges(&(a * regular_edges()));
         let k = aspect_ratio_distortion(&p, &regular_edges_inverse());
-        assert!(k <= 5.0 * (1.0 + 1e-9), "constructed K {} > 5", k);
+        assert!((k - 1.0 / s3).abs() <= 1e-12 / s3, "constructed K {} vs {}", k, 1.0 / s3);
         for d in dihedral_angles(&p) {
             lo = lo.min(d);
             hi = hi.max(d);
         }
     }
-    assert!(lo >= 16.1 && hi <= 148.4, "dihedral range [{}, {}]", lo, hi);
+    assert!(lo >= K5_DIHEDRAL_MIN - 1e-9 && hi <= K5_DIHEDRAL_MAX + 1e-9, "dihedral range [{}, {}]", lo, hi);
+    // the paper's rounded [16.1, 148.4] holds to within 0.0011 and 0.014 degrees
+    assert!(lo > 16.1 - 0.0011 && hi < 148.4 + 0.014);
     // the bound is nearly tight: the sampled extremes come close to it
-    assert!(lo < 17.5 && hi > 146.0, "sampled range [{}, {}] suspiciously narrow", lo, hi);
+    assert!(lo < 16.2 && hi > 148.0, "sampled range [{}, {}] suspiciously narrow", lo, hi);
 }
