@@ -114,6 +114,10 @@ pub struct ImproveArgs {
     /// Append the Table-1 row of this run to this CSV file (created with a header).
     #[arg(long, value_name = "CSV")]
     pub report: Option<PathBuf>,
+    /// Write one CSV row per iteration here: Dist, max K, tets over K, inverted, seconds
+    /// spent in the SSVD, QP assembly and solver, QP status and size.
+    #[arg(long, value_name = "CSV")]
+    pub log: Option<PathBuf>,
     /// When the bound is not reached, write the best flip-free iterate here anyway
     /// (it is NOT certified; the exit code stays 3).
     #[arg(long, value_name = "FILE")]

@@ -97,6 +97,7 @@ fn quality_cmd(args: &QualityArgs) -> Result<()> {
 /// `tetbound improve`: project, certify, and write the mesh only when certified.
 fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&Some(args.output.clone()), &args.best])?;
+    refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&args.report, &args.log])?;
     if !(args.margin >= 0.0 && args.margin < 0.5) {
         return Err(Error::Usage(format!("--margin {} must lie in [0, 0.5)", args.margin)));
     }
@@ -113,16 +114,21 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
         },
     };
     let quiet = args.quiet;
-    if !quiet {
-        eprintln!("{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}", "iter", "Dist", "max K", "over K", "inverted", "seconds");
-    }
     let run = improve::improve(&mesh, &topo, &settings, |it| {
         if !quiet {
+            if it.n == 1 {
+                eprintln!("{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}", "iter", "Dist", "max K", "over K", "inverted", "seconds");
+            }
             let c = &it.certificate;
             eprintln!("{:>4}  {:>10.3e}  {:>12.6}  {:>8}  {:>8}  {:>8.2}", it.n, it.dist, c.max_k, c.over_bound, c.inverted, it.seconds);
         }
     })?;
     let mode = format!("{:?}", boundary).to_lowercase();
+    if let Some(log) = &args.log {
+        let name = report::mesh_name(&args.input);
+        let rows: Vec<_> = run.outcome.history.iter().map(|it| report::IterationRow::new(&name, it)).collect();
+        io::write_atomic(log, |w| report::write_csv(w, &rows))?;
+    }
     if let Some(r) = &args.report {
         report::append_csv(r, &[report::ImproveRow::new(&report::mesh_name(&args.input), &run, args.k, &mode)])?;
     }

@@ -230,3 +230,46 @@ pub fn append_csv<T: Serialize>(path: &Path, rows: &[T]) -> crate::Result<()> {
         w.write_all(body)
     })
 }
+
+/// One row of `tetbound improve --log`: what one iteration of Algorithm 1 measured,
+/// with the time split per phase and the QP's size.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct IterationRow<'a> {
+    pub mesh: &'a str,
+    pub iteration: usize,
+    /// Dist(Psi^n, Psi^{n-1}).
+    pub dist: f64,
+    pub max_k: f64,
+    pub tets_over_bound: usize,
+    pub inverted: usize,
+    pub ssvd_seconds: f64,
+    pub assembly_seconds: f64,
+    pub solve_seconds: f64,
+    pub seconds: f64,
+    pub qp_status: String,
+    pub qp_iterations: u32,
+    pub qp_unknowns: usize,
+    pub qp_rows: usize,
+}
+
+impl<'a> IterationRow<'a> {
+    /// The row of iteration `it` on mesh `mesh`.
+    pub fn new(mesh: &'a str, it: &crate::projection::Iteration) -> IterationRow<'a> {
+        IterationRow {
+            mesh,
+            iteration: it.n,
+            dist: it.dist,
+            max_k: it.certificate.max_k,
+            tets_over_bound: it.certificate.over_bound,
+            inverted: it.certificate.inverted,
+            ssvd_seconds: it.ssvd_seconds,
+            assembly_seconds: it.assembly_seconds,
+            solve_seconds: it.solve_seconds,
+            seconds: it.seconds,
+            qp_status: format!("{:?}", it.qp_status),
+            qp_iterations: it.qp_iterations,
+            qp_unknowns: it.qp_unknowns,
+            qp_rows: it.qp_rows,
+        }
+    }
+}

@@ -1,0 +1,161 @@
+//! The projection engine on real meshes: free boundary to K = 5, pinned boundary above
+//! its floor, quadratic convergence, determinism across thread counts, and quick,
+//! honest failure on infeasible requests. Every certificate here is re-checked with
+//! an independent computation (the signed SVD of P R^-1), not the engine's own.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+use tetbound::boundary::BoundaryMode;
+use tetbound::improve::{improve, ImproveSettings};
+use tetbound::linalg::ssvd::ssvd;
+use tetbound::mesh::Mesh;
+use tetbound::projection::{Ending, Settings};
+use tetbound::quality::{dihedral_angles, edge_matrix, regular_edges_inverse};
+use tetbound::{io, Error};
+
+/// Extreme dihedral angles of K <= 5 tets (see tests/quality_closed_forms.rs).
+const K5_DIHEDRAL_MIN: f64 = 16.098933951056782;
+const K5_DIHEDRAL_MAX: f64 = 148.4136619034721;
+
+fn settings(k: f64, boundary: BoundaryMode) -> ImproveSettings {
+    ImproveSettings { boundary, projection: Settings { k, ..Default::default() } }
+}
+
+/// Max K over tets by the signed SVD (independent of the certificate's formula), and
+/// the number of tets with det <= 0.
+fn independent_k(mesh: &Mesh) -> (f64, usize) {
+    let r = regular_edges_inverse();
+    let mut worst: f64 = 1.0;
+    let mut inverted = 0;
+    for t in 0..mesh.tets.len() {
+        let p = edge_matrix(&mesh.tet_points(t));
+        if !(p.determinant() > 0.0) {
+            inverted += 1;
+        }
+        let s = ssvd(&(p * r)).sigma;
+        worst = worst.max(if s[2] > 0.0 { s[0] / s[2] } else { f64::INFINITY });
+    }
+    (worst, inverted)
+}
+
+/// Asserts a certified output really is: K <= bound, no inversion, same connectivity.
+fn assert_certified(input: &Mesh, output: &Mesh, bound: f64) {
+    assert_eq!(input.tets, output.tets, "connectivity changed");
+    assert_eq!(input.regions, output.regions);
+    assert_eq!(input.faces, output.faces);
+    let (k, inverted) = independent_k(output);
+    assert_eq!(inverted, 0);
+    assert!(k <= bound * (1.0 + 1e-12), "independent max K {} > {}", k, bound);
+}
+
+#[test]
+fn free_boundary_tetgen_hand_reaches_k5_with_quadratic_convergence() {
+    let prefix = common::tetgen_mesh("hand", "pq1.2Y", "engine_hand_free");
+    let mesh = io::read(&prefix, None).unwrap().mesh;
+    let topo = mesh.topology();
+    assert!(independent_k(&mesh).0 > 100.0, "the input should be poor");
+    let run = improve(&mesh, &topo, &settings(5.0, BoundaryMode::Free), |_| {}).unwrap();
+    assert_eq!(run.outcome.ending, Ending::Certified);
+    assert_certified(&mesh, &run.mesh, 5.0);
+    for t in 0..run.mesh.tets.len() {
+        for d in dihedral_angles(&run.mesh.tet_points(t)) {
+            assert!((K5_DIHEDRAL_MIN - 1e-9..=K5_DIHEDRAL_MAX + 1e-9).contains(&d), "dihedral {}", d);
+        }
+    }
+    let h: Vec<f64> = run.outcome.history.iter().map(|it| it.dist).collect();
+    assert!(h.len() <= 12, "{} iterations", h.len());
+    // order of convergence from the last three steps: log(d3/d2) / log(d2/d1) ~ 2
+    let n = h.len();
+    let order = (h[n - 1] / h[n - 2]).ln() / (h[n - 2] / h[n - 3]).ln();
+    assert!(order > 1.6, "order of convergence {} from Dist {:?}", order, h);
+    // the surface moved (the paper's free boundary) and the report says by how much
+    assert!(run.boundary_displacement > 0.0 && run.boundary_displacement < 0.5);
+}
+
+#[test]
+fn pinned_boundary_cgal_hand_reaches_a_bound_just_above_its_floor() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/hand-odt.mesh");
+    let mesh = io::read(&path, None).unwrap().mesh;
+    let topo = mesh.topology();
+    let run = improve(&mesh, &topo, &settings(16.0, BoundaryMode::Pin), |_| {}).unwrap();
+    assert!(run.floor.k > 15.0 && run.floor.k < 16.0, "floor {}", run.floor.k);
+    assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
+    assert_certified(&mesh, &run.mesh, 16.0);
+    let on = Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len());
+    for v in 0..mesh.vertices.len() {
+        if on[v] {
+            assert_eq!(mesh.vertices[v].map(f64::to_bits), run.mesh.vertices[v].map(f64::to_bits), "boundary vertex {} moved", v);
+        }
+    }
+}
+
+/// A unit cube as an OFF surface (12 outward triangles), for TetGen.
+const BOX_OFF: &str = "OFF\n8 12 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n\
+3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
+
+#[test]
+fn pinned_boundary_tetgen_box_reaches_k10_and_refuses_k5_up_front() {
+    let dir = common::scratch("engine_box");
+    let off = dir.join("box.off");
+    std::fs::write(&off, BOX_OFF).unwrap();
+    let ok = Command::new("tetgen").arg("-Qpq1.2a0.0005").arg(&off).status().expect("tetgen");
+    assert!(ok.success());
+    let mesh = io::read(&dir.join("box.1"), None).unwrap().mesh;
+    let topo = mesh.topology();
+    let run = improve(&mesh, &topo, &settings(10.0, BoundaryMode::Pin), |_| {}).unwrap();
+    assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
+    assert_certified(&mesh, &run.mesh, 10.0);
+    // below the floor: refused before any QP, naming the frozen tets and their worst K
+    let mut qps = 0;
+    match improve(&mesh, &topo, &settings(5.0, BoundaryMode::Pin), |_| qps += 1) {
+        Err(Error::NotReached(msg)) => assert!(msg.contains("floor") && msg.contains("tets"), "{}", msg),
+        other => panic!("expected a refusal, got {:?}", other.map(|r| r.outcome.ending)),
+    }
+    assert_eq!(qps, 0);
+}
+
+/// Runs the binary; returns (exit code, stderr).
+fn tetbound(args: &[&str]) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_tetbound")).args(args).output().unwrap();
+    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn same_output_bit_for_bit_with_one_and_two_threads() {
+    let dir = common::scratch("engine_threads");
+    let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/femur-default.mesh");
+    let mut outputs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.join(format!("out{}.mesh", threads));
+        let (code, err) = tetbound(&["--threads", threads, "improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "5", "-q"]);
+        assert_eq!(code, Some(0), "{}", err);
+        outputs.push(std::fs::read(&out).unwrap());
+    }
+    assert!(outputs[0] == outputs[1], "outputs differ between 1 and 2 threads");
+}
+
+#[test]
+fn infeasible_requests_fail_quickly_with_exit_3_and_no_output() {
+    let dir = common::scratch("engine_infeasible");
+    let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/hand-odt.mesh");
+    let out = dir.join("out.mesh");
+    let log = dir.join("log.csv");
+    let (code, err) = tetbound(&["improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "1.2", "-q", "--log", log.to_str().unwrap()]);
+    assert_eq!(code, Some(3), "{}", err);
+    assert!(err.contains("bound not reached"), "{}", err);
+    assert!(!out.exists(), "an uncertified mesh was written");
+    let iterations = std::fs::read_to_string(&log).unwrap().lines().count() - 1;
+    assert!(iterations <= 12, "gave up only after {} QPs", iterations);
+    // pinned with a floor above the bound: refused before any QP
+    let (code, err) = tetbound(&["improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "5", "--pin-boundary"]);
+    assert_eq!(code, Some(3));
+    assert!(err.contains("below the floor") && !err.contains("iter"), "{}", err);
+    assert!(!out.exists());
+    // --best writes the best iterate, still with exit code 3
+    let best = dir.join("best.vtk");
+    let (code, _) = tetbound(&["improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "1.2", "-q", "--best", best.to_str().unwrap()]);
+    assert_eq!(code, Some(3));
+    assert!(best.exists() && !out.exists());
+}
