@@ -22,6 +22,9 @@ pub struct Certificate {
     pub inverted: usize,
     /// The bound checked against.
     pub bound: f64,
+    /// Volume-weighted mean of det B_j (1 when the map keeps every reference volume;
+    /// near 0 when the map collapses).
+    pub volume_ratio: f64,
 }
 
 impl Certificate {
@@ -31,14 +34,14 @@ impl Certificate {
     }
 }
 
-/// Distortion and orientation of every tet's differential under `vertices`.
-pub fn per_tet(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference) -> Vec<(f64, bool)> {
+/// Distortion, orientation and det B_j of every tet's differential under `vertices`.
+pub fn per_tet(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference) -> Vec<(f64, bool, f64)> {
     tets.par_iter()
         .enumerate()
         .map(|(j, t)| {
             let p = edge_matrix(&t.map(|v| vertices[v as usize]));
             let b = p * reference.r_inv[j];
-            (condition_number(&b), !(p.determinant() > 0.0))
+            (condition_number(&b), !(p.determinant() > 0.0), b.determinant())
         })
         .collect()
 }
@@ -51,5 +54,6 @@ pub fn certify(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference, bou
         over_bound: t.iter().filter(|x| x.1 || !(x.0 <= bound)).count(),
         inverted: t.iter().filter(|x| x.1).count(),
         bound,
+        volume_ratio: t.iter().zip(&reference.weight).map(|(x, w)| x.2 * w).sum::<f64>() / reference.weight.iter().sum::<f64>(),
     }
 }

@@ -181,11 +181,20 @@ struct LoopState {
     best: Vec<Point>,
     best_certificate: Certificate,
     history: Vec<Iteration>,
+    /// The source map's volume ratio, against which collapse is judged.
+    source_volume: f64,
 }
 
 impl LoopState {
     fn new(source: &[Point], c: Certificate) -> LoopState {
-        LoopState { current: source.to_vec(), certificate: c, best: source.to_vec(), best_certificate: c, history: Vec::new() }
+        LoopState {
+            current: source.to_vec(),
+            certificate: c,
+            best: source.to_vec(),
+            best_certificate: c,
+            history: Vec::new(),
+            source_volume: c.volume_ratio.abs().max(f64::MIN_POSITIVE),
+        }
     }
 
     /// Makes `next` the current map and remembers the best flip-free iterate.
@@ -209,8 +218,12 @@ impl LoopState {
         if last.certificate.holds() && last.dist < s.dist_tolerance {
             return Some(Ending::Certified);
         }
-        if !last.certificate.max_k.is_finite() {
-            return Some(Ending::NotReached(format!("tets collapsed to zero volume at iteration {}", last.n)));
+        let v = last.certificate.volume_ratio / self.source_volume;
+        if !last.certificate.max_k.is_finite() || v < 0.01 {
+            return Some(Ending::NotReached(format!(
+                "the map is collapsing at iteration {} (volume down to {:.2e} of the input's, max K {:.4}): the bound is likely too small for this mesh",
+                last.n, v, last.certificate.max_k
+            )));
         }
         const PATIENCE: usize = 6;
         if h.len() >= PATIENCE {
