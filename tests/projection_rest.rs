@@ -1,0 +1,144 @@
+//! The engine in the paper's deformation setting (Sections 5.1, 5.5, Table 2): project
+//! the map f(x,y,z) = (x, y + x^2 sin(5 pi x), z + x^2 cos(5 pi x)) of a unit-cube tet
+//! mesh with K = 5, the rest mesh's own tets being the reference. Also the six-row
+//! variant of Algorithm 1.
+
+mod common;
+
+use std::process::Command;
+use tetbound::io;
+use tetbound::linalg::bounded::closest_bounded;
+use tetbound::linalg::ssvd::ssvd;
+use tetbound::mesh::Point;
+use tetbound::projection::qp::Constraints;
+use tetbound::projection::reference::Reference;
+use tetbound::projection::{project, Ending, Problem, Settings};
+use tetbound::quality::edge_matrix;
+
+const BOX_OFF: &str = "OFF\n8 12 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n\
+3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
+
+/// The paper's Table-2 map.
+fn f(p: &Point) -> Point {
+    let (x, y, z) = (p[0], p[1], p[2]);
+    let a = 5.0 * std::f64::consts::PI * x;
+    [x, y + x * x * a.sin(), z + x * x * a.cos()]
+}
+
+/// Max over tets of K(P_j(w) R_j^-1), by the signed SVD, and the inverted count.
+fn distortion(w: &[Point], rest: &[Point], tets: &[[u32; 4]]) -> (f64, usize) {
+    let mut worst: f64 = 1.0;
+    let mut inverted = 0;
+    for t in tets {
+        let p = edge_matrix(&t.map(|v| w[v as usize]));
+        let r = edge_matrix(&t.map(|v| rest[v as usize]));
+        let b = p * r.try_inverse().unwrap();
+        let s = ssvd(&b).sigma;
+        inverted += (b.determinant() <= 0.0) as usize;
+        worst = worst.max(if s[2] > 0.0 { s[0] / s[2] } else { f64::INFINITY });
+    }
+    (worst, inverted)
+}
+
+/// sqrt( sum_j |t_j| ||A_j - Pr(A_j)||^2 / sum_j |t_j| ): the volume-weighted distance of
+/// the source differentials A_j to their closest K-bounded matrices (Theorem 1).
+fn per_tet_lower_bound(w: &[Point], rest: &[Point], tets: &[[u32; 4]], k: f64) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for t in tets {
+        let r = edge_matrix(&t.map(|v| rest[v as usize]));
+        let a = edge_matrix(&t.map(|v| w[v as usize])) * r.try_inverse().unwrap();
+        let vol = r.determinant() / 6.0;
+        num += vol * (a - closest_bounded(&a, k)).norm_squared();
+        den += vol;
+    }
+    (num / den).sqrt()
+}
+
+fn cube_mesh(test: &str, volume: &str) -> tetbound::Mesh {
+    let dir = common::scratch(test);
+    let off = dir.join("box.off");
+    std::fs::write(&off, BOX_OFF).unwrap();
+    assert!(Command::new("tetgen").arg(format!("-Qpq1.2a{}", volume)).arg(&off).status().unwrap().success());
+    io::read(&dir.join("box.1"), None).unwrap().mesh
+}
+
+/// The unit cube as an n x n x n grid of cells, each split into the six Kuhn tets
+/// around its main diagonal (n = 4 gives the paper's smallest Table-2 mesh: 125
+/// vertices, 384 tets).
+fn grid_mesh(n: usize) -> tetbound::Mesh {
+    let id = |i: usize, j: usize, k: usize| (i + (n + 1) * (j + (n + 1) * k)) as u32;
+    let mut mesh = tetbound::Mesh::default();
+    for k in 0..=n {
+        for j in 0..=n {
+            for i in 0..=n {
+                mesh.vertices.push([i as f64 / n as f64, j as f64 / n as f64, k as f64 / n as f64]);
+            }
+        }
+    }
+    const PERMS: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                for perm in PERMS {
+                    let mut c = [i, j, k];
+                    let mut tet = [id(c[0], c[1], c[2]); 4];
+                    for (step, &axis) in perm.iter().enumerate() {
+                        c[axis] += 1;
+                        tet[step + 1] = id(c[0], c[1], c[2]);
+                    }
+                    if tetbound::quality::signed_volume(&tet.map(|v| mesh.vertices[v as usize])) < 0.0 {
+                        tet.swap(2, 3);
+                    }
+                    mesh.tets.push(tet);
+                }
+            }
+        }
+    }
+    mesh.vertex_refs = vec![0; mesh.vertices.len()];
+    mesh.regions = vec![0; mesh.tets.len()];
+    mesh
+}
+
+fn run(constraints: Constraints, n: usize) {
+    let mesh = grid_mesh(n);
+    let rest = mesh.vertices.clone();
+    let source: Vec<Point> = rest.iter().map(f).collect();
+    let (k_source, _) = distortion(&source, &rest, &mesh.tets);
+    assert!(k_source > 20.0, "the source map should be badly distorted (K {})", k_source);
+    let reference = Reference::rest(&rest, &mesh.tets).expect("rest tets are positive");
+    let pinned = vec![false; rest.len()];
+    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned };
+    let settings = Settings { k: 5.0, constraints, ..Default::default() };
+    let out = project(&problem, &source, &settings, |_| {});
+    assert_eq!(out.ending, Ending::Certified, "{:?}", out.ending);
+    let (k, inverted) = distortion(&out.vertices, &rest, &mesh.tets);
+    assert_eq!(inverted, 0);
+    assert!(k <= 5.0 * (1.0 + 1e-12), "independent K {}", k);
+    // Theorem 1 bounds Dist from below: no map is closer to the source than the
+    // per-tet closest K-bounded matrices; the projection should come within a small factor
+    let lower = per_tet_lower_bound(&source, &rest, &mesh.tets, 5.0);
+    assert!(out.dist_to_source >= lower * (1.0 - 1e-9), "Dist {} below the lower bound {}", out.dist_to_source, lower);
+    assert!(out.dist_to_source < 3.0 * lower, "Dist {} far above the lower bound {}", out.dist_to_source, lower);
+    assert!(out.history.len() <= 10, "{} iterations (the paper: 6)", out.history.len());
+}
+
+#[test]
+fn table2_map_on_a_unit_cube_projects_to_k5_single_constraint() {
+    run(Constraints::Single, 4);
+}
+
+#[test]
+fn table2_map_on_a_unit_cube_projects_to_k5_all_six_constraints() {
+    run(Constraints::All, 4);
+}
+
+#[test]
+fn an_already_bounded_map_is_certified_without_moving() {
+    let mesh = cube_mesh("rest_identity", "0.01");
+    let reference = Reference::rest(&mesh.vertices, &mesh.tets).unwrap();
+    let pinned = vec![false; mesh.vertices.len()];
+    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned };
+    let out = project(&problem, &mesh.vertices, &Settings::default(), |_| {});
+    assert_eq!(out.ending, Ending::Certified);
+    assert!(out.dist_to_source < 1e-6, "Dist {}", out.dist_to_source);
+}
