@@ -122,9 +122,20 @@ pub struct ImproveArgs {
     /// (it is NOT certified; the exit code stays 3).
     #[arg(long, value_name = "FILE")]
     pub best: Option<PathBuf>,
-    /// Give up after this many QPs.
-    #[arg(long, default_value_t = 30, value_name = "N")]
-    pub max_iterations: usize,
+    /// qp: Algorithm 1, one convex QP per iteration (quadratic convergence, the closest
+    /// result); fast: prefactored alternating projection with Anderson acceleration
+    /// (one sparse factorisation, then cheap iterations; for large meshes).
+    #[arg(long, value_enum, default_value_t = tetbound::improve::Method::Qp)]
+    pub method: tetbound::improve::Method,
+    /// fast method: the local step aims at this fraction of K.
+    #[arg(long, default_value_t = 0.95, value_name = "FRACTION")]
+    pub aim: f64,
+    /// fast method: Anderson acceleration window (0 = plain alternating projection).
+    #[arg(long, default_value_t = 5, value_name = "M")]
+    pub anderson: usize,
+    /// Give up after this many iterations (default: 30 QPs, or 3000 fast iterations).
+    #[arg(long, value_name = "N")]
+    pub max_iterations: Option<usize>,
     /// Per tet: only x1 <= K x3 (the paper's Section 4.5 choice) or all six x_k <= K x_l.
     #[arg(long, value_enum, default_value_t = tetbound::projection::qp::Constraints::Single)]
     pub constraints: tetbound::projection::qp::Constraints,

@@ -10,10 +10,23 @@ use crate::mesh::{Mesh, Topology};
 use crate::projection::{self, reference::Reference, Ending, Iteration, Outcome, Problem};
 use crate::quality::{self, Summary};
 
+/// Which projection runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Algorithm 1: one convex QP per iteration (closest result, quadratic convergence).
+    Qp,
+    /// Prefactored alternating projection with Anderson acceleration (fast on large meshes).
+    Fast,
+}
+
 /// What to improve towards.
 #[derive(Clone, Debug)]
 pub struct ImproveSettings {
     pub boundary: BoundaryMode,
+    pub method: Method,
+    /// Settings of the fast method.
+    pub fast: projection::fast::FastSettings,
     /// The projection's settings; `projection.k` is the bound K.
     pub projection: projection::Settings,
 }
@@ -56,7 +69,10 @@ pub fn improve(mesh: &Mesh, topo: &Topology, settings: &ImproveSettings, progres
     check_floor(&floor, k)?;
     let reference = Reference::regular(mesh);
     let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned };
-    let outcome = projection::project(&problem, &mesh.vertices, &settings.projection, progress);
+    let outcome = match settings.method {
+        Method::Qp => projection::project(&problem, &mesh.vertices, &settings.projection, progress),
+        Method::Fast => projection::fast::project_fast(&problem, &mesh.vertices, &settings.projection, &settings.fast, progress),
+    };
     let mut out = mesh.clone();
     out.vertices = outcome.vertices.clone();
     let after = quality::summarize(&quality::mesh_quality(&out));

@@ -98,21 +98,24 @@ fn quality_cmd(args: &QualityArgs) -> Result<()> {
 fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&Some(args.output.clone()), &args.best])?;
     refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&args.report, &args.log])?;
+    if !(args.aim >= 0.5 && args.aim <= 1.0) {
+        return Err(Error::Usage(format!("--aim {} must lie in [0.5, 1]", args.aim)));
+    }
     if !(args.margin >= 0.0 && args.margin < 0.5) {
         return Err(Error::Usage(format!("--margin {} must lie in [0, 0.5)", args.margin)));
     }
     let (mesh, topo) = load(&args.input, args.from)?;
     let boundary = if args.pin_boundary { BoundaryMode::Pin } else { args.boundary };
-    let settings = ImproveSettings {
+    let mut settings = ImproveSettings {
         boundary,
-        projection: projection::Settings {
-            k: args.k,
-            margin: args.margin,
-            max_iterations: args.max_iterations,
-            constraints: args.constraints,
-            ..Default::default()
-        },
+        method: args.method,
+        fast: projection::fast::FastSettings { aim: args.aim, window: args.anderson, ..Default::default() },
+        projection: projection::Settings { k: args.k, margin: args.margin, constraints: args.constraints, ..Default::default() },
     };
+    if let Some(n) = args.max_iterations {
+        settings.projection.max_iterations = n;
+        settings.fast.max_iterations = n;
+    }
     let quiet = args.quiet;
     let run = improve::improve(&mesh, &topo, &settings, |it| {
         if !quiet {

@@ -13,6 +13,7 @@
 //! is then translated so the vertex centroid stays where it was.
 
 pub mod certificate;
+pub mod fast;
 pub mod qp;
 pub mod reference;
 pub mod solver;
@@ -153,8 +154,7 @@ pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut pro
             state.history.push(report);
             let why = match sol.status {
                 QpStatus::Infeasible => format!("the QP of iteration {} is infeasible: no map near the current one satisfies K <= {} (the bound may be too small, or pinned vertices forbid it)", n, settings.k),
-                QpStatus::Failed(s) => format!("the QP solver stopped at iteration {} with status {}", n, s),
-                _ => unreachable!(),
+                other => format!("the QP solver stopped at iteration {} with status {:?}; its iterate was not used", n, other),
             };
             return state.finish(Ending::NotReached(why), problem, source, &grads);
         }
@@ -233,11 +233,15 @@ impl LoopState {
             if flips_stay {
                 return Some(Ending::NotReached(format!("{} tets stay inverted after {} iterations", last.certificate.inverted, last.n)));
             }
-            let linear = recent.windows(2).all(|w| w[1].dist > 0.5 * w[0].dist) && !last.certificate.holds();
-            if linear {
+            // stalled: Dist shrinks only linearly and the count of tets over the bound
+            // has not reached a new low for PATIENCE iterations
+            let linear = recent.windows(2).all(|w| w[1].dist > 0.5 * w[0].dist);
+            let best_before = h[..h.len() - PATIENCE].iter().map(|r| r.certificate.over_bound).min().unwrap_or(usize::MAX);
+            let no_new_low = recent.iter().all(|r| r.certificate.over_bound >= best_before);
+            if linear && no_new_low && !last.certificate.holds() {
                 return Some(Ending::NotReached(format!(
-                    "stalled: Dist shrinks only linearly (last {:.3e}) with max K {:.4} and {} tets over the bound after {} iterations",
-                    last.dist, last.certificate.max_k, last.certificate.over_bound, last.n
+                    "stalled: Dist shrinks only linearly (last {:.3e}) and no fewer tets over the bound for {} iterations (max K {:.4}, {} over, {} inverted after {} iterations)",
+                    last.dist, PATIENCE, last.certificate.max_k, last.certificate.over_bound, last.certificate.inverted, last.n
                 )));
             }
         }
@@ -334,19 +338,25 @@ fn apply(current: &[Point], x: &[f64], u: &Unknowns, s: f64, recentre: bool) -> 
             None => *p,
         })
         .collect();
-    if recentre && !next.is_empty() {
-        let mut shift = [0.0; 3];
-        for (p, q) in current.iter().zip(&next) {
-            for k in 0..3 {
-                shift[k] += q[k] - p[k];
-            }
-        }
-        let m = next.len() as f64;
-        for p in next.iter_mut() {
-            for k in 0..3 {
-                p[k] -= shift[k] / m;
-            }
-        }
+    if recentre {
+        next = self::recentre(current, next);
     }
     next
+}
+
+/// `w` translated so that its vertex centroid equals that of `reference`.
+fn recentre(reference: &[Point], mut w: Vec<Point>) -> Vec<Point> {
+    let mut shift = [0.0; 3];
+    for (p, q) in reference.iter().zip(&w) {
+        for k in 0..3 {
+            shift[k] += q[k] - p[k];
+        }
+    }
+    let m = w.len().max(1) as f64;
+    for p in w.iter_mut() {
+        for k in 0..3 {
+            p[k] -= shift[k] / m;
+        }
+    }
+    w
 }

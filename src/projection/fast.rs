@@ -1,0 +1,475 @@
+//! The prefactored, accelerated alternating projection: a fast alternative to the QPs of
+//! Algorithm 1 for large meshes.
+//!
+//! The paper (Section 5.5) describes plain alternating projection (AP): per tet the
+//! closest K-bounded matrix T_j = Pr(B_j) by Theorem 1 (local step), then the map whose
+//! differentials are closest to the T_j (global step: a Poisson solve with the
+//! volume-weighted Laplacian L, the same for x, y and z, so it is factored once). Plain
+//! AP converges linearly and stalls just outside the bound. Two changes make it useful:
+//! - the local step projects onto a slightly stricter cone (K_aim = aim x K), so the
+//!   iterates enter the K cone instead of creeping towards it;
+//! - the fixed-point iteration w -> G(w) is accelerated (Anderson mixing over the last
+//!   few steps), safeguarded by the AP energy E(w) = sum_j |t_j| ||B_j - Pr(B_j)||^2,
+//!   which plain AP never increases: an accelerated step that raises E is rejected, the
+//!   plain step taken instead, and the history cleared.
+//! The loop stops as soon as the independent certificate holds at K.
+//!
+//! Only tets outside the aim cone contribute to the right-hand side of the global step
+//! (Pr(B_j) = B_j inside it), and a cheap Frobenius bound on K spares most tets the SSVD.
+
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{Mat, Side};
+use nalgebra::{Matrix3, Matrix4x3};
+use rayon::prelude::*;
+use std::time::Instant;
+
+use super::certificate::{certify, Certificate};
+use super::qp::Unknowns;
+use super::solver::QpStatus;
+use super::{dist, Ending, Iteration, LoopState, Outcome, Problem, Settings};
+use crate::linalg::bounded::project_ssvd;
+use crate::linalg::ssvd::ssvd;
+use crate::mesh::Point;
+
+/// Knobs of the accelerated alternating projection.
+#[derive(Clone, Debug)]
+pub struct FastSettings {
+    /// The local step projects onto K_aim = aim x K.
+    pub aim: f64,
+    /// Anderson window (0 = plain alternating projection).
+    pub window: usize,
+    /// Give up after this many global solves.
+    pub max_iterations: usize,
+}
+
+impl Default for FastSettings {
+    fn default() -> Self {
+        FastSettings { aim: 0.95, window: 5, max_iterations: 3000 }
+    }
+}
+
+/// The result of one local step on a map.
+struct Local {
+    /// AP energy E(w), volume-normalised.
+    energy: f64,
+    /// Per free unknown and coordinate: the global step's right-hand side.
+    rhs: Mat<f64>,
+    /// Tets projected (outside the aim cone).
+    projected: usize,
+    /// Tets over K or inverted, by the loop's own SSVD.
+    over: usize,
+    /// Inverted tets (det B_j <= 0).
+    inverted: usize,
+    /// Largest K by the loop's SSVD (tets screened by the Frobenius bound count with
+    /// that bound): for progress lines, not for the certificate.
+    max_k: f64,
+    /// Per tet: over K or inverted.
+    stubborn: Vec<bool>,
+}
+
+/// Per vertex, the (tet, corner) pairs that touch it, in tet order (a fixed order keeps
+/// the parallel gather deterministic).
+fn incidence(tets: &[[u32; 4]], n: usize) -> (Vec<usize>, Vec<(u32, u8)>) {
+    let mut start = vec![0usize; n + 1];
+    for t in tets {
+        for &v in t {
+            start[v as usize + 1] += 1;
+        }
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut entries = vec![(0u32, 0u8); start[n]];
+    for (j, t) in tets.iter().enumerate() {
+        for (c, &v) in t.iter().enumerate() {
+            entries[fill[v as usize]] = (j as u32, c as u8);
+            fill[v as usize] += 1;
+        }
+    }
+    (start, entries)
+}
+
+/// The engine's fixed data: gradient operators, weights, unknowns, the factored L.
+struct Global<'a> {
+    problem: &'a Problem<'a>,
+    grads: Vec<Matrix4x3<f64>>,
+    /// |t_j| / sum |t_j|.
+    weight: Vec<f64>,
+    unknowns: Unknowns,
+    /// Length scale: unknowns are displacements / scale.
+    scale: f64,
+    factor: faer::sparse::linalg::solvers::Llt<usize, f64>,
+    incidence: (Vec<usize>, Vec<(u32, u8)>),
+}
+
+impl<'a> Global<'a> {
+    /// Assembles and factors L_ff = sum_j w_j s^2 G_j G_j^T over the free vertices.
+    fn new(problem: &'a Problem<'a>, grads: Vec<Matrix4x3<f64>>, unknowns: Unknowns) -> Result<Self, String> {
+        let total: f64 = problem.reference.weight.iter().sum();
+        let weight: Vec<f64> = problem.reference.weight.iter().map(|w| w / total).collect();
+        let scale = (total / problem.tets.len().max(1) as f64).cbrt();
+        let triplets: Vec<Triplet<usize, usize, f64>> = problem
+            .tets
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(j, tet)| {
+                let (g, c, u) = (&grads[j], weight[j] * scale * scale, &unknowns);
+                let mut out = Vec::with_capacity(10);
+                for a in 0..4 {
+                    for b in 0..4 {
+                        if let (Some(ia), Some(ib)) = (u.index[tet[a] as usize], u.index[tet[b] as usize]) {
+                            if ia >= ib {
+                                out.push(Triplet::new(ia as usize, ib as usize, c * g.row(a).dot(&g.row(b))));
+                            }
+                        }
+                    }
+                }
+                out.into_iter()
+            })
+            .collect();
+        let n = unknowns.count;
+        // sequential factorisation and solves: the same bits whatever the thread count
+        faer::set_global_parallelism(faer::Par::Seq);
+        let l = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets).map_err(|e| format!("{:?}", e))?;
+        let factor = l.sp_cholesky(Side::Lower).map_err(|e| format!("the Laplacian is not positive definite: {:?}", e))?;
+        let incidence = incidence(problem.tets, problem.pinned.len());
+        Ok(Global { problem, grads, weight, unknowns, scale, factor, incidence })
+    }
+
+    /// The local step on map `w`: Pr onto each tet's K_aim (`aim[j]` x K) where needed,
+    /// the energy, the rhs.
+    fn local(&self, w: &[Point], k: f64, aim: &[f64]) -> Local {
+        let tets = self.problem.tets;
+        // per tet: the correction C_j = T_j - B_j (None inside the aim cone), K estimate, det
+        let per_tet: Vec<(Option<Matrix3<f64>>, f64, f64)> = tets
+            .par_iter()
+            .zip(self.grads.par_iter())
+            .zip(aim.par_iter())
+            .map(|((t, g), a)| {
+                let b = nalgebra::Matrix3x4::from_fn(|r, c| w[t[c] as usize][r]) * g;
+                local_projection(&b, a * k)
+            })
+            .collect();
+        let energy: f64 = per_tet.iter().zip(&self.weight).map(|((c, _, _), wt)| c.map_or(0.0, |c| wt * c.norm_squared())).sum();
+        let projected = per_tet.iter().filter(|p| p.0.is_some()).count();
+        let over = per_tet.iter().filter(|p| !(p.2 > 0.0) || !(p.1 <= k)).count();
+        let inverted = per_tet.iter().filter(|p| !(p.2 > 0.0)).count();
+        let max_k = per_tet.iter().map(|p| p.1).fold(1.0, f64::max);
+        let stubborn = per_tet.iter().map(|p| !(p.2 > 0.0) || !(p.1 <= k)).collect();
+        Local { energy, rhs: self.rhs(&per_tet), projected, over, inverted, max_k, stubborn }
+    }
+
+    /// rhs_v,k = sum over tets j at v of w_j s (G_j C_j^T)_{corner(v), k}, gathered in a
+    /// fixed order per vertex.
+    fn rhs(&self, per_tet: &[(Option<Matrix3<f64>>, f64, f64)]) -> Mat<f64> {
+        let (start, entries) = &self.incidence;
+        let n = self.unknowns.count;
+        let rows: Vec<(usize, [f64; 3])> = (0..self.problem.pinned.len())
+            .into_par_iter()
+            .filter_map(|v| {
+                let i = self.unknowns.index[v]? as usize;
+                let mut acc = [0.0; 3];
+                for &(j, c) in &entries[start[v]..start[v + 1]] {
+                    if let Some(cj) = &per_tet[j as usize].0 {
+                        let g = self.grads[j as usize].row(c as usize);
+                        let f = self.weight[j as usize] * self.scale;
+                        for (k, a) in acc.iter_mut().enumerate() {
+                            *a += f * (g * cj.row(k).transpose())[0];
+                        }
+                    }
+                }
+                Some((i, acc))
+            })
+            .collect();
+        Mat::from_fn(n, 3, |i, k| rows[i].1[k])
+    }
+
+    /// The global step from `w` with right-hand side `rhs`: w + s L^-1 rhs on the free vertices.
+    fn step(&self, w: &[Point], mut rhs: Mat<f64>) -> Vec<Point> {
+        self.factor.solve_in_place(rhs.as_mut());
+        w.iter()
+            .zip(&self.unknowns.index)
+            .map(|(p, i)| match i {
+                Some(i) => std::array::from_fn(|k| p[k] + self.scale * rhs[(*i as usize, k)]),
+                None => *p,
+            })
+            .collect()
+    }
+}
+
+/// For one differential B: the correction Pr_{K_aim}(B) - B when B lies outside the aim
+/// cone (or is inverted), else None; an estimate of K(B) (exact when the SSVD was
+/// needed, else an upper bound below K_aim); and det B.
+fn local_projection(b: &Matrix3<f64>, k_aim: f64) -> (Option<Matrix3<f64>>, f64, f64) {
+    let det = b.determinant();
+    if det > 0.0 {
+        // K <= ||B||_F ||cof B||_F / det: when this bound is inside the aim cone, so is B
+        let bound = b.norm() * crate::quality::cofactor(b).norm() / det;
+        if bound <= k_aim {
+            return (None, bound, det);
+        }
+    }
+    let s = ssvd(b);
+    let k_b = if s.sigma[2] > 0.0 { s.sigma[0] / s.sigma[2] } else { f64::INFINITY };
+    if k_b <= k_aim {
+        return (None, k_b, det);
+    }
+    (Some(project_ssvd(&s, k_aim) - b), k_b, det)
+}
+
+/// Anderson mixing over the last `window` fixed-point steps x -> g(x) with residual
+/// f = g - x (type II, least squares on residual differences).
+struct Anderson {
+    window: usize,
+    xs: Vec<Vec<f64>>,
+    gs: Vec<Vec<f64>>,
+}
+
+impl Anderson {
+    fn new(window: usize) -> Anderson {
+        Anderson { window, xs: Vec::new(), gs: Vec::new() }
+    }
+
+    fn clear(&mut self) {
+        self.xs.clear();
+        self.gs.clear();
+    }
+
+    /// Records the step x -> g and returns the mixed next iterate (g itself while the
+    /// history is too short).
+    fn mix(&mut self, x: Vec<f64>, g: Vec<f64>) -> Vec<f64> {
+        self.xs.push(x);
+        self.gs.push(g);
+        if self.xs.len() > self.window + 1 {
+            self.xs.remove(0);
+            self.gs.remove(0);
+        }
+        let m = self.xs.len() - 1;
+        let last = self.gs[m].clone();
+        if m == 0 {
+            return last;
+        }
+        let f: Vec<Vec<f64>> = (0..=m).map(|i| sub(&self.gs[i], &self.xs[i])).collect();
+        let df: Vec<Vec<f64>> = (0..m).map(|i| sub(&f[i + 1], &f[i])).collect();
+        let gamma = match least_squares(&df, &f[m]) {
+            Some(g) => g,
+            None => return last,
+        };
+        let mut next = last;
+        for (i, gi) in gamma.iter().enumerate() {
+            for (n, (a, b)) in next.iter_mut().zip(self.gs[i + 1].iter().zip(&self.gs[i])) {
+                *n -= gi * (a - b);
+            }
+        }
+        next
+    }
+}
+
+fn sub(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x - y).collect()
+}
+
+/// argmin_gamma || f - sum_i gamma_i df_i || by regularised normal equations (m <= 10).
+fn least_squares(df: &[Vec<f64>], f: &[f64]) -> Option<Vec<f64>> {
+    let m = df.len();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let mut a = nalgebra::DMatrix::<f64>::from_fn(m, m, |i, j| dot(&df[i], &df[j]));
+    let trace = a.trace();
+    if !(trace > 0.0) {
+        return None;
+    }
+    for i in 0..m {
+        a[(i, i)] += 1e-10 * trace;
+    }
+    let rhs = nalgebra::DVector::<f64>::from_fn(m, |i, _| dot(&df[i], f));
+    let sol = a.cholesky()?.solve(&rhs);
+    sol.iter().all(|x| x.is_finite()).then(|| sol.iter().copied().collect())
+}
+
+/// The free unknowns of a map, flattened (vertex-major, xyz).
+fn flatten(w: &[Point], u: &Unknowns) -> Vec<f64> {
+    w.iter().zip(&u.index).filter(|(_, i)| i.is_some()).flat_map(|(p, _)| p.iter().copied()).collect()
+}
+
+/// A map from `base` with its free vertices replaced by `x`.
+fn unflatten(base: &[Point], x: &[f64], u: &Unknowns) -> Vec<Point> {
+    let mut next = base.to_vec();
+    for (v, i) in u.index.iter().enumerate() {
+        if let Some(i) = i {
+            let i = *i as usize;
+            next[v] = [x[3 * i], x[3 * i + 1], x[3 * i + 2]];
+        }
+    }
+    next
+}
+
+/// Every this many iterations, when few tets remain over the bound, try to finish with
+/// Algorithm 1 restricted to their neighbourhood.
+const FINISH_EVERY: usize = 50;
+
+/// "Few tets": at most this many remain over the bound.
+fn finish_limit(tets: usize) -> usize {
+    (tets / 500).max(50)
+}
+
+/// Algorithm 1 on the neighbourhood of the `stubborn` tets (their vertices and two
+/// rings of neighbours; everything else held fixed), from the map `w`. The QPs are
+/// small, and they converge where alternating projection creeps. Returns the new map
+/// when that local projection is certified (the certificate covers every tet).
+fn finish_locally(problem: &Problem, w: &[Point], stubborn: &[bool], settings: &Settings) -> Option<Vec<Point>> {
+    let n = problem.pinned.len();
+    let mut free = vec![false; n];
+    for (t, &s) in problem.tets.iter().zip(stubborn) {
+        if s {
+            t.iter().for_each(|&v| free[v as usize] = true);
+        }
+    }
+    for _ in 0..FINISH_RINGS {
+        let grow: Vec<bool> = problem.tets.iter().map(|t| t.iter().any(|&v| free[v as usize])).collect();
+        for (t, g) in problem.tets.iter().zip(grow) {
+            if g {
+                t.iter().for_each(|&v| free[v as usize] = true);
+            }
+        }
+    }
+    let fixed: Vec<bool> = (0..n).map(|v| problem.pinned[v] || !free[v]).collect();
+    let sub = Problem { tets: problem.tets, reference: problem.reference, pinned: &fixed };
+    let out = super::project(&sub, w, settings, |_| {});
+    if std::env::var_os("TETBOUND_DEBUG").is_some() {
+        let last = out.history.last().map(|h| (h.certificate.max_k, h.certificate.over_bound, h.certificate.inverted));
+        eprintln!("local finish: {} free vertices, {} QPs, {:?}, last {:?}", fixed.iter().filter(|f| !**f).count(), out.history.len(), out.ending, last);
+    }
+    (out.ending == Ending::Certified).then_some(out.vertices)
+}
+
+/// Rings of neighbours around the stubborn tets that the local finish may move.
+const FINISH_RINGS: usize = 2;
+
+/// Every this many iterations, tets still over the bound get a stricter aim.
+const TIGHTEN_EVERY: usize = 10;
+
+/// Continuation for the few tets that stay outside the bound: their aim shrinks by 3%
+/// (down to 0.5 K). Returns whether any aim changed.
+fn tighten(aim: &mut [f64], stubborn: &[bool]) -> bool {
+    let mut changed = false;
+    for (a, &s) in aim.iter_mut().zip(stubborn) {
+        if s && *a > 0.5 {
+            *a = (*a * 0.97).max(0.5);
+            changed = true;
+        }
+    }
+    changed
+}
+
+/// Projects `source` onto the K-bounded maps by accelerated alternating projection.
+/// Same contract as `project`: the ending is Certified only if the independent
+/// certificate holds at `settings.k` on the returned vertices.
+pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fast: &FastSettings, mut progress: impl FnMut(&Iteration)) -> Outcome {
+    let setup = Instant::now();
+    let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(super::qp::gradient_operator).collect();
+    let unknowns = Unknowns::new(&super::gauge(problem.tets, problem.pinned));
+    let free_gauge = !problem.pinned.iter().any(|&p| p);
+    let k = settings.k;
+    let mut aim = vec![fast.aim.clamp(0.5, 1.0); problem.tets.len()];
+    let mut state = LoopState::new(source, certify(source, problem.tets, problem.reference, k));
+    let global = match Global::new(problem, grads.clone(), unknowns.clone()) {
+        Ok(g) => g,
+        Err(e) => return state.finish(Ending::NotReached(format!("cannot factor the Laplacian: {}", e)), problem, source, &grads),
+    };
+    let setup_seconds = setup.elapsed().as_secs_f64();
+    let mut anderson = Anderson::new(fast.window);
+    let mut w = source.to_vec();
+    let mut local = global.local(&w, k, &aim);
+    let mut accepted_energy = local.energy;
+    let mut best_energy = f64::INFINITY;
+    let mut since_progress = 0;
+    for n in 1..=fast.max_iterations {
+        let start = Instant::now();
+        if local.over == 0 {
+            let c = certify(&w, problem.tets, problem.reference, k);
+            if c.holds() {
+                let w = if free_gauge { super::recentre(source, w) } else { w };
+                let c = certify(&w, problem.tets, problem.reference, k);
+                state.certificate = c;
+                state.current = w;
+                let ending = if c.holds() { Ending::Certified } else { Ending::NotReached("the recentred map failed its certificate".into()) };
+                return state.finish(ending, problem, source, &grads);
+            }
+        }
+        let t = Instant::now();
+        let plain = global.step(&w, local.rhs);
+        let solve_seconds = t.elapsed().as_secs_f64();
+        let mixed = unflatten(&w, &anderson.mix(flatten(&w, &unknowns), flatten(&plain, &unknowns)), &unknowns);
+        let mut next_local = global.local(&mixed, k, &aim);
+        let mut next = mixed;
+        if next_local.energy > accepted_energy {
+            anderson.clear();
+            next_local = global.local(&plain, k, &aim);
+            next = plain;
+        }
+        accepted_energy = next_local.energy;
+        let measured = Certificate {
+            max_k: next_local.max_k,
+            over_bound: next_local.over,
+            inverted: next_local.inverted,
+            bound: k,
+            volume_ratio: f64::NAN,
+        };
+        let report = Iteration {
+            n,
+            dist: dist(&w, &next, problem.tets, &grads, &problem.reference.weight),
+            certificate: measured,
+            ssvd_seconds: 0.0,
+            assembly_seconds: if n == 1 { setup_seconds } else { 0.0 },
+            solve_seconds,
+            seconds: start.elapsed().as_secs_f64() + if n == 1 { setup_seconds } else { 0.0 },
+            qp_status: QpStatus::Solved,
+            qp_iterations: 0,
+            qp_unknowns: 3 * unknowns.count,
+            qp_rows: next_local.projected,
+        };
+        progress(&report);
+        state.advance(next.clone(), report);
+        w = next;
+        local = next_local;
+        if local.energy < 0.999 * best_energy {
+            best_energy = local.energy;
+            since_progress = 0;
+        } else {
+            since_progress += 1;
+        }
+        if local.over > 0 && local.over <= finish_limit(problem.tets.len()) && n % FINISH_EVERY == 0 {
+            if let Some(done) = finish_locally(problem, &w, &local.stubborn, settings) {
+                let done = if free_gauge { super::recentre(source, done) } else { done };
+                let c = certify(&done, problem.tets, problem.reference, k);
+                if c.holds() {
+                    state.certificate = c;
+                    state.current = done;
+                    return state.finish(Ending::Certified, problem, source, &grads);
+                }
+            }
+        }
+        if n % TIGHTEN_EVERY == 0 && tighten(&mut aim, &local.stubborn) {
+            // a new target map: the old history and energy no longer apply
+            anderson.clear();
+            local = global.local(&w, k, &aim);
+            accepted_energy = local.energy;
+            best_energy = local.energy;
+            since_progress = 0;
+        }
+        if since_progress >= 200 {
+            let c = state.certificate;
+            return state.finish(
+                Ending::NotReached(format!("stalled: the projection energy stopped decreasing after {} iterations (max K {:.4}, {} tets over the bound, {} inverted)", n, c.max_k, c.over_bound, c.inverted)),
+                problem,
+                source,
+                &grads,
+            );
+        }
+    }
+    let c = state.certificate;
+    let why = format!("{} iterations reached without a certified map (max K {:.4}, {} tets over the bound, {} inverted)", fast.max_iterations, c.max_k, c.over_bound, c.inverted);
+    state.finish(Ending::NotReached(why), problem, source, &grads)
+}
