@@ -127,6 +127,10 @@ pub struct ImproveArgs {
     /// (one sparse factorisation, then cheap iterations; for large meshes).
     #[arg(long, value_enum, default_value_t = tetbound::improve::Method::Qp)]
     pub method: tetbound::improve::Method,
+    /// fast method: finish with one Algorithm-1 QP that pulls the certified result back
+    /// towards the input (closer result, at the cost of one full QP).
+    #[arg(long)]
+    pub finish: bool,
     /// fast method: the local step aims at this fraction of K.
     #[arg(long, default_value_t = 0.95, value_name = "FRACTION")]
     pub aim: f64,

@@ -27,6 +27,9 @@ pub struct ImproveSettings {
     pub method: Method,
     /// Settings of the fast method.
     pub fast: projection::fast::FastSettings,
+    /// After the fast method, one Algorithm-1 QP that pulls the certified map back
+    /// towards the input (kept only if it is certified too).
+    pub finish: bool,
     /// The projection's settings; `projection.k` is the bound K.
     pub projection: projection::Settings,
 }
@@ -69,10 +72,13 @@ pub fn improve(mesh: &Mesh, topo: &Topology, settings: &ImproveSettings, progres
     check_floor(&floor, k)?;
     let reference = Reference::regular(mesh);
     let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned };
-    let outcome = match settings.method {
+    let mut outcome = match settings.method {
         Method::Qp => projection::project(&problem, &mesh.vertices, &settings.projection, progress),
         Method::Fast => projection::fast::project_fast(&problem, &mesh.vertices, &settings.projection, &settings.fast, progress),
     };
+    if settings.finish && settings.method == Method::Fast && outcome.ending == Ending::Certified {
+        finish(&problem, &mesh.vertices, &settings.projection, &mut outcome);
+    }
     let mut out = mesh.clone();
     out.vertices = outcome.vertices.clone();
     let after = quality::summarize(&quality::mesh_quality(&out));
@@ -86,6 +92,20 @@ pub fn improve(mesh: &Mesh, topo: &Topology, settings: &ImproveSettings, progres
         outcome,
         seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Pulls a certified fast result back towards the input: one pull-back QP, then
+/// Algorithm 1 from there; the result replaces the fast one only if it is certified and
+/// closer to the input.
+fn finish(problem: &Problem, input: &[crate::mesh::Point], settings: &projection::Settings, outcome: &mut Outcome) {
+    let Some(start) = projection::pull_back(problem, input, &outcome.vertices, settings) else { return };
+    let polished = projection::project(problem, &start, settings, |_| {});
+    let d = projection::map_dist(problem, input, &polished.vertices);
+    if polished.ending == Ending::Certified && d < outcome.dist_to_source {
+        outcome.vertices = polished.vertices;
+        outcome.dist_to_source = d;
+        outcome.history.extend(polished.history);
+    }
 }
 
 /// Refuses a bound below the floor set by frozen tets.

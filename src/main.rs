@@ -109,6 +109,7 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     let mut settings = ImproveSettings {
         boundary,
         method: args.method,
+        finish: args.finish,
         fast: projection::fast::FastSettings { aim: args.aim, window: args.anderson, ..Default::default() },
         projection: projection::Settings { k: args.k, margin: args.margin, constraints: args.constraints, ..Default::default() },
     };

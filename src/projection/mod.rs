@@ -134,7 +134,7 @@ pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut pro
         let t = Instant::now();
         let (a, rhs, _) = qp::constraints(problem.tets, &grads, &svd, &unknowns, aim, settings.constraints, scale);
         let assembly_seconds = t.elapsed().as_secs_f64();
-        let sol = solver::solve(&hessian, &a, &rhs, &settings.qp);
+        let sol = solver::solve(&hessian, &[], &a, &rhs, &settings.qp);
         let mut report = Iteration {
             n,
             dist: f64::NAN,
@@ -359,4 +359,38 @@ fn recentre(reference: &[Point], mut w: Vec<Point>) -> Vec<Point> {
         }
     }
     w
+}
+
+/// The first step of the "finish" of a fast result (Section 5.5's remedy for
+/// alternating projection straying from the source): one QP whose objective is Dist to
+/// the source map rather than to the current one, with Algorithm 1's rows linearised at
+/// the current (certified) map. The step is long, so its result is near the bound but
+/// not certified: Algorithm 1 (`project`) from it finishes the job. None when the
+/// solver fails.
+pub fn pull_back(problem: &Problem, source: &[Point], current: &[Point], settings: &Settings) -> Option<Vec<Point>> {
+    let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(qp::gradient_operator).collect();
+    let fixed = gauge(problem.tets, problem.pinned);
+    let unknowns = Unknowns::new(&fixed);
+    let scale = (problem.reference.weight.iter().sum::<f64>() / problem.tets.len().max(1) as f64).cbrt();
+    let hessian = qp::hessian(problem.tets, &grads, &problem.reference.weight, &unknowns, scale);
+    let q = qp::linear_term(problem.tets, &grads, &problem.reference.weight, &unknowns, scale, source, current);
+    let svd = ssvd_all(&differentials(current, problem.tets, &grads));
+    let aim = settings.k * (1.0 - settings.margin);
+    let (a, rhs, _) = qp::constraints(problem.tets, &grads, &svd, &unknowns, aim, settings.constraints, scale);
+    let sol = solver::solve(&hessian, &q, &a, &rhs, &settings.qp);
+    if !sol.status.usable() {
+        return None;
+    }
+    let free_gauge = !problem.pinned.iter().any(|&p| p);
+    let mut next = apply(current, &sol.x, &unknowns, scale, false);
+    if free_gauge {
+        next = recentre(source, next);
+    }
+    Some(next)
+}
+
+/// Dist between two maps of the same problem (volume-normalised, paper Section 3).
+pub fn map_dist(problem: &Problem, a: &[Point], b: &[Point]) -> f64 {
+    let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(qp::gradient_operator).collect();
+    dist(a, b, problem.tets, &grads, &problem.reference.weight)
 }

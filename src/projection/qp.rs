@@ -112,6 +112,36 @@ pub fn hessian(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], weight: &[f64], u: &
     csc_from_triplets(3 * u.count, 3 * u.count, local)
 }
 
+/// The linear term q for the objective Dist(Psi w, Phi)^2 with Phi = `target`, in the
+/// unknowns d / s around `current`: q = -(2 s / V) sum_j |t_j| G_j C_j^T per vertex and
+/// coordinate, C_j = B_j(target) - B_j(current). With it, `hessian` and `constraints`
+/// describe a QP that pulls `current` back towards `target`.
+pub fn linear_term(
+    tets: &[[u32; 4]],
+    grads: &[Matrix4x3<f64>],
+    weight: &[f64],
+    u: &Unknowns,
+    s: f64,
+    target: &[[f64; 3]],
+    current: &[[f64; 3]],
+) -> Vec<f64> {
+    let total: f64 = weight.iter().sum();
+    let n = u.count;
+    let mut q = vec![0.0; 3 * n];
+    for (j, t) in tets.iter().enumerate() {
+        let c = nalgebra::Matrix3x4::from_fn(|k, corner| target[t[corner] as usize][k] - current[t[corner] as usize][k]) * grads[j];
+        let gc = grads[j] * c.transpose(); // 4x3: corner x coordinate
+        for (corner, &v) in t.iter().enumerate() {
+            if let Some(i) = u.index[v as usize] {
+                for k in 0..3 {
+                    q[k * n + i as usize] -= 2.0 * s / total * weight[j] * gc[(corner, k)];
+                }
+            }
+        }
+    }
+    q
+}
+
 /// The (k, l) pairs x_k <= K x_l of each tet, 0-based.
 fn pairs(c: Constraints) -> &'static [(usize, usize)] {
     match c {

@@ -1,4 +1,4 @@
-//! The QP solver behind one small interface: min 1/2 x^T P x  s.t.  A x <= b, solved by
+//! The QP solver behind one small interface: min 1/2 x^T P x + q^T x  s.t.  A x <= b, solved by
 //! clarabel's interior-point method with its faer sparse factorisation.
 //!
 //! Settings that matter here (measured): tolerances near 1e-12 (the default 1e-8 leaves
@@ -55,8 +55,9 @@ pub struct QpSolution {
     pub seconds: f64,
 }
 
-/// Solves min 1/2 x^T P x subject to A x <= b (P upper triangular CSC).
-pub fn solve(p: &CscMatrix<f64>, a: &CscMatrix<f64>, b: &[f64], s: &QpSettings) -> QpSolution {
+/// Solves min 1/2 x^T P x + q^T x subject to A x <= b (P upper triangular CSC; q empty
+/// for zero).
+pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], s: &QpSettings) -> QpSolution {
     let start = Instant::now();
     let n = p.n;
     let settings = DefaultSettingsBuilder::default()
@@ -74,9 +75,15 @@ pub fn solve(p: &CscMatrix<f64>, a: &CscMatrix<f64>, b: &[f64], s: &QpSettings) 
         Ok(x) => x,
         Err(e) => return failed(n, format!("solver settings rejected: {}", e), start),
     };
-    let q = vec![0.0; n];
+    let zeros;
+    let q = if q.is_empty() {
+        zeros = vec![0.0; n];
+        &zeros[..]
+    } else {
+        q
+    };
     let cones = [NonnegativeConeT(b.len())];
-    let mut solver = match DefaultSolver::new(p, &q, a, b, &cones, settings) {
+    let mut solver = match DefaultSolver::new(p, q, a, b, &cones, settings) {
         Ok(x) => x,
         Err(e) => return failed(n, format!("solver setup failed: {:?}", e), start),
     };
