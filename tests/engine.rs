@@ -9,10 +9,9 @@ use std::path::Path;
 use std::process::Command;
 use tetbound::boundary::BoundaryMode;
 use tetbound::improve::{improve, ImproveSettings, Method};
-use tetbound::linalg::ssvd::ssvd;
 use tetbound::mesh::Mesh;
 use tetbound::projection::{Ending, Settings};
-use tetbound::quality::{dihedral_angles, edge_matrix, regular_edges_inverse};
+use tetbound::quality::dihedral_angles;
 use tetbound::{io, Error};
 
 /// Extreme dihedral angles of K <= 5 tets (see tests/quality_closed_forms.rs).
@@ -23,29 +22,13 @@ fn settings(k: f64, boundary: BoundaryMode) -> ImproveSettings {
     ImproveSettings { boundary, method: Method::Qp, fast: Default::default(), finish: false, projection: Settings { k, ..Default::default() } }
 }
 
-/// Max K over tets by the signed SVD (independent of the certificate's formula), and
-/// the number of tets with det <= 0.
-fn independent_k(mesh: &Mesh) -> (f64, usize) {
-    let r = regular_edges_inverse();
-    let mut worst: f64 = 1.0;
-    let mut inverted = 0;
-    for t in 0..mesh.tets.len() {
-        let p = edge_matrix(&mesh.tet_points(t));
-        if !(p.determinant() > 0.0) {
-            inverted += 1;
-        }
-        let s = ssvd(&(p * r)).sigma;
-        worst = worst.max(if s[2] > 0.0 { s[0] / s[2] } else { f64::INFINITY });
-    }
-    (worst, inverted)
-}
 
 /// Asserts a certified output really is: K <= bound, no inversion, same connectivity.
 fn assert_certified(input: &Mesh, output: &Mesh, bound: f64) {
     assert_eq!(input.tets, output.tets, "connectivity changed");
     assert_eq!(input.regions, output.regions);
     assert_eq!(input.faces, output.faces);
-    let (k, inverted) = independent_k(output);
+    let (k, inverted) = common::independent_k(output);
     assert_eq!(inverted, 0);
     assert!(k <= bound * (1.0 + 1e-12), "independent max K {} > {}", k, bound);
 }
@@ -55,7 +38,7 @@ fn free_boundary_tetgen_hand_reaches_k5_with_quadratic_convergence() {
     let prefix = common::tetgen_mesh("hand", "pq1.2Y", "engine_hand_free");
     let mesh = io::read(&prefix, None).unwrap().mesh;
     let topo = mesh.topology();
-    assert!(independent_k(&mesh).0 > 100.0, "the input should be poor");
+    assert!(common::independent_k(&mesh).0 > 100.0, "the input should be poor");
     let run = improve(&mesh, &topo, &settings(5.0, BoundaryMode::Free), |_| {}).unwrap();
     assert_eq!(run.outcome.ending, Ending::Certified);
     assert_certified(&mesh, &run.mesh, 5.0);

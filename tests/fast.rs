@@ -9,10 +9,8 @@ use std::process::Command;
 use tetbound::boundary::BoundaryMode;
 use tetbound::improve::{improve, ImproveSettings, Method};
 use tetbound::io;
-use tetbound::linalg::ssvd::ssvd;
 use tetbound::mesh::Mesh;
 use tetbound::projection::{Ending, Settings};
-use tetbound::quality::{edge_matrix, regular_edges_inverse};
 
 fn run(mesh: &Mesh, method: Method, finish: bool) -> (Mesh, f64, usize) {
     let settings = ImproveSettings {
@@ -27,19 +25,6 @@ fn run(mesh: &Mesh, method: Method, finish: bool) -> (Mesh, f64, usize) {
     (run.mesh, run.outcome.dist_to_source, run.outcome.history.len())
 }
 
-/// Max K by the signed SVD and the inverted count: independent of the certificate.
-fn independent_k(mesh: &Mesh) -> (f64, usize) {
-    let r = regular_edges_inverse();
-    let mut worst: f64 = 1.0;
-    let mut inverted = 0;
-    for t in 0..mesh.tets.len() {
-        let p = edge_matrix(&mesh.tet_points(t));
-        inverted += !(p.determinant() > 0.0) as usize;
-        let s = ssvd(&(p * r)).sigma;
-        worst = worst.max(if s[2] > 0.0 { s[0] / s[2] } else { f64::INFINITY });
-    }
-    (worst, inverted)
-}
 
 #[test]
 fn fast_and_finished_results_are_certified_and_close_to_algorithm_1() {
@@ -49,7 +34,7 @@ fn fast_and_finished_results_are_certified_and_close_to_algorithm_1() {
     let (fast, d_fast, n_fast) = run(&mesh, Method::Fast, false);
     let (finished, d_finished, _) = run(&mesh, Method::Fast, true);
     for m in [&qp, &fast, &finished] {
-        let (k, inverted) = independent_k(m);
+        let (k, inverted) = common::independent_k(m);
         assert!(k <= 5.0 * (1.0 + 1e-12) && inverted == 0, "K {} inverted {}", k, inverted);
         assert_eq!(m.tets, mesh.tets);
     }

@@ -105,29 +105,17 @@ struct Global<'a> {
 }
 
 impl<'a> Global<'a> {
-    /// Assembles and factors L_ff = sum_j w_j s^2 G_j G_j^T over the free vertices.
+    /// Assembles and factors L_ff = sum_j w_j s^2 G_j G_j^T over the free vertices
+    /// (sequentially, so the bits do not depend on the thread count).
     fn new(problem: &'a Problem<'a>, grads: Vec<Matrix4x3<f64>>, unknowns: Unknowns) -> Result<Self, String> {
         let total: f64 = problem.reference.weight.iter().sum();
         let weight: Vec<f64> = problem.reference.weight.iter().map(|w| w / total).collect();
         let scale = (total / problem.tets.len().max(1) as f64).cbrt();
-        let triplets: Vec<Triplet<usize, usize, f64>> = problem
-            .tets
-            .par_iter()
-            .enumerate()
-            .flat_map_iter(|(j, tet)| {
-                let (g, c, u) = (&grads[j], weight[j] * scale * scale, &unknowns);
-                let mut out = Vec::with_capacity(10);
-                for a in 0..4 {
-                    for b in 0..4 {
-                        if let (Some(ia), Some(ib)) = (u.index[tet[a] as usize], u.index[tet[b] as usize]) {
-                            if ia >= ib {
-                                out.push(Triplet::new(ia as usize, ib as usize, c * g.row(a).dot(&g.row(b))));
-                            }
-                        }
-                    }
-                }
-                out.into_iter()
-            })
+        let c: Vec<f64> = weight.iter().map(|w| w * scale * scale).collect();
+        // faer reads the lower triangle: transpose the upper-triangle triplets
+        let triplets: Vec<Triplet<usize, usize, f64>> = super::qp::laplacian_upper(problem.tets, &grads, &c, &unknowns)
+            .into_iter()
+            .map(|(i, j, v)| Triplet::new(j as usize, i as usize, v))
             .collect();
         let n = unknowns.count;
         // sequential factorisation and solves: the same bits whatever the thread count

@@ -82,34 +82,37 @@ pub fn csc_from_triplets(rows: usize, cols: usize, mut t: Vec<(u32, u32, f64)>) 
     CscMatrix::new(rows, cols, colptr, rowval, nzval)
 }
 
-/// The objective's Hessian P = 2 s^2 / V blockdiag(L, L, L), upper triangle, for
-/// unknowns d / s (V = total weight, so Dist is volume-normalised).
-pub fn hessian(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], weight: &[f64], u: &Unknowns, s: f64) -> CscMatrix<f64> {
-    let total: f64 = weight.iter().sum();
-    let n = u.count as u32;
-    let local: Vec<(u32, u32, f64)> = tets
-        .par_iter()
+/// The upper triangle (row <= col) of L_ff = sum_j c_j G_j G_j^T over the unknowns of
+/// one coordinate, as triplets in tet order (duplicates are summed by the consumer).
+pub fn laplacian_upper(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], c: &[f64], u: &Unknowns) -> Vec<(u32, u32, f64)> {
+    tets.par_iter()
         .enumerate()
         .flat_map_iter(|(j, tet)| {
             let g = &grads[j];
-            let c = 2.0 * s * s * weight[j] / total;
-            let mut out = Vec::with_capacity(30);
+            let mut out = Vec::with_capacity(10);
             for a in 0..4 {
                 for b in 0..4 {
                     if let (Some(ia), Some(ib)) = (u.index[tet[a] as usize], u.index[tet[b] as usize]) {
                         if ia <= ib {
-                            let v = c * g.row(a).dot(&g.row(b));
-                            for k in 0..3 {
-                                out.push((ia + k * n, ib + k * n, v));
-                            }
+                            out.push((ia, ib, c[j] * g.row(a).dot(&g.row(b))));
                         }
                     }
                 }
             }
             out.into_iter()
         })
-        .collect();
-    csc_from_triplets(3 * u.count, 3 * u.count, local)
+        .collect()
+}
+
+/// The objective's Hessian P = 2 s^2 / V blockdiag(L, L, L), upper triangle, for
+/// unknowns d / s (V = total weight, so Dist is volume-normalised).
+pub fn hessian(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], weight: &[f64], u: &Unknowns, s: f64) -> CscMatrix<f64> {
+    let total: f64 = weight.iter().sum();
+    let c: Vec<f64> = weight.iter().map(|w| 2.0 * s * s * w / total).collect();
+    let one = laplacian_upper(tets, grads, &c, u);
+    let n = u.count as u32;
+    let blocks = (0..3).flat_map(|k| one.iter().map(move |&(i, j, v)| (i + k * n, j + k * n, v))).collect();
+    csc_from_triplets(3 * u.count, 3 * u.count, blocks)
 }
 
 /// The linear term q for the objective Dist(Psi w, Phi)^2 with Phi = `target`, in the

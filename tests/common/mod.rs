@@ -77,3 +77,19 @@ impl Rng {
         (self.next_u64() % n as u64) as usize
     }
 }
+
+/// Max K over the tets of `mesh` by the signed SVD of P R^-1 (independent of the
+/// certificate's cofactor formula), and the number of tets with det <= 0.
+pub fn independent_k(mesh: &tetbound::Mesh) -> (f64, usize) {
+    use tetbound::quality::{edge_matrix, regular_edges_inverse};
+    let r = regular_edges_inverse();
+    let mut worst: f64 = 1.0;
+    let mut inverted = 0;
+    for t in 0..mesh.tets.len() {
+        let p = edge_matrix(&mesh.tet_points(t));
+        inverted += !(p.determinant() > 0.0) as usize;
+        let s = tetbound::linalg::ssvd::ssvd(&(p * r)).sigma;
+        worst = worst.max(if s[2] > 0.0 { s[0] / s[2] } else { f64::INFINITY });
+    }
+    (worst, inverted)
+}
