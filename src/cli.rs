@@ -143,6 +143,11 @@ pub struct ImproveArgs {
     /// Per tet: only x1 <= K x3 (the paper's Section 4.5 choice) or all six x_k <= K x_l.
     #[arg(long, value_enum, default_value_t = tetbound::projection::qp::Constraints::Single)]
     pub constraints: tetbound::projection::qp::Constraints,
+    /// qp method: tets with K below this fraction of the bound get no constraint row
+    /// unless the solution would violate it (then the QP is solved again with it);
+    /// 0 gives every tet its row, as in the paper.
+    #[arg(long, default_value_t = 0.5, value_name = "FRACTION")]
+    pub screen: f64,
     /// Each QP aims at K (1 - margin) so the certificate holds strictly.
     #[arg(long, default_value_t = 0.005, value_name = "FRACTION")]
     pub margin: f64,

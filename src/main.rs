@@ -111,7 +111,13 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
         method: args.method,
         finish: args.finish,
         fast: projection::fast::FastSettings { aim: args.aim, window: args.anderson, ..Default::default() },
-        projection: projection::Settings { k: args.k, margin: args.margin, constraints: args.constraints, ..Default::default() },
+        projection: projection::Settings {
+            k: args.k,
+            margin: args.margin,
+            constraints: args.constraints,
+            screen: args.screen,
+            ..Default::default()
+        },
     };
     if let Some(n) = args.max_iterations {
         settings.projection.max_iterations = n;

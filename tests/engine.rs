@@ -142,3 +142,24 @@ fn infeasible_requests_fail_quickly_with_exit_3_and_no_output() {
     assert_eq!(code, Some(3));
     assert!(best.exists() && !out.exists());
 }
+
+#[test]
+fn screening_rows_changes_the_result_only_within_solver_tolerance() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/femur-default.mesh");
+    let mesh = io::read(&path, None).unwrap().mesh;
+    let topo = mesh.topology();
+    let mut results = Vec::new();
+    for screen in [0.0, 0.5] {
+        let mut s = settings(5.0, BoundaryMode::Free);
+        s.projection.screen = screen;
+        let run = improve(&mesh, &topo, &s, |_| {}).unwrap();
+        assert_eq!(run.outcome.ending, Ending::Certified);
+        assert_certified(&mesh, &run.mesh, 5.0);
+        let rows: Vec<usize> = run.outcome.history.iter().map(|it| it.qp_rows).collect();
+        results.push((run.outcome.dist_to_source, rows));
+    }
+    let (d_all, rows_all) = &results[0];
+    let (d_screened, rows_screened) = &results[1];
+    assert!((d_all - d_screened).abs() <= 1e-6 * d_all, "Dist {} vs {}", d_all, d_screened);
+    assert!(rows_screened[0] < rows_all[0] / 2, "screening kept {:?} of {:?} rows", rows_screened, rows_all);
+}

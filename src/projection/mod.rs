@@ -44,6 +44,9 @@ pub struct Settings {
     pub constraints: Constraints,
     /// QP solver settings.
     pub qp: QpSettings,
+    /// Tets with K(B_j) below screen x K' get no row unless the solution violates it
+    /// (0 = rows for every tet, as in the paper).
+    pub screen: f64,
 }
 
 impl Default for Settings {
@@ -55,6 +58,7 @@ impl Default for Settings {
             max_iterations: 30,
             constraints: Constraints::Single,
             qp: QpSettings::default(),
+            screen: 0.5,
         }
     }
 }
@@ -131,10 +135,8 @@ pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut pro
         let b = differentials(&state.current, problem.tets, &grads);
         let svd = ssvd_all(&b);
         let ssvd_seconds = start.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let (a, rhs, _) = qp::constraints(problem.tets, &grads, &svd, &unknowns, aim, settings.constraints, scale);
-        let assembly_seconds = t.elapsed().as_secs_f64();
-        let sol = solver::solve(&hessian, &[], &a, &rhs, &settings.qp);
+        let step = Step { problem, grads: &grads, svd: &svd, unknowns: &unknowns, hessian: &hessian, aim, scale, free_gauge };
+        let (sol, next, rows, assembly_seconds) = step.solve(&state.current, settings);
         let mut report = Iteration {
             n,
             dist: f64::NAN,
@@ -146,7 +148,7 @@ pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut pro
             qp_status: sol.status.clone(),
             qp_iterations: sol.iterations,
             qp_unknowns: 3 * unknowns.count,
-            qp_rows: rhs.len(),
+            qp_rows: rows,
         };
         if !sol.status.usable() {
             report.seconds = start.elapsed().as_secs_f64();
@@ -158,7 +160,6 @@ pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut pro
             };
             return state.finish(Ending::NotReached(why), problem, source, &grads);
         }
-        let next = apply(&state.current, &sol.x, &unknowns, scale, free_gauge);
         report.dist = dist(&state.current, &next, problem.tets, &grads, &problem.reference.weight);
         report.certificate = certify(&next, problem.tets, problem.reference, settings.k);
         report.seconds = start.elapsed().as_secs_f64();
@@ -172,6 +173,51 @@ pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut pro
     let why = format!("{} iterations reached without a certified map (max K {:.4}, {} tets over the bound, {} inverted)", settings.max_iterations, last.max_k, last.over_bound, last.inverted);
     let ending = if last.holds() { Ending::Certified } else { Ending::NotReached(why) };
     state.finish(ending, problem, source, &grads)
+}
+
+/// What one QP of Algorithm 1 needs besides the current map.
+struct Step<'a> {
+    problem: &'a Problem<'a>,
+    grads: &'a [Matrix4x3<f64>],
+    svd: &'a [crate::linalg::ssvd::Ssvd],
+    unknowns: &'a Unknowns,
+    hessian: &'a clarabel::algebra::CscMatrix<f64>,
+    aim: f64,
+    scale: f64,
+    free_gauge: bool,
+}
+
+impl Step<'_> {
+    /// Solves the QP from `current` with rows only for the screened tets, adding the rows
+    /// of any other tet the solution violates and solving again (at most 4 rounds).
+    /// Returns the solution, the map it gives, the row count and the assembly seconds.
+    fn solve(&self, current: &[Point], settings: &Settings) -> (solver::QpSolution, Vec<Point>, usize, f64) {
+        let tets = self.problem.tets;
+        let mut active = qp::screened_tets(tets, self.svd, self.unknowns, self.aim, settings.screen);
+        let mut assembly = 0.0;
+        let mut solve_seconds = 0.0;
+        let mut round = 0;
+        loop {
+            let t = Instant::now();
+            let (a, rhs, _) = qp::constraints(tets, self.grads, self.svd, self.unknowns, self.aim, settings.constraints, self.scale, &active);
+            assembly += t.elapsed().as_secs_f64();
+            let mut sol = solver::solve(self.hessian, &[], &a, &rhs, &settings.qp);
+            solve_seconds += sol.seconds;
+            sol.seconds = solve_seconds;
+            let next = apply(current, &sol.x, self.unknowns, self.scale, self.free_gauge);
+            let missed = if sol.status.usable() && round < 3 {
+                qp::violated(&next, tets, self.grads, self.svd, &active, self.aim, settings.constraints)
+            } else {
+                Vec::new()
+            };
+            if missed.is_empty() {
+                return (sol, next, rhs.len(), assembly);
+            }
+            active.extend(missed);
+            active.sort_unstable();
+            round += 1;
+        }
+    }
 }
 
 /// What the loop carries from one iteration to the next.
@@ -376,7 +422,8 @@ pub fn pull_back(problem: &Problem, source: &[Point], current: &[Point], setting
     let q = qp::linear_term(problem.tets, &grads, &problem.reference.weight, &unknowns, scale, source, current);
     let svd = ssvd_all(&differentials(current, problem.tets, &grads));
     let aim = settings.k * (1.0 - settings.margin);
-    let (a, rhs, _) = qp::constraints(problem.tets, &grads, &svd, &unknowns, aim, settings.constraints, scale);
+    let all = qp::screened_tets(problem.tets, &svd, &unknowns, aim, 0.0);
+    let (a, rhs, _) = qp::constraints(problem.tets, &grads, &svd, &unknowns, aim, settings.constraints, scale, &all);
     let sol = solver::solve(&hessian, &q, &a, &rhs, &settings.qp);
     if !sol.status.usable() {
         return None;

@@ -153,8 +153,39 @@ fn pairs(c: Constraints) -> &'static [(usize, usize)] {
     }
 }
 
-/// The constraint rows A d/s <= b, one block per tet with a free vertex. Returns A, b
-/// and, per row, the tet it belongs to.
+/// The tets that get constraint rows: those with a free vertex whose differential is
+/// inverted or has K(B_j) > screen x K (screen = 0 keeps them all). Far inside the cone
+/// a row cannot bind for a small step; `violated` catches the ones that would.
+pub fn screened_tets(tets: &[[u32; 4]], svd: &[Ssvd], u: &Unknowns, k: f64, screen: f64) -> Vec<u32> {
+    (0..tets.len() as u32)
+        .filter(|&j| tets[j as usize].iter().any(|&v| u.index[v as usize].is_some()))
+        .filter(|&j| {
+            let sg = &svd[j as usize].sigma;
+            !(sg[2] > 0.0) || !(sg[0] <= screen * k * sg[2])
+        })
+        .collect()
+}
+
+/// The tets outside `with_rows` whose rows the map `w` violates (x_a > K x_b on the
+/// diagonal of U_j^T B_j(w) V_j, with the frames of this iteration).
+pub fn violated(w: &[[f64; 3]], tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], svd: &[Ssvd], with_rows: &[u32], k: f64, which: Constraints) -> Vec<u32> {
+    let mut has = vec![false; tets.len()];
+    with_rows.iter().for_each(|&j| has[j as usize] = true);
+    (0..tets.len() as u32)
+        .into_par_iter()
+        .filter(|&j| !has[j as usize])
+        .filter(|&j| {
+            let t = &tets[j as usize];
+            let b = nalgebra::Matrix3x4::from_fn(|r, c| w[t[c] as usize][r]) * grads[j as usize];
+            let sv = &svd[j as usize];
+            let x = Vector3::from_fn(|i, _| (sv.u.column(i).transpose() * b * sv.v.column(i))[0]);
+            pairs(which).iter().any(|&(a, bb)| x[a] > k * x[bb])
+        })
+        .collect()
+}
+
+/// The constraint rows A d/s <= b, one block per tet in `active`. Returns A, b and, per
+/// row, the tet it belongs to.
 pub fn constraints(
     tets: &[[u32; 4]],
     grads: &[Matrix4x3<f64>],
@@ -163,11 +194,9 @@ pub fn constraints(
     k: f64,
     which: Constraints,
     s: f64,
+    active: &[u32],
 ) -> (CscMatrix<f64>, Vec<f64>, Vec<u32>) {
     let n = u.count as u32;
-    let active: Vec<u32> = (0..tets.len() as u32)
-        .filter(|&j| tets[j as usize].iter().any(|&v| u.index[v as usize].is_some()))
-        .collect();
     let per = pairs(which).len();
     let rows: Vec<(Vec<(u32, u32, f64)>, f64)> = active
         .par_iter()
