@@ -143,6 +143,8 @@ run_quality() {
   local cmds=$RAW/quality.commands
   : > "$cmds"
   cut -d' ' -f1-3 /proc/loadavg > "$RAW/quality.load_start"
+  date -u '+%Y-%m-%d %H:%M:%S UTC' > "$RAW/quality.started"
+  cp "$RAW/build.txt" "$RAW/quality.build.txt"
   # ~100K and ~1M tets from TetGen on elephant.off (volume constraints chosen by trial,
   # actual counts are in the results). -pq1.2 alone already gives 150K tets on this
   # surface, so the ~100K mesh uses radius-edge 1.4.
@@ -192,7 +194,8 @@ run_quality() {
     log "quality phases ($QUALITY_RUNS runs each, in one process)"
     "${NICE_CMD[@]}" "${pcmd[@]}" > "$RAW/quality_phases.csv"
   fi
-  python3 "$B/summarize.py" quality "$RAW" "$R"
+  cut -d' ' -f1-3 /proc/loadavg > "$RAW/quality.load_end"
+  python3 -B "$B/summarize.py" quality "$RAW" "$R"
 }
 
 # ---------------------------------------------------------------- improve
@@ -207,7 +210,7 @@ improve_case() {
     rm -f "$dir/row.$r.csv" "$dir/log.$r.csv" "$dir/out.$r.mesh"
     local cmd=("$BIN" "${THREADS_ARGS[@]}" improve "$mesh" -o "$dir/out.$r.mesh" -K "$k"
                --log "$dir/log.$r.csv" --report "$dir/row.$r.csv" -q "$@")
-    [[ $r -eq 1 ]] && echo "$case_id	/usr/bin/time -v $NICE ${cmd[*]}   # x$runs" >> "$RAW/improve.commands"
+    [[ $r -eq 1 ]] && echo "$case_id	/usr/bin/time -v $NICE ${cmd[*]}   # x$runs (run r writes out.r.mesh, log.r.csv, row.r.csv)" >> "$RAW/improve.commands"
     log "improve $case_id run $r/$runs: ${cmd[*]}"
     timed "$dir/stdout.$r.txt" "$dir/stderr.$r.txt" "${cmd[@]}"
     log "  -> exit $T_RC, ${T_WALL} s, max RSS ${T_RSS} KB"
@@ -218,6 +221,8 @@ improve_case() {
 run_improve() {
   : > "$RAW/improve.commands"
   cut -d' ' -f1-3 /proc/loadavg > "$RAW/improve.load_start"
+  date -u '+%Y-%m-%d %H:%M:%S UTC' > "$RAW/improve.started"
+  cp "$RAW/build.txt" "$RAW/improve.build.txt"
   # ~20K and ~100K tets, one TetGen and one CGAL Mesh_3 mesh of each size, real surfaces
   tetgen_mesh eight_20k eight pq1.2
   cgal_mesh elephant_cgal_20k elephant --facet-size 0.015 --cell-size 0.015 --seed 0
@@ -232,7 +237,7 @@ run_improve() {
   local probe=$W/improve/pin_probe.txt
   mkdir -p "$W/improve"
   local pcmd=("$BIN" "${THREADS_ARGS[@]}" improve "$MESHES/elephant_cgal_20k.mesh" -o "$W/improve/pin_probe.mesh" -K 5 --pin-boundary -q)
-  echo "cgal_20k_pin_probe	${pcmd[*]}   # prints the pinned floor" >> "$RAW/improve.commands"
+  echo "cgal_20k_pin_probe	$NICE ${pcmd[*]}   # prints the pinned floor" >> "$RAW/improve.commands"
   set +e
   "${NICE_CMD[@]}" "${pcmd[@]}" > /dev/null 2> "$probe"
   set -e
@@ -248,10 +253,16 @@ run_improve() {
     rm -f "$RAW/pin_floor.txt"
   fi
 
-  if [[ ${IMPROVE_LARGE:-1} == 0 ]]; then log "IMPROVE_LARGE=0: ~100K runs skipped"; python3 "$B/summarize.py" improve "$RAW" "$R"; return; fi
+  if [[ ${IMPROVE_LARGE:-1} == 0 ]]; then
+    log "IMPROVE_LARGE=0: ~100K runs skipped"
+    cut -d' ' -f1-3 /proc/loadavg > "$RAW/improve.load_end"
+    python3 -B "$B/summarize.py" improve "$RAW" "$R"
+    return
+  fi
   improve_case tetgen_100k_free "$MESHES/elephant_100k.1.ele" "$IMPROVE_RUNS_LARGE" 5 --max-iterations "$LARGE_MAX_ITERATIONS"
   improve_case cgal_100k_free "$MESHES/elephant_cgal_100k.mesh" "$IMPROVE_RUNS_LARGE" 5 --max-iterations "$LARGE_MAX_ITERATIONS"
-  python3 "$B/summarize.py" improve "$RAW" "$R"
+  cut -d' ' -f1-3 /proc/loadavg > "$RAW/improve.load_end"
+  python3 -B "$B/summarize.py" improve "$RAW" "$R"
 }
 
 case "$MODE" in

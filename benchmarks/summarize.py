@@ -64,18 +64,28 @@ def machine():
     }
 
 
+MESHES_USED = {
+    "quality": ["elephant_100k", "elephant_1m", "elephant_100k.mesh", "elephant_1m.mesh"],
+    "improve": ["eight_20k", "elephant_cgal_20k", "elephant_100k", "elephant_cgal_100k"],
+}
+
+
 def header_lines(title, raw, command_files, notes=(), stem=""):
     m = machine()
     start = raw / f"{stem}.load_start"
     load_start = start.read_text().strip() if start.exists() else "unknown"
+    end = raw / f"{stem}.load_end"
+    load_end = end.read_text().strip() if end.exists() else m["load"]
+    st = raw / f"{stem}.started"
+    started = st.read_text().strip() if st.exists() else "unknown"
     lines = [
         title,
         "",
         f"- machine: {m['nproc']} CPUs (nproc), {m['cpu']}, {m['memory']} memory, Linux {m['kernel']}",
-        f"- load average (1/5/15 min) at the start of the benchmark: {load_start}; when the results were written: {m['load']} (2 = both cores busy; the machine is shared)",
-        f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M:%S UTC')}",
+        f"- load average (1/5/15 min) at the start of the benchmark: {load_start}; at the end: {load_end} (2 = both cores busy; the machine is shared)",
+        f"- date: started {started}, results written {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M:%S UTC')}",
     ]
-    build = raw / "build.txt"
+    build = raw / f"{stem}.build.txt"
     if build.exists():
         lines += [f"- {l.strip()}" for l in build.open() if l.strip()]
     else:
@@ -88,7 +98,13 @@ def header_lines(title, raw, command_files, notes=(), stem=""):
     gen = raw / "generators.tsv"
     cmds = []
     if gen.exists():
-        cmds += [l.rstrip("\n").split("\t", 1)[1] for l in gen.open() if "\t" in l]
+        used = MESHES_USED.get(stem)
+        for l in gen.open():
+            if "\t" not in l:
+                continue
+            mid, c = l.rstrip("\n").split("\t", 1)
+            if (used is None or mid in used) and c not in cmds:
+                cmds.append(c)
     for f in command_files:
         p = raw / f
         if p.exists():
@@ -287,6 +303,7 @@ def improve(raw, results):
                 iter_rows.append({"case": c, "run": r["run"], **i})
             per.append({
                 "wall": float(r["wall_s"]),
+                "cpu_over_wall": (float(r["user_s"]) + float(r["sys_s"])) / float(r["wall_s"]),
                 "rss": int(r["rss_kb"]) / 1024,
                 "rc": int(r["rc"]),
                 "rep": rep,
@@ -325,6 +342,7 @@ def improve(raw, results):
             "total_min_s": min(p["total"] for p in per),
             "total_max_s": max(p["total"] for p in per),
             "wall_median_s": med("wall"),
+            "cpu_over_wall": med("cpu_over_wall"),
             "iter_median_s": med("iter_median"),
             "ssvd_total_s": med("ssvd"),
             "assembly_total_s": med("assembly"),
@@ -360,7 +378,7 @@ def improve(raw, results):
             "target (issue): the ~20K-tet mesh improved to K=5 in under 30 s; the ~100K meshes are measured only, capped with --max-iterations (see max_iterations)",
             "total = tetbound's own `seconds` in the --report row (the projection: excludes reading the input and writing the output); wall = the whole process",
             "per-phase totals are sums over the iterations of one run, median over runs; median s/iteration is the median of the log's per-iteration `seconds`",
-            "all commands run under `nice -n 10` on a shared machine",
+            "all commands run under `nice -n 10` on a shared machine; the QP solver is single-threaded, so CPU/wall well below 1 means the run was slowed by other processes",
         ],
     )
     cols = [
@@ -369,6 +387,7 @@ def improve(raw, results):
         ("status", lambda r: r["status"]), ("iters", lambda r: r["iterations"]),
         ("total s median (min-max)", lambda r: f"{r['total_median_s']:.1f} ({r['total_min_s']:.1f}-{r['total_max_s']:.1f})"),
         ("wall s", lambda r: fmt(r["wall_median_s"], 1)),
+        ("CPU/wall", lambda r: fmt(r["cpu_over_wall"], 2)),
         ("median s/iter", lambda r: fmt(r["iter_median_s"], 2)),
         ("SSVD s", lambda r: fmt(r["ssvd_total_s"], 2)), ("assembly s", lambda r: fmt(r["assembly_total_s"], 2)),
         ("solve s", lambda r: fmt(r["solve_total_s"], 1)),
