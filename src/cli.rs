@@ -148,6 +148,10 @@ pub struct ImproveArgs {
     /// 0 gives every tet its row, as in the paper.
     #[arg(long, default_value_t = 0.5, value_name = "FRACTION")]
     pub screen: f64,
+    /// qp method: once certified, stop when Dist(Psi^{n+1}, Psi^n) falls below this (every
+    /// certified iterate is a valid result; smaller values polish it with more QPs).
+    #[arg(long, default_value_t = 1e-4, value_name = "DIST")]
+    pub dist_tolerance: f64,
     /// Each QP aims at K (1 - margin) so the certificate holds strictly.
     #[arg(long, default_value_t = 0.005, value_name = "FRACTION")]
     pub margin: f64,

@@ -116,6 +116,7 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
             margin: args.margin,
             constraints: args.constraints,
             screen: args.screen,
+            dist_tolerance: args.dist_tolerance,
             ..Default::default()
         },
     };

@@ -39,7 +39,10 @@ fn free_boundary_tetgen_hand_reaches_k5_with_quadratic_convergence() {
     let mesh = io::read(&prefix, None).unwrap().mesh;
     let topo = mesh.topology();
     assert!(common::independent_k(&mesh).0 > 100.0, "the input should be poor");
-    let run = improve(&mesh, &topo, &settings(5.0, BoundaryMode::Free), |_| {}).unwrap();
+    // a tight Dist tolerance, so the last iterations show the rate of convergence
+    let mut s = settings(5.0, BoundaryMode::Free);
+    s.projection.dist_tolerance = 1e-6;
+    let run = improve(&mesh, &topo, &s, |_| {}).unwrap();
     assert_eq!(run.outcome.ending, Ending::Certified);
     assert_certified(&mesh, &run.mesh, 5.0);
     for t in 0..run.mesh.tets.len() {

@@ -54,7 +54,7 @@ impl Default for Settings {
         Settings {
             k: 5.0,
             margin: 0.005,
-            dist_tolerance: 1e-6,
+            dist_tolerance: 1e-4,
             max_iterations: 30,
             constraints: Constraints::Single,
             qp: QpSettings::default(),
