@@ -125,8 +125,10 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
         settings.fast.max_iterations = n;
     }
     let quiet = args.quiet;
+    // the fast method runs hundreds of cheap iterations: show the first few, then every 25th
+    let shown = |n: usize| args.method == improve::Method::Qp || n <= 5 || n % 25 == 0;
     let run = improve::improve(&mesh, &topo, &settings, |it| {
-        if !quiet {
+        if !quiet && shown(it.n) {
             if it.n == 1 {
                 eprintln!("{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}", "iter", "Dist", "max K", "over K", "inverted", "seconds");
             }
