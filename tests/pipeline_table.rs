@@ -1,0 +1,72 @@
+//! Checks the table written by `make -C pipelines small` (pipelines/results/small/table1.csv):
+//! every expected row is present with a status, and every certified free-boundary row has
+//! K after <= K and its dihedral angles inside the K = 5 range. The CGAL rows and the TetGen
+//! -pq1.2Y hand are expected to certify; the -p and -pq1.2Y femur rows are known not to and
+//! must say so (status not_reached with a reason). Skipped when the table is absent unless
+//! TETBOUND_PIPELINE_TABLE=required (CI runs `make -C pipelines small` first and sets it).
+
+use std::collections::HashMap;
+use std::path::Path;
+
+fn split_csv_line(line: &str) -> Vec<String> {
+    let (mut out, mut cur, mut quoted, mut chars) = (Vec::new(), String::new(), false, line.chars().peekable());
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+#[test]
+fn small_pipeline_table_is_complete_and_honest() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipelines/results/small/table1.csv");
+    if !path.exists() {
+        assert!(
+            std::env::var("TETBOUND_PIPELINE_TABLE").as_deref() != Ok("required"),
+            "{} missing: run `make -C pipelines small` first",
+            path.display()
+        );
+        eprintln!("skipped: {} absent (run `make -C pipelines small`)", path.display());
+        return;
+    }
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    let header = split_csv_line(lines.next().expect("header"));
+    let rows: Vec<HashMap<String, String>> = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| header.iter().cloned().zip(split_csv_line(l)).collect())
+        .collect();
+    let by_case: HashMap<&str, &HashMap<String, String>> =
+        rows.iter().map(|r| (r["case"].as_str(), r)).collect();
+    for s in ["hand", "femur"] {
+        for g in ["tg-pq12Y", "tg-p", "cgal-odt", "cgal-default"] {
+            let case = format!("{s}__{g}");
+            let r = by_case.get(case.as_str()).unwrap_or_else(|| panic!("row {case} missing"));
+            assert!(!r["status"].is_empty(), "{case}: empty status");
+            if r["status"] != "certified" {
+                assert!(!r["reason"].is_empty(), "{case}: {} without a reason", r["status"]);
+            }
+        }
+    }
+    for case in ["hand__tg-pq12Y", "hand__cgal-odt", "hand__cgal-default", "femur__cgal-odt", "femur__cgal-default"] {
+        assert_eq!(by_case[case]["status"], "certified", "{case} expected to certify");
+    }
+    for r in &rows {
+        if r["status"] == "certified" && r["boundary"] == "free" {
+            let num = |c: &str| r[c].parse::<f64>().unwrap_or_else(|_| panic!("{}: bad {c}", r["case"]));
+            assert!(num("k_after") <= num("bound"), "{}: K after {} > bound", r["case"], r["k_after"]);
+            assert!(num("inverted_after") == 0.0, "{}: inverted tets", r["case"]);
+            if num("bound") <= 5.0 {
+                assert!(num("dihedral_min_after") >= 16.09 && num("dihedral_max_after") <= 148.42, "{}: dihedral range", r["case"]);
+            }
+        }
+    }
+}
