@@ -69,6 +69,8 @@ struct Local {
     max_k: f64,
     /// Per tet: over K or inverted.
     stubborn: Vec<bool>,
+    /// Volume-weighted mean of det B_j: near 0 when the map collapses.
+    volume: f64,
 }
 
 /// Per vertex, the (tet, corner) pairs that touch it, in tet order (a fixed order keeps
@@ -149,7 +151,8 @@ impl<'a> Global<'a> {
         let inverted = per_tet.iter().filter(|p| !(p.2 > 0.0)).count();
         let max_k = per_tet.iter().map(|p| p.1).fold(1.0, f64::max);
         let stubborn = per_tet.iter().map(|p| !(p.2 > 0.0) || !(p.1 <= k)).collect();
-        Local { energy, rhs: self.rhs(&per_tet), projected, over, inverted, max_k, stubborn }
+        let volume = per_tet.iter().zip(&self.weight).map(|(p, w)| w * p.2).sum();
+        Local { energy, rhs: self.rhs(&per_tet), projected, over, inverted, max_k, stubborn, volume }
     }
 
     /// rhs_v,k = sum over tets j at v of w_j s (G_j C_j^T)_{corner(v), k}, gathered in a
@@ -449,6 +452,15 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
             accepted_energy = local.energy;
             best_energy = local.energy;
             since_progress = 0;
+        }
+        if local.volume < 0.01 * state.source_volume {
+            let (c, v) = (state.certificate, local.volume / state.source_volume);
+            return state.finish(
+                Ending::NotReached(format!("the map is collapsing at iteration {} (volume down to {:.2e} of the input's, max K {:.4}, {} inverted)", n, v, c.max_k, c.inverted)),
+                problem,
+                source,
+                &grads,
+            );
         }
         if since_progress >= 200 {
             let c = state.certificate;
