@@ -331,10 +331,6 @@ fn finish_locally(problem: &Problem, w: &[Point], stubborn: &[bool], settings: &
     let fixed: Vec<bool> = (0..n).map(|v| problem.pinned[v] || !free[v]).collect();
     let sub = Problem { tets: problem.tets, reference: problem.reference, pinned: &fixed };
     let out = super::project(&sub, w, settings, |_| {});
-    if std::env::var_os("TETBOUND_DEBUG").is_some() {
-        let last = out.history.last().map(|h| (h.certificate.max_k, h.certificate.over_bound, h.certificate.inverted));
-        eprintln!("local finish: {} free vertices, {} QPs, {:?}, last {:?}", fixed.iter().filter(|f| !**f).count(), out.history.len(), out.ending, last);
-    }
     (out.ending == Ending::Certified).then_some(out.vertices)
 }
 
