@@ -153,6 +153,47 @@ impl Mesh {
     }
 }
 
+impl Mesh {
+    /// The unit cube as an n x n x n grid of cells, each split into the six Kuhn tets
+    /// around its main diagonal: (n+1)^3 vertices, 6 n^3 positive tets. The paper's
+    /// Table 2 uses such meshes (n = 4 gives its 125 vertices and 384 tets).
+    pub fn unit_cube(n: usize) -> Mesh {
+        let id = |i: usize, j: usize, k: usize| (i + (n + 1) * (j + (n + 1) * k)) as u32;
+        let h = 1.0 / n.max(1) as f64;
+        let mut mesh = Mesh::default();
+        for k in 0..=n {
+            for j in 0..=n {
+                for i in 0..=n {
+                    mesh.vertices.push([i as f64 * h, j as f64 * h, k as f64 * h]);
+                }
+            }
+        }
+        const PERMS: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
+        for k in 0..n {
+            for j in 0..n {
+                for i in 0..n {
+                    for perm in PERMS {
+                        let mut c = [i, j, k];
+                        let mut tet = [id(i, j, k); 4];
+                        for (step, &axis) in perm.iter().enumerate() {
+                            c[axis] += 1;
+                            tet[step + 1] = id(c[0], c[1], c[2]);
+                        }
+                        // odd permutations give negative Kuhn tets
+                        if matches!(perm, [0, 2, 1] | [1, 0, 2] | [2, 1, 0]) {
+                            tet.swap(2, 3);
+                        }
+                        mesh.tets.push(tet);
+                    }
+                }
+            }
+        }
+        mesh.vertex_refs = vec![0; mesh.vertices.len()];
+        mesh.regions = vec![0; mesh.tets.len()];
+        mesh
+    }
+}
+
 /// Checks one cell's indices: in range and pairwise distinct.
 fn check_cell(file: &Path, kind: &str, index: usize, cell: &[u32], n: usize) -> Result<()> {
     for &v in cell {

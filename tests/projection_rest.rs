@@ -62,45 +62,8 @@ fn cube_mesh(test: &str, volume: &str) -> tetbound::Mesh {
     io::read(&dir.join("box.1"), None).unwrap().mesh
 }
 
-/// The unit cube as an n x n x n grid of cells, each split into the six Kuhn tets
-/// around its main diagonal (n = 4 gives the paper's smallest Table-2 mesh: 125
-/// vertices, 384 tets).
-fn grid_mesh(n: usize) -> tetbound::Mesh {
-    let id = |i: usize, j: usize, k: usize| (i + (n + 1) * (j + (n + 1) * k)) as u32;
-    let mut mesh = tetbound::Mesh::default();
-    for k in 0..=n {
-        for j in 0..=n {
-            for i in 0..=n {
-                mesh.vertices.push([i as f64 / n as f64, j as f64 / n as f64, k as f64 / n as f64]);
-            }
-        }
-    }
-    const PERMS: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                for perm in PERMS {
-                    let mut c = [i, j, k];
-                    let mut tet = [id(c[0], c[1], c[2]); 4];
-                    for (step, &axis) in perm.iter().enumerate() {
-                        c[axis] += 1;
-                        tet[step + 1] = id(c[0], c[1], c[2]);
-                    }
-                    if tetbound::quality::signed_volume(&tet.map(|v| mesh.vertices[v as usize])) < 0.0 {
-                        tet.swap(2, 3);
-                    }
-                    mesh.tets.push(tet);
-                }
-            }
-        }
-    }
-    mesh.vertex_refs = vec![0; mesh.vertices.len()];
-    mesh.regions = vec![0; mesh.tets.len()];
-    mesh
-}
-
 fn run(constraints: Constraints, n: usize) {
-    let mesh = grid_mesh(n);
+    let mesh = tetbound::Mesh::unit_cube(n);
     let rest = mesh.vertices.clone();
     let source: Vec<Point> = rest.iter().map(f).collect();
     let (k_source, _) = distortion(&source, &rest, &mesh.tets);
@@ -141,4 +104,19 @@ fn an_already_bounded_map_is_certified_without_moving() {
     let out = project(&problem, &mesh.vertices, &Settings::default(), |_| {});
     assert_eq!(out.ending, Ending::Certified);
     assert!(out.dist_to_source < 1e-6, "Dist {}", out.dist_to_source);
+}
+
+#[test]
+fn unit_cube_grid_is_positive_and_fills_the_cube() {
+    for n in [1, 2, 5] {
+        let mesh = tetbound::Mesh::unit_cube(n);
+        assert_eq!(mesh.vertices.len(), (n + 1).pow(3));
+        assert_eq!(mesh.tets.len(), 6 * n.pow(3));
+        let vols: Vec<f64> = (0..mesh.tets.len()).map(|t| tetbound::quality::signed_volume(&mesh.tet_points(t))).collect();
+        assert!(vols.iter().all(|&v| v > 0.0), "a negative Kuhn tet");
+        assert!((vols.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        let topo = mesh.topology();
+        assert_eq!(topo.non_manifold_faces, 0);
+        assert_eq!(topo.boundary.len(), 12 * n * n);
+    }
 }

@@ -1,0 +1,72 @@
+//! The paper's Table 2 (Section 5.5): project the map
+//! f(x, y, z) = (x, y + x^2 sin(5 pi x), z + x^2 cos(5 pi x)) of a Kuhn grid of the unit
+//! cube onto the K-bounded maps (K = 5), the rest mesh's own tets being the reference.
+//!
+//! Usage: table2 N METHOD   (N cells per side: 6 N^3 tets; METHOD qp | fast)
+//! Prints one CSV row (no header): n, vertices, tets, method, status, iterations,
+//! total_s, per_iteration_s, ssvd_s, solve_s, setup_s, max_k, dist_to_source, peak_rss_mib.
+//! One size per process, so the peak memory is that run's.
+
+use std::time::Instant;
+use tetbound::mesh::Point;
+use tetbound::projection::fast::{project_fast, FastSettings};
+use tetbound::projection::reference::Reference;
+use tetbound::projection::{certificate::certify, project, Ending, Problem, Settings};
+
+/// The paper's Table-2 map.
+fn f(p: &Point) -> Point {
+    let a = 5.0 * std::f64::consts::PI * p[0];
+    [p[0], p[1] + p[0] * p[0] * a.sin(), p[2] + p[0] * p[0] * a.cos()]
+}
+
+/// Peak resident memory of this process (VmHWM), MiB.
+fn peak_rss_mib() -> f64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    status
+        .lines()
+        .find(|l| l.starts_with("VmHWM:"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|kb| kb.parse::<f64>().ok())
+        .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: usize = args.get(1).and_then(|a| a.parse().ok()).expect("usage: table2 N qp|fast");
+    let method = args.get(2).map(String::as_str).unwrap_or("fast");
+    let start = Instant::now();
+    let mesh = tetbound::Mesh::unit_cube(n);
+    let source: Vec<Point> = mesh.vertices.iter().map(f).collect();
+    let reference = Reference::rest(&mesh.vertices, &mesh.tets).expect("Kuhn tets are positive");
+    let pinned = vec![false; mesh.vertices.len()];
+    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned };
+    let settings = Settings { k: 5.0, ..Default::default() };
+    let setup = start.elapsed().as_secs_f64();
+    let out = match method {
+        "qp" => project(&problem, &source, &settings, |_| {}),
+        _ => project_fast(&problem, &source, &settings, &FastSettings::default(), |_| {}),
+    };
+    let total = start.elapsed().as_secs_f64();
+    let c = certify(&out.vertices, &mesh.tets, &reference, 5.0);
+    let iterations = out.history.len();
+    let ssvd: f64 = out.history.iter().map(|h| h.ssvd_seconds).sum();
+    let solve: f64 = out.history.iter().map(|h| h.solve_seconds).sum();
+    let status = if out.ending == Ending::Certified && c.holds() { "certified" } else { "not_reached" };
+    println!(
+        "{},{},{},{},{},{},{:.3},{:.4},{:.3},{:.3},{:.3},{:.6},{:.6},{:.1}",
+        n,
+        mesh.vertices.len(),
+        mesh.tets.len(),
+        method,
+        status,
+        iterations,
+        total,
+        total / iterations.max(1) as f64,
+        ssvd,
+        solve,
+        setup,
+        c.max_k,
+        out.dist_to_source,
+        peak_rss_mib()
+    );
+}
