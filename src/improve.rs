@@ -58,8 +58,8 @@ impl Improvement {
 }
 
 /// Improves `mesh` (with `topo` from `mesh.topology()`) so every tet has K <= settings'
-/// bound and none is inverted. Refuses at once, with Error::NotReached, a pinned run
-/// whose frozen tets already exceed the bound.
+/// bound and none is inverted. A pinned run whose frozen tets already exceed the bound
+/// is refused before any iteration: its outcome is NotReached with no history.
 pub fn improve(mesh: &Mesh, topo: &Topology, settings: &ImproveSettings, progress: impl FnMut(&Iteration)) -> Result<Improvement> {
     let start = Instant::now();
     let k = settings.projection.k;
@@ -69,12 +69,14 @@ pub fn improve(mesh: &Mesh, topo: &Topology, settings: &ImproveSettings, progres
     let q = quality::mesh_quality(mesh);
     let pinned = boundary::pinned(mesh, topo, settings.boundary);
     let floor = boundary::floor(mesh, &pinned, &q);
-    check_floor(&floor, k)?;
     let reference = Reference::regular(mesh);
     let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned };
-    let mut outcome = match settings.method {
-        Method::Qp => projection::project(&problem, &mesh.vertices, &settings.projection, progress),
-        Method::Fast => projection::fast::project_fast(&problem, &mesh.vertices, &settings.projection, &settings.fast, progress),
+    let mut outcome = match check_floor(&floor, k) {
+        Err(why) => refused(&problem, &mesh.vertices, k, why),
+        Ok(()) => match settings.method {
+            Method::Qp => projection::project(&problem, &mesh.vertices, &settings.projection, progress),
+            Method::Fast => projection::fast::project_fast(&problem, &mesh.vertices, &settings.projection, &settings.fast, progress),
+        },
     };
     if settings.finish && settings.method == Method::Fast && outcome.ending == Ending::Certified {
         finish(&problem, &mesh.vertices, &settings.projection, &mut outcome);
@@ -108,19 +110,32 @@ fn finish(problem: &Problem, input: &[crate::mesh::Point], settings: &projection
     }
 }
 
-/// Refuses a bound below the floor set by frozen tets.
-fn check_floor(floor: &Floor, k: f64) -> Result<()> {
+/// The outcome of a run refused before any iteration: the input unchanged, not reached.
+fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, why: String) -> Outcome {
+    let c = projection::certificate::certify(input, problem.tets, problem.reference, k);
+    Outcome {
+        ending: Ending::NotReached(why),
+        vertices: input.to_vec(),
+        best: input.to_vec(),
+        best_certificate: c,
+        history: Vec::new(),
+        dist_to_source: 0.0,
+    }
+}
+
+/// Refuses a bound below the floor set by frozen tets, saying why.
+fn check_floor(floor: &Floor, k: f64) -> std::result::Result<(), String> {
     if floor.inverted > 0 {
-        return Err(Error::NotReached(format!(
+        return Err(format!(
             "{} tets with all four vertices pinned are inverted or flat: no motion of the other vertices can fix them",
             floor.inverted
-        )));
+        ));
     }
     if floor.k > k {
-        return Err(Error::NotReached(format!(
+        return Err(format!(
             "K = {} is below the floor {:.4} set by the {} tets whose four vertices are all on the pinned boundary (they cannot change); ask for K > {:.4} or free the boundary",
             k, floor.k, floor.tets.len(), floor.k
-        )));
+        ));
     }
     Ok(())
 }

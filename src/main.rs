@@ -145,7 +145,7 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     if let Some(r) = &args.report {
         report::append_csv(r, &[report::ImproveRow::new(&report::mesh_name(&args.input), &run, args.k, &mode)])?;
     }
-    if !quiet {
+    if !quiet && !run.outcome.history.is_empty() {
         eprintln!(
             "tetbound: K {:.4} -> {:.4}, dihedral [{:.2}, {:.2}] -> [{:.2}, {:.2}] deg, {} iterations, {:.2} s, boundary moved up to {:.3}% of the bbox diagonal, volume {:+.3}%",
             run.before.k_max, run.after.k_max, run.before.dihedral_min, run.before.dihedral_max, run.after.dihedral_min,

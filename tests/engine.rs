@@ -12,7 +12,7 @@ use tetbound::improve::{improve, ImproveSettings, Method};
 use tetbound::mesh::Mesh;
 use tetbound::projection::{Ending, Settings};
 use tetbound::quality::dihedral_angles;
-use tetbound::{io, Error};
+use tetbound::io;
 
 /// Extreme dihedral angles of K <= 5 tets (see tests/quality_closed_forms.rs).
 const K5_DIHEDRAL_MIN: f64 = 16.098933951056782;
@@ -95,11 +95,14 @@ fn pinned_boundary_tetgen_box_reaches_k10_and_refuses_k5_up_front() {
     assert_certified(&mesh, &run.mesh, 10.0);
     // below the floor: refused before any QP, naming the frozen tets and their worst K
     let mut qps = 0;
-    match improve(&mesh, &topo, &settings(5.0, BoundaryMode::Pin), |_| qps += 1) {
-        Err(Error::NotReached(msg)) => assert!(msg.contains("floor") && msg.contains("tets"), "{}", msg),
-        other => panic!("expected a refusal, got {:?}", other.map(|r| r.outcome.ending)),
+    let refused = improve(&mesh, &topo, &settings(5.0, BoundaryMode::Pin), |_| qps += 1).unwrap();
+    match &refused.outcome.ending {
+        Ending::NotReached(msg) => assert!(msg.contains("floor") && msg.contains("tets"), "{}", msg),
+        other => panic!("expected a refusal, got {:?}", other),
     }
     assert_eq!(qps, 0);
+    assert!(refused.outcome.history.is_empty());
+    assert_eq!(refused.mesh.vertices, mesh.vertices);
 }
 
 /// Runs the binary; returns (exit code, stderr).
