@@ -39,7 +39,7 @@ fn main() {
     let source: Vec<Point> = mesh.vertices.iter().map(f).collect();
     let reference = Reference::rest(&mesh.vertices, &mesh.tets).expect("Kuhn tets are positive");
     let pinned = vec![false; mesh.vertices.len()];
-    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned };
+    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned, slide: None };
     let settings = Settings { k: 5.0, ..Default::default() };
     let setup = start.elapsed().as_secs_f64();
     let out = match method {

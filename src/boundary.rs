@@ -5,9 +5,12 @@
 //! - `Pin`: boundary vertices keep their input positions bit for bit. A tet whose four
 //!   vertices are all pinned cannot change, so its K is a floor for the whole run
 //!   (`Floor`), known before any QP is solved.
+//! - `Slide`: boundary vertices move along the input surface, no further from it than a
+//!   deviation bound (`crate::slide`).
 
 use crate::mesh::{Mesh, Topology};
 use crate::quality::TetQuality;
+use crate::slide::Slide;
 
 /// How the boundary may move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -17,13 +20,18 @@ pub enum BoundaryMode {
     Free,
     /// Boundary vertices stay exactly where they are.
     Pin,
+    /// Boundary vertices slide along the input surface, within a deviation bound
+    /// (`crate::slide`); corners stay, feature-line vertices stay on their lines.
+    Slide,
 }
 
 /// Vertices that must not move under `mode`.
-pub fn pinned(mesh: &Mesh, topo: &Topology, mode: BoundaryMode) -> Vec<bool> {
-    match mode {
-        BoundaryMode::Free => vec![false; mesh.vertices.len()],
-        BoundaryMode::Pin => Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len()),
+/// Vertices that must not move under `mode`; for Slide, the corners of `slide`.
+pub fn pinned(mesh: &Mesh, topo: &Topology, mode: BoundaryMode, slide: Option<&Slide>) -> Vec<bool> {
+    match (mode, slide) {
+        (BoundaryMode::Pin, _) => Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len()),
+        (BoundaryMode::Slide, Some(s)) => s.fixed(),
+        _ => vec![false; mesh.vertices.len()],
     }
 }
 

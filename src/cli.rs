@@ -105,12 +105,25 @@ pub struct ImproveArgs {
     #[arg(short = 'K', long = "bound", value_name = "K", default_value_t = 5.0)]
     pub k: f64,
     /// How boundary vertices may move: free (the paper's setting; the surface may move
-    /// and the report says how far) or pin (boundary vertices stay bit for bit).
+    /// and the report says how far), pin (boundary vertices stay bit for bit), or slide
+    /// (they move along the input surface and end within --max-deviation of it; corners
+    /// stay put, vertices on sharp feature lines stay on them, flat faces stay flat).
     #[arg(long, value_enum, default_value_t = tetbound::boundary::BoundaryMode::Free)]
     pub boundary: tetbound::boundary::BoundaryMode,
     /// Short for --boundary pin.
     #[arg(long, conflicts_with = "boundary")]
     pub pin_boundary: bool,
+    /// slide: how far a boundary vertex may end from the input surface, as a fraction of
+    /// the bounding-box diagonal (0.005 = 0.5%).
+    #[arg(long, default_value_t = 0.005, value_name = "FRACTION")]
+    pub max_deviation: f64,
+    /// slide: boundary edges whose faces' normals differ by more than this many degrees
+    /// are sharp features (as are edges between faces of different regions or markers);
+    /// connected groups of fewer than 10 sharp edges are ignored. The default finds the
+    /// edges of CAD parts such as fandisk and few on smooth surfaces meshed by TetGen or
+    /// CGAL; 180 turns features off (only region and marker changes remain).
+    #[arg(long, default_value_t = 75.0, value_name = "DEGREES")]
+    pub feature_angle: f64,
     /// Append the Table-1 row of this run to this CSV file (created with a header).
     #[arg(long, value_name = "CSV")]
     pub report: Option<PathBuf>,
@@ -125,8 +138,9 @@ pub struct ImproveArgs {
     /// qp: Algorithm 1, one convex QP per iteration (quadratic convergence, the closest
     /// result); fast: prefactored alternating projection with Anderson acceleration
     /// (one sparse factorisation, then cheap iterations; for large meshes).
-    #[arg(long, value_enum, default_value_t = tetbound::improve::Method::Qp)]
-    pub method: tetbound::improve::Method,
+    /// Default: qp, or fast with --boundary slide (which runs on the fast method only).
+    #[arg(long, value_enum)]
+    pub method: Option<tetbound::improve::Method>,
     /// fast method: finish with one Algorithm-1 QP that pulls the certified result back
     /// towards the input (closer result, at the cost of one full QP).
     #[arg(long)]

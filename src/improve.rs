@@ -6,9 +6,11 @@ use std::time::Instant;
 
 use crate::boundary::{self, BoundaryMode, Floor};
 use crate::error::{Error, Result};
+use crate::fidelity::{self, Fidelity};
 use crate::mesh::{Mesh, Topology};
 use crate::projection::{self, reference::Reference, Ending, Iteration, Outcome, Problem};
 use crate::quality::{self, Summary};
+use crate::slide::{Census, Slide, SlideSettings};
 
 /// Which projection runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -24,6 +26,8 @@ pub enum Method {
 #[derive(Clone, Debug)]
 pub struct ImproveSettings {
     pub boundary: BoundaryMode,
+    /// The sliding boundary's deviation bound and feature angle (boundary = Slide).
+    pub slide: SlideSettings,
     pub method: Method,
     /// Settings of the fast method.
     pub fast: projection::fast::FastSettings,
@@ -45,6 +49,14 @@ pub struct Improvement {
     pub floor: Floor,
     /// Largest displacement of a boundary vertex over the bounding-box diagonal.
     pub boundary_displacement: f64,
+    /// How far the output boundary lies from the input's.
+    pub fidelity: Fidelity,
+    /// The tets with all four vertices on the boundary (no interior vertex to move) and
+    /// their worst input K: under pinning they are the floor, under sliding they change
+    /// only as far as their vertices slide.
+    pub boundary_tets: Floor,
+    /// Sliding boundary: the deviation bound (absolute) and how vertices were classified.
+    pub slide: Option<(f64, Census)>,
     /// (output volume - input volume) / input volume.
     pub volume_change: f64,
     pub seconds: f64,
@@ -57,24 +69,66 @@ impl Improvement {
     }
 }
 
-/// Improves `mesh` (with `topo` from `mesh.topology()`) so every tet has K <= settings'
-/// bound and none is inverted. A pinned run whose frozen tets already exceed the bound
-/// is refused before any iteration: its outcome is NotReached with no history.
-pub fn improve(mesh: &Mesh, topo: &Topology, settings: &ImproveSettings, progress: impl FnMut(&Iteration)) -> Result<Improvement> {
+/// What is known about a run before its first iteration: the input quality, which
+/// vertices may move and how, and the tets that bound the reachable K.
+pub struct Plan<'m> {
+    mesh: &'m Mesh,
+    topo: &'m Topology,
+    quality: Vec<quality::TetQuality>,
+    slide: Option<Slide>,
+    pinned: Vec<bool>,
+    /// The tets that pinning freezes, and their worst K.
+    pub floor: Floor,
+    /// The tets with all four vertices on the boundary, and their worst K.
+    pub boundary_tets: Floor,
+    reference: Reference,
+    start: Instant,
+}
+
+impl Plan<'_> {
+    /// Sliding boundary: the deviation bound (absolute) and how vertices were classified.
+    pub fn slide(&self) -> Option<(f64, Census)> {
+        self.slide.as_ref().map(|s| (s.delta, s.census))
+    }
+}
+
+/// Checks the settings and prepares a run on `mesh` (with `topo` from `mesh.topology()`).
+pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveSettings) -> Result<Plan<'m>> {
     let start = Instant::now();
     let k = settings.projection.k;
     if !(k > 1.0) || !k.is_finite() {
         return Err(Error::Usage(format!("the bound K must be a finite number > 1 (got {})", k)));
     }
-    let q = quality::mesh_quality(mesh);
-    let pinned = boundary::pinned(mesh, topo, settings.boundary);
-    let floor = boundary::floor(mesh, &pinned, &q);
+    let quality = quality::mesh_quality(mesh);
+    let slide = (settings.boundary == BoundaryMode::Slide).then(|| Slide::new(mesh, topo, &settings.slide));
+    let pinned = boundary::pinned(mesh, topo, settings.boundary, slide.as_ref());
+    let floor = boundary::floor(mesh, &pinned, &quality);
+    let boundary_tets = boundary::floor(mesh, &Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len()), &quality);
     let reference = Reference::regular(mesh);
-    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned };
-    let mut outcome = match check_floor(&floor, k) {
+    Ok(Plan { mesh, topo, quality, slide, pinned, floor, boundary_tets, reference, start })
+}
+
+/// Improves `mesh` (with `topo` from `mesh.topology()`) so every tet has K <= settings'
+/// bound and none is inverted: `plan`, then `run`.
+pub fn improve(mesh: &Mesh, topo: &Topology, settings: &ImproveSettings, progress: impl FnMut(&Iteration)) -> Result<Improvement> {
+    Ok(run(plan(mesh, topo, settings)?, settings, progress))
+}
+
+/// Runs a planned improvement. A pinned run whose frozen tets already exceed the bound
+/// is refused before any iteration: its outcome is NotReached with no history. A sliding
+/// run is certified only if every output boundary vertex also lies within the deviation
+/// bound of the input surface.
+pub fn run(plan: Plan, settings: &ImproveSettings, progress: impl FnMut(&Iteration)) -> Improvement {
+    let (mesh, topo, k) = (plan.mesh, plan.topo, settings.projection.k);
+    let problem = Problem { tets: &mesh.tets, reference: &plan.reference, pinned: &plan.pinned, slide: plan.slide.as_ref() };
+    let mut outcome = match check_floor(&plan.floor, k, plan.slide.is_some()) {
         Err(why) => refused(&problem, &mesh.vertices, k, why),
         Ok(()) => match settings.method {
-            Method::Qp => projection::project(&problem, &mesh.vertices, &settings.projection, progress),
+            Method::Qp => {
+                let mut o = projection::project(&problem, &mesh.vertices, &settings.projection, progress);
+                snap_qp_result(&problem, k, &mut o);
+                o
+            }
             Method::Fast => projection::fast::project_fast(&problem, &mesh.vertices, &settings.projection, &settings.fast, progress),
         },
     };
@@ -83,17 +137,22 @@ pub fn improve(mesh: &Mesh, topo: &Topology, settings: &ImproveSettings, progres
     }
     let mut out = mesh.clone();
     out.vertices = outcome.vertices.clone();
-    let after = quality::summarize(&quality::mesh_quality(&out));
-    Ok(Improvement {
+    if let Some(s) = &plan.slide {
+        check_deviation(s, &out, topo, &mut outcome);
+    }
+    Improvement {
         boundary_displacement: max_displacement(mesh, &out, topo),
+        fidelity: fidelity::fidelity(&mesh.vertices, &out.vertices, &topo.boundary, mesh.bbox_diagonal()),
+        slide: plan.slide(),
         volume_change: total_volume(&out) / total_volume(mesh) - 1.0,
-        before: quality::summarize(&q),
-        after,
-        floor,
+        before: quality::summarize(&plan.quality),
+        after: quality::summarize(&quality::mesh_quality(&out)),
+        floor: plan.floor,
+        boundary_tets: plan.boundary_tets,
         mesh: out,
         outcome,
-        seconds: start.elapsed().as_secs_f64(),
-    })
+        seconds: plan.start.elapsed().as_secs_f64(),
+    }
 }
 
 /// Pulls a certified fast result back towards the input: one pull-back QP, then
@@ -101,7 +160,8 @@ pub fn improve(mesh: &Mesh, topo: &Topology, settings: &ImproveSettings, progres
 /// closer to the input.
 fn finish(problem: &Problem, input: &[crate::mesh::Point], settings: &projection::Settings, outcome: &mut Outcome) {
     let Some(start) = projection::pull_back(problem, input, &outcome.vertices, settings) else { return };
-    let polished = projection::project(problem, &start, settings, |_| {});
+    let mut polished = projection::project(problem, &start, settings, |_| {});
+    snap_qp_result(problem, settings.k, &mut polished);
     let d = projection::map_dist(problem, input, &polished.vertices);
     if polished.ending == Ending::Certified && d < outcome.dist_to_source {
         outcome.vertices = polished.vertices;
@@ -109,6 +169,33 @@ fn finish(problem: &Problem, input: &[crate::mesh::Point], settings: &projection
         outcome.history.extend(polished.history);
     }
 }
+
+/// The independent check of a sliding run: every boundary vertex of the output lies
+/// within the deviation bound of the input surface. A certified outcome that fails it
+/// becomes NotReached.
+fn check_deviation(slide: &Slide, out: &Mesh, topo: &Topology, outcome: &mut Outcome) {
+    if outcome.ending != Ending::Certified {
+        return;
+    }
+    let on = Mesh::boundary_vertices(&topo.boundary, out.vertices.len());
+    let worst = (0..out.vertices.len()).filter(|&v| on[v]).map(|v| slide.deviation(&out.vertices[v])).fold(0.0, f64::max);
+    if worst > slide.delta {
+        outcome.ending = Ending::NotReached(format!("a boundary vertex ended {:.3e} from the input surface, beyond the deviation bound {:.3e}", worst, slide.delta));
+    }
+}
+
+/// A sliding boundary's QP rows are linearised: the result is snapped onto the exact
+/// sets and certified again.
+fn snap_qp_result(problem: &Problem, k: f64, outcome: &mut Outcome) {
+    let Some(slide) = problem.slide else { return };
+    outcome.vertices = slide.snap(&outcome.vertices, SNAP_BAND);
+    if outcome.ending == Ending::Certified && !projection::certificate::certify(&outcome.vertices, problem.tets, problem.reference, k).holds() {
+        outcome.ending = Ending::NotReached("the map snapped onto the sliding boundary's sets fails its certificate".into());
+    }
+}
+
+/// The band that results are snapped into, as a fraction of the deviation bound.
+const SNAP_BAND: f64 = 0.999;
 
 /// The outcome of a run refused before any iteration: the input unchanged, not reached.
 fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, why: String) -> Outcome {
@@ -124,17 +211,23 @@ fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, why: String)
 }
 
 /// Refuses a bound below the floor set by frozen tets, saying why.
-fn check_floor(floor: &Floor, k: f64) -> std::result::Result<(), String> {
+/// `sliding`: the frozen vertices are the corners of a sliding boundary.
+fn check_floor(floor: &Floor, k: f64, sliding: bool) -> std::result::Result<(), String> {
+    let (which, remedy) = if sliding {
+        ("fixed corners of the sliding boundary", "raise --feature-angle so fewer corners are detected, or free the boundary")
+    } else {
+        ("on the pinned boundary", "free the boundary")
+    };
     if floor.inverted > 0 {
         return Err(format!(
-            "{} tets with all four vertices pinned are inverted or flat: no motion of the other vertices can fix them",
-            floor.inverted
+            "{} tets with all four vertices {} are inverted or flat: no motion of the other vertices can fix them",
+            floor.inverted, which
         ));
     }
     if floor.k > k {
         return Err(format!(
-            "K = {} is below the floor {:.4} set by the {} tets whose four vertices are all on the pinned boundary (they cannot change); ask for K > {:.4} or free the boundary",
-            k, floor.k, floor.tets.len(), floor.k
+            "K = {} is below the floor {:.4} set by the {} tets whose four vertices are all {} (they cannot change); ask for K > {:.4} or {}",
+            k, floor.k, floor.tets.len(), which, floor.k, remedy
         ));
     }
     Ok(())

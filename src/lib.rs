@@ -5,6 +5,7 @@
 //! measures them (`quality`), and reports the paper's Table-1 columns (`report`).
 
 pub mod error;
+pub mod fidelity;
 pub mod improve;
 pub mod io;
 pub mod linalg;
@@ -13,6 +14,8 @@ pub mod boundary;
 pub mod projection;
 pub mod quality;
 pub mod report;
+pub mod slide;
+pub mod surface;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

@@ -105,10 +105,18 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
         return Err(Error::Usage(format!("--margin {} must lie in [0, 0.5)", args.margin)));
     }
     let (mesh, topo) = load(&args.input, args.from)?;
+    if !(args.max_deviation > 0.0 && args.max_deviation.is_finite()) {
+        return Err(Error::Usage(format!("--max-deviation {} must be a positive fraction of the bounding-box diagonal", args.max_deviation)));
+    }
+    if !(args.feature_angle >= 0.0 && args.feature_angle <= 180.0) {
+        return Err(Error::Usage(format!("--feature-angle {} must lie in [0, 180] degrees", args.feature_angle)));
+    }
     let boundary = if args.pin_boundary { BoundaryMode::Pin } else { args.boundary };
+    let method = args.method.unwrap_or(if boundary == BoundaryMode::Slide { improve::Method::Fast } else { improve::Method::Qp });
     let mut settings = ImproveSettings {
         boundary,
-        method: args.method,
+        slide: tetbound::slide::SlideSettings { max_deviation: args.max_deviation, feature_angle: args.feature_angle },
+        method,
         finish: args.finish,
         fast: projection::fast::FastSettings { aim: args.aim, window: args.anderson, ..Default::default() },
         projection: projection::Settings {
@@ -126,8 +134,12 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     }
     let quiet = args.quiet;
     // the fast method runs hundreds of cheap iterations: show the first few, then every 25th
-    let shown = |n: usize| args.method == improve::Method::Qp || n <= 5 || n % 25 == 0;
-    let run = improve::improve(&mesh, &topo, &settings, |it| {
+    let shown = |n: usize| method == improve::Method::Qp || n <= 5 || n % 25 == 0;
+    let plan = improve::plan(&mesh, &topo, &settings)?;
+    if !quiet {
+        announce(&plan);
+    }
+    let run = improve::run(plan, &settings, |it| {
         if !quiet && shown(it.n) {
             if it.n == 1 {
                 eprintln!("{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}", "iter", "Dist", "max K", "over K", "inverted", "seconds");
@@ -135,7 +147,7 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
             let c = &it.certificate;
             eprintln!("{:>4}  {:>10.3e}  {:>12.6}  {:>8}  {:>8}  {:>8.2}", it.n, it.dist, c.max_k, c.over_bound, c.inverted, it.seconds);
         }
-    })?;
+    });
     let mode = format!("{:?}", boundary).to_lowercase();
     if let Some(log) = &args.log {
         let name = report::mesh_name(&args.input);
@@ -151,6 +163,11 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
             run.before.k_max, run.after.k_max, run.before.dihedral_min, run.before.dihedral_max, run.after.dihedral_min,
             run.after.dihedral_max, run.outcome.history.len(), run.seconds, 100.0 * run.boundary_displacement, 100.0 * run.volume_change
         );
+        let f = &run.fidelity;
+        eprintln!(
+            "tetbound: output boundary vs input surface (% of the bbox diagonal): max {:.4}%, mean {:.4}%, Hausdorff {:.4}% (sampled, within {:.3}%)",
+            100.0 * f.max_deviation, 100.0 * f.mean_deviation, 100.0 * f.hausdorff, 100.0 * f.resolution
+        );
     }
     match &run.outcome.ending {
         Ending::Certified => write_with_quality(&args.output, &run.mesh, args.to),
@@ -163,6 +180,26 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
             }
             Err(Error::NotReached(format!("{}; no output written to {}", why, args.output.display())))
         }
+    }
+}
+
+/// Says up front what bounds the reachable K: the tets with all four vertices on the
+/// boundary, and for a sliding boundary how its vertices were classified.
+fn announce(plan: &improve::Plan) {
+    let b = &plan.boundary_tets;
+    if !b.tets.is_empty() {
+        eprintln!(
+            "tetbound: {} tets have all four vertices on the boundary (worst K {:.4}{}); no interior vertex can fix them: pinned they are a floor, sliding they change only as far as their vertices slide",
+            b.tets.len(),
+            b.k,
+            if b.inverted > 0 { format!(", {} flat or inverted", b.inverted) } else { String::new() }
+        );
+    }
+    if let Some((delta, c)) = plan.slide() {
+        eprintln!(
+            "tetbound: sliding boundary within {:.4e} of the input surface: {} vertices in curved patches, {} on flat faces, {} on {} feature lines ({} feature edges), {} corners fixed",
+            delta, c.band, c.plane, c.line, c.chains, c.feature_edges, c.fixed
+        );
     }
 }
 

@@ -19,7 +19,7 @@ const K5_DIHEDRAL_MIN: f64 = 16.098933951056782;
 const K5_DIHEDRAL_MAX: f64 = 148.4136619034721;
 
 fn settings(k: f64, boundary: BoundaryMode) -> ImproveSettings {
-    ImproveSettings { boundary, method: Method::Qp, fast: Default::default(), finish: false, projection: Settings { k, ..Default::default() } }
+    ImproveSettings { boundary, slide: Default::default(), method: Method::Qp, fast: Default::default(), finish: false, projection: Settings { k, ..Default::default() } }
 }
 
 

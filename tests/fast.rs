@@ -15,6 +15,7 @@ use tetbound::projection::{Ending, Settings};
 fn run(mesh: &Mesh, method: Method, finish: bool) -> (Mesh, f64, usize) {
     let settings = ImproveSettings {
         boundary: BoundaryMode::Free,
+        slide: Default::default(),
         method,
         fast: Default::default(),
         finish,

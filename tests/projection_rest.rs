@@ -70,7 +70,7 @@ fn run(constraints: Constraints, n: usize) {
     assert!(k_source > 20.0, "the source map should be badly distorted (K {})", k_source);
     let reference = Reference::rest(&rest, &mesh.tets).expect("rest tets are positive");
     let pinned = vec![false; rest.len()];
-    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned };
+    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned, slide: None };
     let settings = Settings { k: 5.0, constraints, ..Default::default() };
     let out = project(&problem, &source, &settings, |_| {});
     assert_eq!(out.ending, Ending::Certified, "{:?}", out.ending);
@@ -100,7 +100,7 @@ fn an_already_bounded_map_is_certified_without_moving() {
     let mesh = cube_mesh("rest_identity", "0.01");
     let reference = Reference::rest(&mesh.vertices, &mesh.tets).unwrap();
     let pinned = vec![false; mesh.vertices.len()];
-    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned };
+    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned, slide: None };
     let out = project(&problem, &mesh.vertices, &Settings::default(), |_| {});
     assert_eq!(out.ending, Ending::Certified);
     assert!(out.dist_to_source < 1e-6, "Dist {}", out.dist_to_source);

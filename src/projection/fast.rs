@@ -71,6 +71,9 @@ struct Local {
     stubborn: Vec<bool>,
     /// Volume-weighted mean of det B_j: near 0 when the map collapses.
     volume: f64,
+    /// Sliding boundary: the largest distance of a sliding vertex outside its exact
+    /// admissible set (0 without one).
+    slide_excess: f64,
 }
 
 /// Per vertex, the (tet, corner) pairs that touch it, in tet order (a fixed order keeps
@@ -107,6 +110,9 @@ struct Global<'a> {
     scale: f64,
     factor: faer::sparse::linalg::solvers::Llt<usize, f64>,
     incidence: (Vec<usize>, Vec<(u32, u8)>),
+    /// Per vertex: the weight mu_v s^2 of its sliding term mu_v |x_v - P_v(x_v)|^2, in
+    /// scaled units (0 for vertices that do not slide).
+    mu: Vec<f64>,
 }
 
 impl<'a> Global<'a> {
@@ -118,17 +124,17 @@ impl<'a> Global<'a> {
         let scale = (total / problem.tets.len().max(1) as f64).cbrt();
         let c: Vec<f64> = weight.iter().map(|w| w * scale * scale).collect();
         // faer reads the lower triangle: transpose the upper-triangle triplets
-        let triplets: Vec<Triplet<usize, usize, f64>> = super::qp::laplacian_upper(problem.tets, &grads, &c, &unknowns)
-            .into_iter()
-            .map(|(i, j, v)| Triplet::new(j as usize, i as usize, v))
-            .collect();
+        let mut upper = super::qp::laplacian_upper(problem.tets, &grads, &c, &unknowns);
+        let mu = sliding_weights(problem, &upper, &unknowns);
+        upper.extend(unknowns.index.iter().zip(&mu).filter_map(|(i, &m)| Some((i.as_ref().copied()?, m))).filter(|&(_, m)| m > 0.0).map(|(i, m)| (i, i, m)));
+        let triplets: Vec<Triplet<usize, usize, f64>> = upper.into_iter().map(|(i, j, v)| Triplet::new(j as usize, i as usize, v)).collect();
         let n = unknowns.count;
         // sequential factorisation and solves: the same bits whatever the thread count
         faer::set_global_parallelism(faer::Par::Seq);
         let l = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets).map_err(|e| format!("{:?}", e))?;
         let factor = l.sp_cholesky(Side::Lower).map_err(|e| format!("the Laplacian is not positive definite: {:?}", e))?;
         let incidence = incidence(problem.tets, problem.pinned.len());
-        Ok(Global { problem, grads, weight, unknowns, scale, factor, incidence })
+        Ok(Global { problem, grads, weight, unknowns, scale, factor, incidence, mu })
     }
 
     /// The local step on map `w`: Pr onto each tet's K_aim (`aim[j]` x K) where needed,
@@ -152,7 +158,38 @@ impl<'a> Global<'a> {
         let max_k = per_tet.iter().map(|p| p.1).fold(1.0, f64::max);
         let stubborn = per_tet.iter().map(|p| !(p.2 > 0.0) || !(p.1 <= k)).collect();
         let volume = per_tet.iter().zip(&self.weight).map(|(p, w)| w * p.2).sum();
-        Local { energy, rhs: self.rhs(&per_tet), projected, over, inverted, max_k, stubborn, volume }
+        let mut rhs = self.rhs(&per_tet);
+        let (slide_energy, slide_excess) = self.slide_terms(w, &mut rhs);
+        Local { energy: energy + slide_energy, rhs, projected, over, inverted, max_k, stubborn, volume, slide_excess }
+    }
+
+    /// The sliding boundary's part of the local step: per sliding vertex the correction
+    /// e_v = P_v(x_v) - x_v onto its set (band narrowed to BAND_AIM), added to `rhs` as
+    /// mu_v s e_v (scaled units); returns its energy mu_v |e_v|^2 and the largest excess
+    /// of a vertex over its exact set.
+    fn slide_terms(&self, w: &[Point], rhs: &mut Mat<f64>) -> (f64, f64) {
+        let Some(slide) = self.problem.slide else { return (0.0, 0.0) };
+        let s = self.scale;
+        let terms: Vec<(usize, Point, f64)> = (0..w.len())
+            .into_par_iter()
+            .filter(|&v| self.mu[v] > 0.0)
+            .map(|v| {
+                let (target, excess) = slide.aim(v, &w[v], BAND_AIM);
+                (v, crate::surface::sub(&target, &w[v]), excess)
+            })
+            .collect();
+        let mut energy = 0.0;
+        let mut worst = 0.0f64;
+        for (v, e, excess) in terms {
+            let i = self.unknowns.index[v].expect("sliding vertices are unknowns") as usize;
+            let m = self.mu[v];
+            for k in 0..3 {
+                rhs[(i, k)] += m / s * e[k];
+            }
+            energy += m / (s * s) * crate::surface::dot(&e, &e);
+            worst = worst.max(excess);
+        }
+        (energy, worst)
     }
 
     /// rhs_v,k = sum over tets j at v of w_j s (G_j C_j^T)_{corner(v), k}, gathered in a
@@ -192,6 +229,50 @@ impl<'a> Global<'a> {
             .collect()
     }
 }
+
+/// Sliding vertices aim at their band narrowed to this fraction of the deviation bound,
+/// so the iterates enter the band instead of creeping towards its edge.
+const BAND_AIM: f64 = 0.9;
+
+/// Weight of a sliding vertex's term relative to its row of the Laplacian.
+const SLIDE_WEIGHT: f64 = 1.0;
+
+/// Per vertex: mu_v s^2 = SLIDE_WEIGHT x (L_ff)_vv for sliding vertices, 0 for others, so
+/// each sliding term weighs about as much as the tets around the vertex.
+fn sliding_weights(problem: &Problem, upper: &[(u32, u32, f64)], unknowns: &Unknowns) -> Vec<f64> {
+    let n = problem.pinned.len();
+    let Some(slide) = problem.slide else { return vec![0.0; n] };
+    let mut diagonal = vec![0.0; unknowns.count];
+    for &(i, j, v) in upper {
+        if i == j {
+            diagonal[i as usize] += v;
+        }
+    }
+    let sliding = slide.sliding();
+    (0..n)
+        .map(|v| match unknowns.index[v] {
+            Some(i) if sliding[v] => SLIDE_WEIGHT * diagonal[i as usize],
+            _ => 0.0,
+        })
+        .collect()
+}
+
+/// How often a map with every tet inside the bound is snapped and certified although a
+/// sliding vertex lies outside its set by more than SNAP_TOLERANCE.
+const SNAP_EVERY: usize = 10;
+
+/// The map with every sliding vertex moved onto its exact admissible set (the band kept
+/// just inside the deviation bound): the positions that are certified and written.
+fn snap(problem: &Problem, w: &[Point]) -> Vec<Point> {
+    problem.slide.map_or_else(|| w.to_vec(), |s| s.snap(w, SNAP_BAND))
+}
+
+/// The band that `snap` keeps vertices in, as a fraction of the deviation bound.
+const SNAP_BAND: f64 = 0.999;
+
+/// A sliding vertex may be this far outside its exact set (relative to the deviation
+/// bound) when the map is snapped and certified.
+const SNAP_TOLERANCE: f64 = 1e-3;
 
 /// For one differential B: the correction Pr_{K_aim}(B) - B when B lies outside the aim
 /// cone (or is inverted), else None; an estimate of K(B) (exact when the SSVD was
@@ -329,9 +410,13 @@ fn finish_locally(problem: &Problem, w: &[Point], stubborn: &[bool], settings: &
         }
     }
     let fixed: Vec<bool> = (0..n).map(|v| problem.pinned[v] || !free[v]).collect();
-    let sub = Problem { tets: problem.tets, reference: problem.reference, pinned: &fixed };
+    let sub = Problem { tets: problem.tets, reference: problem.reference, pinned: &fixed, slide: problem.slide };
     let out = super::project(&sub, w, settings, |_| {});
-    (out.ending == Ending::Certified).then_some(out.vertices)
+    if out.ending != Ending::Certified {
+        return None;
+    }
+    let snapped = snap(problem, &out.vertices);
+    certify(&snapped, problem.tets, problem.reference, settings.k).holds().then_some(snapped)
 }
 
 /// Rings of neighbours around the stubborn tets that the local finish may move.
@@ -359,8 +444,9 @@ fn tighten(aim: &mut [f64], stubborn: &[bool]) -> bool {
 pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fast: &FastSettings, mut progress: impl FnMut(&Iteration)) -> Outcome {
     let setup = Instant::now();
     let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(super::qp::gradient_operator).collect();
-    let unknowns = Unknowns::new(&super::gauge(problem.tets, problem.pinned));
-    let free_gauge = !problem.pinned.iter().any(|&p| p);
+    let unknowns = super::unknowns(problem);
+    let free_gauge = super::free_gauge(problem);
+    let snap_tolerance = problem.slide.map_or(0.0, |s| SNAP_TOLERANCE * s.delta);
     let k = settings.k;
     let mut aim = vec![fast.aim.clamp(0.5, 1.0); problem.tets.len()];
     let mut state = LoopState::new(source, certify(source, problem.tets, problem.reference, k));
@@ -377,10 +463,13 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
     let mut since_progress = 0;
     for n in 1..=fast.max_iterations {
         let start = Instant::now();
-        if local.over == 0 {
-            let c = certify(&w, problem.tets, problem.reference, k);
+        // a sliding boundary may settle slightly outside its sets while every tet is inside
+        // the bound: try the snapped map now and then anyway
+        if local.over == 0 && (local.slide_excess <= snap_tolerance || n % SNAP_EVERY == 0) {
+            let snapped = snap(problem, &w);
+            let c = certify(&snapped, problem.tets, problem.reference, k);
             if c.holds() {
-                let w = if free_gauge { super::recentre(source, w) } else { w };
+                let w = if free_gauge { super::recentre(source, snapped) } else { snapped };
                 let c = certify(&w, problem.tets, problem.reference, k);
                 state.certificate = c;
                 state.current = w;
@@ -430,8 +519,9 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
         } else {
             since_progress += 1;
         }
-        if local.over > 0 && local.over <= finish_limit(problem.tets.len()) && n % FINISH_EVERY == 0 {
-            if let Some(done) = finish_locally(problem, &w, &local.stubborn, settings) {
+        let few = local.over > 0 && local.over <= finish_limit(problem.tets.len());
+        if few && local.slide_excess <= snap_tolerance && n % FINISH_EVERY == 0 {
+            if let Some(done) = finish_locally(problem, &snap(problem, &w), &local.stubborn, settings) {
                 let done = if free_gauge { super::recentre(source, done) } else { done };
                 let c = certify(&done, problem.tets, problem.reference, k);
                 if c.holds() {

@@ -117,17 +117,18 @@ pub struct Problem<'a> {
     pub reference: &'a Reference,
     /// Vertices that keep their positions bit for bit.
     pub pinned: &'a [bool],
+    /// A sliding boundary: its vertices stay in their admissible sets.
+    pub slide: Option<&'a crate::slide::Slide>,
 }
 
 /// Projects the map given by `source` vertex positions onto the K-bounded-distortion
 /// maps (Algorithm 1). `progress` is called after every iteration.
 pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut progress: impl FnMut(&Iteration)) -> Outcome {
     let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(qp::gradient_operator).collect();
-    let fixed = gauge(problem.tets, problem.pinned);
-    let unknowns = Unknowns::new(&fixed);
+    let unknowns = unknowns(problem);
     let scale = (problem.reference.weight.iter().sum::<f64>() / problem.tets.len().max(1) as f64).cbrt();
     let hessian = qp::hessian(problem.tets, &grads, &problem.reference.weight, &unknowns, scale);
-    let free_gauge = !problem.pinned.iter().any(|&p| p);
+    let free_gauge = free_gauge(problem);
     let aim = settings.k * (1.0 - settings.margin);
     let mut state = LoopState::new(source, certify(source, problem.tets, problem.reference, settings.k));
     for n in 1..=settings.max_iterations {
@@ -200,8 +201,12 @@ impl Step<'_> {
         loop {
             let t = Instant::now();
             let (a, rhs, _) = qp::constraints(tets, self.grads, self.svd, self.unknowns, self.aim, settings.constraints, self.scale, &active);
+            let (a, rhs, equalities) = match self.problem.slide {
+                Some(slide) => qp::with_slide_rows(a, rhs, slide, current, self.unknowns, self.scale, SLIDE_BAND),
+                None => (a, rhs, 0),
+            };
             assembly += t.elapsed().as_secs_f64();
-            let mut sol = solver::solve(self.hessian, &[], &a, &rhs, &settings.qp);
+            let mut sol = solver::solve(self.hessian, &[], &a, &rhs, equalities, &settings.qp);
             solve_seconds += sol.seconds;
             sol.seconds = solve_seconds;
             let next = apply(current, &sol.x, self.unknowns, self.scale, self.free_gauge);
@@ -308,6 +313,29 @@ impl LoopState {
 
 /// Fixed vertices: the pinned ones plus, in every connected component with no pinned
 /// vertex, its lowest-numbered vertex (the gauge).
+/// The QPs keep sliding vertices inside their band narrowed to this fraction of the
+/// deviation bound (the rows are linearised, so the band needs slack).
+pub const SLIDE_BAND: f64 = 0.9;
+
+/// True when nothing holds the map in place, so results are recentred on the source.
+fn free_gauge(problem: &Problem) -> bool {
+    !problem.pinned.iter().any(|&p| p) && problem.slide.is_none()
+}
+
+/// The unknowns: the vertices that are not pinned, minus one gauge vertex per connected
+/// component; with a sliding boundary its rows (or terms) already fix the gauge.
+fn unknowns(problem: &Problem) -> Unknowns {
+    match problem.slide {
+        None => Unknowns::new(&gauge(problem.tets, problem.pinned)),
+        Some(slide) => {
+            let sliding = slide.sliding();
+            let anchors: Vec<bool> = problem.pinned.iter().zip(&sliding).map(|(&p, &s)| p || s).collect();
+            let fixed: Vec<bool> = gauge(problem.tets, &anchors).iter().zip(&sliding).map(|(&f, &s)| f && !s).collect();
+            Unknowns::new(&fixed)
+        }
+    }
+}
+
 fn gauge(tets: &[[u32; 4]], pinned: &[bool]) -> Vec<bool> {
     let mut parent: Vec<u32> = (0..pinned.len() as u32).collect();
     fn root(p: &mut [u32], mut x: u32) -> u32 {
@@ -415,8 +443,7 @@ fn recentre(reference: &[Point], mut w: Vec<Point>) -> Vec<Point> {
 /// solver fails.
 pub fn pull_back(problem: &Problem, source: &[Point], current: &[Point], settings: &Settings) -> Option<Vec<Point>> {
     let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(qp::gradient_operator).collect();
-    let fixed = gauge(problem.tets, problem.pinned);
-    let unknowns = Unknowns::new(&fixed);
+    let unknowns = unknowns(problem);
     let scale = (problem.reference.weight.iter().sum::<f64>() / problem.tets.len().max(1) as f64).cbrt();
     let hessian = qp::hessian(problem.tets, &grads, &problem.reference.weight, &unknowns, scale);
     let q = qp::linear_term(problem.tets, &grads, &problem.reference.weight, &unknowns, scale, source, current);
@@ -424,13 +451,16 @@ pub fn pull_back(problem: &Problem, source: &[Point], current: &[Point], setting
     let aim = settings.k * (1.0 - settings.margin);
     let all = qp::screened_tets(problem.tets, &svd, &unknowns, aim, 0.0);
     let (a, rhs, _) = qp::constraints(problem.tets, &grads, &svd, &unknowns, aim, settings.constraints, scale, &all);
-    let sol = solver::solve(&hessian, &q, &a, &rhs, &settings.qp);
+    let (a, rhs, equalities) = match problem.slide {
+        Some(slide) => qp::with_slide_rows(a, rhs, slide, current, &unknowns, scale, SLIDE_BAND),
+        None => (a, rhs, 0),
+    };
+    let sol = solver::solve(&hessian, &q, &a, &rhs, equalities, &settings.qp);
     if !sol.status.usable() {
         return None;
     }
-    let free_gauge = !problem.pinned.iter().any(|&p| p);
     let mut next = apply(current, &sol.x, &unknowns, scale, false);
-    if free_gauge {
+    if free_gauge(problem) {
         next = recentre(source, next);
     }
     Some(next)

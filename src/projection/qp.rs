@@ -17,6 +17,8 @@ use clarabel::algebra::CscMatrix;
 use nalgebra::{Matrix3, Matrix4x3, Vector3};
 use rayon::prelude::*;
 
+use crate::slide::{Linearised, Slide};
+
 use crate::linalg::ssvd::Ssvd;
 
 /// Which inequalities of Algorithm 1 each tet contributes.
@@ -237,4 +239,47 @@ fn row_coefficients(g: &Matrix4x3<f64>, sv: &Ssvd, a: usize, b: usize, k: f64) -
         }
     }
     out
+}
+
+/// The rows that keep sliding vertices in their sets, linearised at `current`
+/// (`Slide::linearise`): band rows join the inequalities, plane and line rows are
+/// equalities. Returns (A, b, equality count) for A d/s <= b (last rows = b) with these
+/// rows after the rows of `a`, `b`.
+pub fn with_slide_rows(a: CscMatrix<f64>, b: Vec<f64>, slide: &Slide, current: &[[f64; 3]], u: &Unknowns, s: f64, band: f64) -> (CscMatrix<f64>, Vec<f64>, usize) {
+    let n = u.count as u32;
+    let mut t = csc_triplets(&a);
+    let mut rhs = b;
+    let mut eq: Vec<(Vec<(u32, f64)>, f64)> = Vec::new();
+    let row = |i: u32, normal: &[f64; 3]| (0..3).map(|k| (i + k as u32 * n, s * normal[k])).collect::<Vec<_>>();
+    for (v, i) in u.index.iter().enumerate() {
+        let Some(i) = *i else { continue };
+        match slide.linearise(v, &current[v]) {
+            Linearised::None => {}
+            Linearised::Band { normal, offset } => {
+                let r = row(i, &normal);
+                let m = rhs.len() as u32;
+                t.extend(r.iter().map(|&(c, x)| (m, c, x)));
+                t.extend(r.iter().map(|&(c, x)| (m + 1, c, -x)));
+                rhs.push(band * slide.delta - offset);
+                rhs.push(band * slide.delta + offset);
+            }
+            Linearised::Fix { normals, offsets, count } => {
+                for k in 0..count {
+                    eq.push((row(i, &normals[k]), -offsets[k]));
+                }
+            }
+        }
+    }
+    let equalities = eq.len();
+    for (r, b) in eq {
+        let m = rhs.len() as u32;
+        t.extend(r.into_iter().map(|(c, x)| (m, c, x)));
+        rhs.push(b);
+    }
+    (csc_from_triplets(rhs.len(), a.n, t), rhs, equalities)
+}
+
+/// The entries of a CSC matrix as (row, col, value).
+fn csc_triplets(a: &CscMatrix<f64>) -> Vec<(u32, u32, f64)> {
+    (0..a.n).flat_map(|c| (a.colptr[c]..a.colptr[c + 1]).map(move |k| (a.rowval[k] as u32, c as u32, a.nzval[k]))).collect()
 }

@@ -1,4 +1,5 @@
-//! The QP solver behind one small interface: min 1/2 x^T P x + q^T x  s.t.  A x <= b, solved by
+//! The QP solver behind one small interface: min 1/2 x^T P x + q^T x  s.t.  A x <= b
+//! (the last rows optionally equalities), solved by
 //! clarabel's interior-point method with its faer sparse factorisation.
 //!
 //! Settings that matter here (measured): tolerances near 1e-12 (the default 1e-8 leaves
@@ -6,7 +7,7 @@
 //! bit for bit whatever the thread count of the rest of tetbound.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT};
 use std::time::Instant;
 
 /// Solver knobs exposed to the projection loop.
@@ -55,9 +56,9 @@ pub struct QpSolution {
     pub seconds: f64,
 }
 
-/// Solves min 1/2 x^T P x + q^T x subject to A x <= b (P upper triangular CSC; q empty
-/// for zero).
-pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], s: &QpSettings) -> QpSolution {
+/// Solves min 1/2 x^T P x + q^T x subject to A x <= b, with the last `equalities` rows
+/// of A x = b instead (P upper triangular CSC; q empty for zero).
+pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], equalities: usize, s: &QpSettings) -> QpSolution {
     let start = Instant::now();
     let n = p.n;
     let settings = DefaultSettingsBuilder::default()
@@ -82,7 +83,14 @@ pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], s: &Q
     } else {
         q
     };
-    let cones = [NonnegativeConeT(b.len())];
+    let inequalities = b.len().saturating_sub(equalities);
+    let mut cones = Vec::with_capacity(2);
+    if inequalities > 0 {
+        cones.push(NonnegativeConeT(inequalities));
+    }
+    if equalities > 0 {
+        cones.push(ZeroConeT(equalities));
+    }
     let mut solver = match DefaultSolver::new(p, q, a, b, &cones, settings) {
         Ok(x) => x,
         Err(e) => return failed(n, format!("solver setup failed: {:?}", e), start),

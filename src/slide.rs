@@ -1,0 +1,478 @@
+//! A sliding boundary: boundary vertices move along the input surface and end no further
+//! from it than a deviation bound.
+//!
+//! Each boundary vertex gets an admissible set (`Constraint`), read off the input surface:
+//! - `Fixed`: a corner (not exactly two feature edges meet there, or the two turn by more
+//!   than the feature angle). It keeps its position bit for bit.
+//! - `Line`: on a feature chain (exactly two feature edges). It stays on the chain's input
+//!   polyline.
+//! - `Plane`: inside a flat patch. It stays on the patch's plane (flat faces stay flat).
+//! - `Band`: inside a curved patch. It stays within the deviation bound delta of the
+//!   input surface (the band {x : dist(x, surface) <= delta}).
+//!
+//! A feature edge is a boundary edge whose two faces meet at a dihedral angle sharper than
+//! the feature angle (the angle between their normals exceeds it), whose faces carry
+//! different labels (region of the tet, marker of the file's triangle), or that does not
+//! have exactly two boundary faces. Patches are the components of boundary faces across
+//! non-feature edges; a patch is flat when all its vertices lie within 1e-10 of the
+//! bounding-box diagonal of one plane.
+//!
+//! Every set has a closed-form nearest point (`Slide::project`), which the fast method
+//! uses as one more local projection beside the per-tet one.
+
+use std::collections::HashMap;
+
+use rstar::{PointDistance, RTree, RTreeObject, AABB};
+
+use crate::mesh::{Mesh, Point, Topology};
+use crate::surface::{self, closest_on_segment, dist2, dot, normal, sub, Surface};
+
+/// Settings of the sliding boundary.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlideSettings {
+    /// Deviation bound delta, relative to the input's bounding-box diagonal.
+    pub max_deviation: f64,
+    /// Boundary edges sharper than this (degrees between face normals) are features.
+    pub feature_angle: f64,
+}
+
+impl Default for SlideSettings {
+    fn default() -> Self {
+        SlideSettings { max_deviation: 0.005, feature_angle: 75.0 }
+    }
+}
+
+/// The admissible set of one boundary vertex (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Constraint {
+    Fixed,
+    Line { chain: u32 },
+    Plane { origin: Point, normal: Point },
+    Band,
+}
+
+/// A feature segment of the R-tree, tagged with its chain.
+#[derive(Clone, Debug)]
+struct Segment {
+    ends: [Point; 2],
+    chain: u32,
+}
+
+impl RTreeObject for Segment {
+    type Envelope = AABB<Point>;
+    fn envelope(&self) -> AABB<Point> {
+        AABB::from_corners(self.ends[0], self.ends[1])
+    }
+}
+
+impl PointDistance for Segment {
+    fn distance_2(&self, p: &Point) -> f64 {
+        dist2(p, &closest_on_segment(p, &self.ends[0], &self.ends[1]))
+    }
+}
+
+/// How many boundary vertices got each kind of constraint.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Census {
+    pub fixed: usize,
+    pub line: usize,
+    pub plane: usize,
+    pub band: usize,
+    pub feature_edges: usize,
+    pub chains: usize,
+}
+
+/// The sliding boundary of one mesh.
+pub struct Slide {
+    /// Per vertex: its admissible set, None for interior vertices.
+    pub constraint: Vec<Option<Constraint>>,
+    /// Deviation bound delta, absolute.
+    pub delta: f64,
+    pub census: Census,
+    surface: Surface,
+    segments: RTree<Segment>,
+}
+
+impl Slide {
+    /// Classifies the boundary vertices of `mesh` (boundary from `topo`).
+    pub fn new(mesh: &Mesh, topo: &Topology, settings: &SlideSettings) -> Slide {
+        let v = &mesh.vertices;
+        let faces = &topo.boundary;
+        let labels = face_labels(mesh, faces);
+        let edges = edge_faces(faces);
+        let cos_limit = settings.feature_angle.to_radians().cos();
+        let normals: Vec<Point> = faces.iter().map(|f| normal(&v[f[0] as usize], &v[f[1] as usize], &v[f[2] as usize]).0).collect();
+        let is_feature = |fs: &Vec<usize>| fs.len() != 2 || labels[fs[0]] != labels[fs[1]] || dot(&normals[fs[0]], &normals[fs[1]]) < cos_limit;
+        let sharp: Vec<[u32; 2]> = edges.iter().filter(|(_, fs)| is_feature(fs)).map(|(e, _)| *e).collect();
+        let feature = features(&sharp);
+        let kept: std::collections::HashSet<[u32; 2]> = feature.iter().copied().collect();
+        let edge_set: HashMap<[u32; 2], bool> = edges.iter().map(|(e, _)| (*e, kept.contains(e))).collect();
+        let is_feature = |fs: &Vec<usize>, e: &[u32; 2]| fs.len() != 2 || edge_set[e];
+        let patches = patches(faces, &edges, &is_feature);
+        let planes = flat_patches(v, faces, &patches, mesh.bbox_diagonal());
+        let mut slide = Slide {
+            constraint: vec![None; v.len()],
+            delta: settings.max_deviation * mesh.bbox_diagonal(),
+            census: Census { feature_edges: feature.len(), ..Census::default() },
+            surface: Surface::new(v, faces),
+            segments: RTree::new(),
+        };
+        slide.classify(v, faces, &patches, &planes, &feature, cos_limit);
+        slide
+    }
+
+    /// Assigns each boundary vertex its constraint and builds the feature chains.
+    fn classify(&mut self, v: &[Point], faces: &[[u32; 3]], patches: &[u32], planes: &[Option<(Point, Point)>], feature: &[[u32; 2]], cos_limit: f64) {
+        let mut incident: Vec<Vec<u32>> = vec![Vec::new(); v.len()];
+        for e in feature {
+            incident[e[0] as usize].push(e[1]);
+            incident[e[1] as usize].push(e[0]);
+        }
+        let mut vertex_patch: Vec<Option<u32>> = vec![None; v.len()];
+        let mut mixed = vec![false; v.len()];
+        for (f, face) in faces.iter().enumerate() {
+            for &x in face {
+                let x = x as usize;
+                match vertex_patch[x] {
+                    None => vertex_patch[x] = Some(patches[f]),
+                    Some(p) if p != patches[f] => mixed[x] = true,
+                    _ => {}
+                }
+            }
+        }
+        for x in 0..v.len() {
+            let Some(p) = vertex_patch[x] else { continue };
+            let c = match incident[x].len() {
+                0 if !mixed[x] => match planes[p as usize] {
+                    Some((origin, normal)) => Constraint::Plane { origin, normal },
+                    None => Constraint::Band,
+                },
+                2 if !turns(v, x, &incident[x], cos_limit) => Constraint::Line { chain: 0 },
+                _ => Constraint::Fixed,
+            };
+            self.constraint[x] = Some(c);
+        }
+        self.chain(v, feature);
+        let count = |f: fn(&Constraint) -> bool| self.constraint.iter().flatten().filter(|c| f(c)).count();
+        self.census.fixed = count(|c| matches!(c, Constraint::Fixed));
+        self.census.line = count(|c| matches!(c, Constraint::Line { .. }));
+        self.census.plane = count(|c| matches!(c, Constraint::Plane { .. }));
+        self.census.band = count(|c| matches!(c, Constraint::Band));
+    }
+
+    /// Numbers the feature chains (components of feature edges, broken at fixed
+    /// vertices), tags line vertices with theirs and fills the segment tree.
+    fn chain(&mut self, v: &[Point], feature: &[[u32; 2]]) {
+        // union-find over feature edges that meet at a line vertex
+        let mut parent: Vec<usize> = (0..feature.len()).collect();
+        fn root(p: &mut [usize], mut x: usize) -> usize {
+            while p[x] != x {
+                p[x] = p[p[x]];
+                x = p[x];
+            }
+            x
+        }
+        let mut at: HashMap<u32, usize> = HashMap::new();
+        for (i, e) in feature.iter().enumerate() {
+            for &x in e {
+                if !matches!(self.constraint[x as usize], Some(Constraint::Line { .. })) {
+                    continue;
+                }
+                match at.get(&x) {
+                    Some(&j) => {
+                        let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                        parent[a.max(b)] = a.min(b);
+                    }
+                    None => {
+                        at.insert(x, i);
+                    }
+                }
+            }
+        }
+        let mut ids: HashMap<usize, u32> = HashMap::new();
+        let chain_of: Vec<u32> = (0..feature.len())
+            .map(|i| {
+                let r = root(&mut parent, i);
+                let n = ids.len() as u32;
+                *ids.entry(r).or_insert(n)
+            })
+            .collect();
+        for (i, e) in feature.iter().enumerate() {
+            for &x in e {
+                if let Some(Constraint::Line { chain }) = &mut self.constraint[x as usize] {
+                    *chain = chain_of[i];
+                }
+            }
+        }
+        self.census.chains = ids.len();
+        let segments = feature.iter().zip(&chain_of).map(|(e, &chain)| Segment { ends: [v[e[0] as usize], v[e[1] as usize]], chain }).collect();
+        self.segments = RTree::bulk_load(segments);
+    }
+
+    /// Vertices whose constraint is Fixed (they join the pinned set).
+    pub fn fixed(&self) -> Vec<bool> {
+        self.constraint.iter().map(|c| matches!(c, Some(Constraint::Fixed))).collect()
+    }
+
+    /// Vertices that slide (a Line, Plane or Band constraint).
+    pub fn sliding(&self) -> Vec<bool> {
+        self.constraint.iter().map(|c| matches!(c, Some(Constraint::Line { .. } | Constraint::Plane { .. } | Constraint::Band))).collect()
+    }
+
+    /// The point of vertex x's admissible set nearest to p, with the band narrowed to
+    /// `fraction` x delta. Interior and fixed vertices return p.
+    pub fn project(&self, x: usize, p: &Point, fraction: f64) -> Point {
+        match self.constraint[x] {
+            None | Some(Constraint::Fixed) => *p,
+            Some(Constraint::Line { chain }) => self
+                .segments
+                .nearest_neighbor_iter(p)
+                .find(|s| s.chain == chain)
+                .map_or(*p, |s| closest_on_segment(p, &s.ends[0], &s.ends[1])),
+            Some(Constraint::Plane { origin, normal }) => surface::axpy(p, -dot(&sub(p, &origin), &normal), &normal),
+            Some(Constraint::Band) => {
+                let Some(n) = self.surface.nearest(p) else { return *p };
+                let band = fraction * self.delta;
+                if n.distance <= band {
+                    *p
+                } else {
+                    surface::axpy(&n.point, band / n.distance, &sub(p, &n.point))
+                }
+            }
+        }
+    }
+
+    /// `project` at `fraction`, and how far p lies outside the exact set (the band at
+    /// full width delta).
+    pub fn aim(&self, x: usize, p: &Point, fraction: f64) -> (Point, f64) {
+        let q = self.project(x, p, fraction);
+        let moved = dist2(p, &q).sqrt();
+        let excess = match self.constraint[x] {
+            Some(Constraint::Band) if moved > 0.0 => (moved - (1.0 - fraction) * self.delta).max(0.0),
+            _ => moved,
+        };
+        (q, excess)
+    }
+
+    /// The map with every sliding vertex moved onto its exact set (the band kept at
+    /// `fraction` x delta): the positions that are certified and written.
+    pub fn snap(&self, w: &[Point], fraction: f64) -> Vec<Point> {
+        use rayon::prelude::*;
+        w.par_iter().enumerate().map(|(v, p)| self.project(v, p, fraction)).collect()
+    }
+
+    /// Vertex x's set linearised at its position p, for the QPs of Algorithm 1: the
+    /// displacement d must satisfy `Band`: -band - offset <= normal . d <= band - offset
+    /// (normal: from the nearest surface point towards p, or the triangle's normal when
+    /// p lies on the surface), or `Fix`: normals[i] . d = -offsets[i] for i < count
+    /// (a plane's normal; two directions across a feature segment).
+    pub fn linearise(&self, x: usize, p: &Point) -> Linearised {
+        match self.constraint[x] {
+            None | Some(Constraint::Fixed) => Linearised::None,
+            Some(Constraint::Plane { origin, normal }) => Linearised::Fix { normals: [normal, [0.0; 3]], offsets: [dot(&sub(p, &origin), &normal), 0.0], count: 1 },
+            Some(Constraint::Line { chain }) => {
+                let Some(seg) = self.segments.nearest_neighbor_iter(p).find(|s| s.chain == chain) else { return Linearised::None };
+                let c = closest_on_segment(p, &seg.ends[0], &seg.ends[1]);
+                let (e1, e2) = across(&sub(&seg.ends[1], &seg.ends[0]));
+                Linearised::Fix { normals: [e1, e2], offsets: [dot(&sub(p, &c), &e1), dot(&sub(p, &c), &e2)], count: 2 }
+            }
+            Some(Constraint::Band) => {
+                let Some(n) = self.surface.nearest(p) else { return Linearised::None };
+                let normal = if n.distance > 1e-9 * self.delta { sub(p, &n.point).map(|c| c / n.distance) } else { n.normal };
+                Linearised::Band { normal, offset: dot(&sub(p, &n.point), &normal) }
+            }
+        }
+    }
+
+    /// Distance from p to the input surface.
+    pub fn deviation(&self, p: &Point) -> f64 {
+        self.surface.nearest(p).map_or(0.0, |n| n.distance)
+    }
+}
+
+/// A vertex's admissible set linearised at its position (see `Slide::linearise`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Linearised {
+    None,
+    Band { normal: Point, offset: f64 },
+    Fix { normals: [Point; 2], offsets: [f64; 2], count: usize },
+}
+
+/// Two unit vectors orthogonal to t and to each other.
+fn across(t: &Point) -> (Point, Point) {
+    let len = dot(t, t).sqrt();
+    let t = t.map(|c| c / len);
+    let k = (0..3).min_by(|&a, &b| t[a].abs().total_cmp(&t[b].abs())).unwrap();
+    let mut e = [0.0; 3];
+    e[k] = 1.0;
+    let e1 = surface::cross(&t, &e);
+    let l1 = dot(&e1, &e1).sqrt();
+    let e1 = e1.map(|c| c / l1);
+    (e1, surface::cross(&t, &e1))
+}
+
+/// Per boundary face: (region of its tet, marker of the file's matching triangle or 0).
+fn face_labels(mesh: &Mesh, faces: &[[u32; 3]]) -> Vec<(i32, i32)> {
+    let key = |f: &[u32; 3]| {
+        let mut k = *f;
+        k.sort_unstable();
+        k
+    };
+    let mut marker: HashMap<[u32; 3], i32> = HashMap::new();
+    for (f, &m) in mesh.faces.iter().zip(&mesh.face_markers) {
+        let e = marker.entry(key(f)).or_insert(m);
+        *e = (*e).min(m);
+    }
+    let mut region: HashMap<[u32; 3], i32> = HashMap::with_capacity(faces.len());
+    for f in faces {
+        region.insert(key(f), 0);
+    }
+    for (t, tet) in mesh.tets.iter().enumerate() {
+        for face in crate::mesh::OPPOSITE_FACE {
+            if let Some(r) = region.get_mut(&key(&face.map(|i| tet[i]))) {
+                *r = mesh.regions[t];
+            }
+        }
+    }
+    faces.iter().map(|f| (region[&key(f)], marker.get(&key(f)).copied().unwrap_or(0))).collect()
+}
+
+/// Boundary edges (sorted vertex pairs, in sorted order) with the faces that contain them.
+fn edge_faces(faces: &[[u32; 3]]) -> Vec<([u32; 2], Vec<usize>)> {
+    let mut map: HashMap<[u32; 2], Vec<usize>> = HashMap::new();
+    for (f, t) in faces.iter().enumerate() {
+        for i in 0..3 {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            map.entry([a.min(b), a.max(b)]).or_default().push(f);
+        }
+    }
+    let mut edges: Vec<([u32; 2], Vec<usize>)> = map.into_iter().collect();
+    edges.sort_unstable();
+    edges
+}
+
+/// Patch number per face: components of faces joined across non-feature edges.
+fn patches(faces: &[[u32; 3]], edges: &[([u32; 2], Vec<usize>)], is_feature: &dyn Fn(&Vec<usize>, &[u32; 2]) -> bool) -> Vec<u32> {
+    let mut adjacent: Vec<Vec<usize>> = vec![Vec::new(); faces.len()];
+    for (e, fs) in edges {
+        if !is_feature(fs, e) {
+            adjacent[fs[0]].push(fs[1]);
+            adjacent[fs[1]].push(fs[0]);
+        }
+    }
+    let mut patch = vec![u32::MAX; faces.len()];
+    let mut next = 0;
+    for seed in 0..faces.len() {
+        if patch[seed] != u32::MAX {
+            continue;
+        }
+        let mut stack = vec![seed];
+        patch[seed] = next;
+        while let Some(f) = stack.pop() {
+            for &g in &adjacent[f] {
+                if patch[g] == u32::MAX {
+                    patch[g] = next;
+                    stack.push(g);
+                }
+            }
+        }
+        next += 1;
+    }
+    patch
+}
+
+/// Connected groups of sharp edges with fewer edges than this are not features: on a
+/// coarse triangulation of a smooth surface (CGAL Mesh_3, TetGen -Y) single sharp edges
+/// and short runs of them appear everywhere, and each would pin two corners.
+const MIN_FEATURE_EDGES: usize = 10;
+
+/// The sharp edges that form features: connected groups of at least MIN_FEATURE_EDGES
+/// in which vertices along a line (two sharp edges) outnumber branch and end points.
+/// A CAD part's feature network is long lines meeting at few corners; the sharp edges
+/// of a coarsely meshed organic surface form small branching clusters, which would pin
+/// their vertices and help nobody.
+fn features(sharp: &[[u32; 2]]) -> Vec<[u32; 2]> {
+    let mut index: HashMap<u32, usize> = HashMap::new();
+    for e in sharp {
+        for &x in e {
+            let n = index.len();
+            index.entry(x).or_insert(n);
+        }
+    }
+    let mut parent: Vec<usize> = (0..index.len()).collect();
+    let mut degree = vec![0usize; index.len()];
+    fn root(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    for e in sharp {
+        let (i, j) = (index[&e[0]], index[&e[1]]);
+        degree[i] += 1;
+        degree[j] += 1;
+        let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+        parent[a.max(b)] = a.min(b);
+    }
+    // per group: edges, line vertices, other vertices
+    let mut count = vec![(0usize, 0usize, 0usize); parent.len()];
+    for e in sharp {
+        count[root(&mut parent, index[&e[0]])].0 += 1;
+    }
+    for (i, &d) in degree.iter().enumerate() {
+        let r = root(&mut parent, i);
+        if d == 2 {
+            count[r].1 += 1;
+        } else {
+            count[r].2 += 1;
+        }
+    }
+    sharp
+        .iter()
+        .filter(|e| {
+            let (edges, line, other) = count[root(&mut parent, index[&e[0]])];
+            edges >= MIN_FEATURE_EDGES && line >= other
+        })
+        .copied()
+        .collect()
+}
+
+/// Per patch: its plane (a point and the unit normal of its largest face) when every
+/// vertex of the patch lies within 1e-10 x `diagonal` of it.
+fn flat_patches(v: &[Point], faces: &[[u32; 3]], patch: &[u32], diagonal: f64) -> Vec<Option<(Point, Point)>> {
+    let n = patch.iter().map(|&p| p as usize + 1).max().unwrap_or(0);
+    let mut largest: Vec<Option<(f64, usize)>> = vec![None; n];
+    for (f, t) in faces.iter().enumerate() {
+        let area = normal(&v[t[0] as usize], &v[t[1] as usize], &v[t[2] as usize]).1;
+        let p = patch[f] as usize;
+        if largest[p].map_or(true, |(a, _)| area > a) {
+            largest[p] = Some((area, f));
+        }
+    }
+    let mut planes: Vec<Option<(Point, Point)>> = largest
+        .iter()
+        .map(|l| {
+            let (area, f) = (*l)?;
+            let t = faces[f];
+            (area > 0.0).then(|| (v[t[0] as usize], normal(&v[t[0] as usize], &v[t[1] as usize], &v[t[2] as usize]).0))
+        })
+        .collect();
+    for (f, t) in faces.iter().enumerate() {
+        let p = patch[f] as usize;
+        if let Some((o, nrm)) = planes[p] {
+            if t.iter().any(|&x| dot(&sub(&v[x as usize], &o), &nrm).abs() > 1e-10 * diagonal) {
+                planes[p] = None;
+            }
+        }
+    }
+    planes
+}
+
+/// True when the two feature edges at vertex x turn by more than the feature angle.
+fn turns(v: &[Point], x: usize, ends: &[u32], cos_limit: f64) -> bool {
+    let a = sub(&v[x], &v[ends[0] as usize]);
+    let b = sub(&v[ends[1] as usize], &v[x]);
+    let (la, lb) = (dot(&a, &a).sqrt(), dot(&b, &b).sqrt());
+    !(la > 0.0 && lb > 0.0) || dot(&a, &b) / (la * lb) < cos_limit
+}
