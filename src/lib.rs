@@ -10,6 +10,8 @@ pub mod io;
 pub mod linalg;
 pub mod mesh;
 pub mod boundary;
+pub mod bijectivity;
+pub mod predicates;
 pub mod projection;
 pub mod quality;
 pub mod report;
