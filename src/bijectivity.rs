@@ -10,8 +10,10 @@
 //! 2. the boundary surface is embedded: no two boundary triangles meet except in the
 //!    vertex or edge they share in the connectivity.
 //!
-//! When both hold, the mesh is a bijective image of its own connectivity onto the region
-//! its boundary encloses. `check` runs both; `self_intersections` is the second alone.
+//! When both hold, the piecewise-affine map from any positively oriented mesh with the
+//! same connectivity (e.g. the input) onto this one is a bijection onto the region the
+//! boundary encloses (the proof counts pre-images by degree theory: one inside, none
+//! outside). `check` runs both; `self_intersections` is the second alone.
 //!
 //! ## How the surface test works
 //! Broad phase: an R-tree (`rstar`) over the triangles' bounding boxes; each triangle
@@ -36,8 +38,10 @@
 //! does. At a pinched edge or vertex the surface can fold into itself touching only what
 //! is shared, which this test does not see.
 //!
-//! Time: a 100K-triangle closed surface (a UV sphere, `tests/bijectivity.rs`,
-//! `timing_100k_triangles`) takes about TIMING in release mode on 2 cores.
+//! Time: `self_intersections` on a 100,240-triangle closed surface (a UV sphere, whose
+//! quads are planar up to rounding, so each quad's two triangles are a near-degenerate
+//! case for the filter; `timing_100k_triangles` in `tests/bijectivity.rs`) took 0.8 s in release
+//! mode on a 2-core machine that was busy with other work (load average about 6).
 
 use rayon::prelude::*;
 use rstar::{RTree, RTreeObject, AABB};
@@ -128,9 +132,15 @@ impl RTreeObject for TriangleBox {
 /// The narrow phase for two non-degenerate triangles given by vertex indices `ti`, `tj`
 /// and corner points `p`, `q`: do they meet other than in what they share?
 fn cross(ti: [u32; 3], tj: [u32; 3], p: &[Point; 3], q: &[Point; 3]) -> bool {
-    let shared: Vec<(usize, usize)> =
-        (0..3).flat_map(|a| (0..3).filter(move |&b| ti[a] == tj[b]).map(move |b| (a, b))).collect();
-    match shared.as_slice() {
+    let mut shared = [(0, 0); 3];
+    let mut n = 0;
+    for a in 0..3 {
+        if let Some(b) = tj.iter().position(|&v| v == ti[a]) {
+            shared[n] = (a, b);
+            n += 1;
+        }
+    }
+    match &shared[..n] {
         [] => triangles_meet(p, q),
         [(a, b)] => meet_beyond_vertex(&rotate(p, *a), &rotate(q, *b)),
         [(a0, b0), (a1, b1)] => {
@@ -205,7 +215,7 @@ fn segment_meets_triangle(x: Point, y: Point, t: &[Point; 3]) -> bool {
     }
     // the line xy crosses the plane once; it hits t iff it passes on the same side
     // (or on) each of t's edges
-    let s: Vec<i32> = (0..3).map(|k| sign(orient3d(x, y, t[k], t[(k + 1) % 3]))).collect();
+    let s = [0, 1, 2].map(|k| sign(orient3d(x, y, t[k], t[(k + 1) % 3])));
     !(s.contains(&1) && s.contains(&-1))
 }
 
@@ -219,7 +229,7 @@ fn segment_meets_triangle_2d(x: [f64; 2], y: [f64; 2], t: &[[f64; 2]; 3]) -> boo
 
 /// x lies in the closed non-degenerate triangle t: not strictly on both sides of edges.
 fn point_in_triangle_2d(x: [f64; 2], t: &[[f64; 2]; 3]) -> bool {
-    let s: Vec<i32> = (0..3).map(|k| sign(orient2d(t[k], t[(k + 1) % 3], x))).collect();
+    let s = [0, 1, 2].map(|k| sign(orient2d(t[k], t[(k + 1) % 3], x)));
     !(s.contains(&1) && s.contains(&-1))
 }
 
@@ -241,30 +251,15 @@ fn lex_le(p: [f64; 2], q: [f64; 2]) -> bool {
     p[0] < q[0] || (p[0] == q[0] && p[1] <= q[1])
 }
 
-/// Triangles p = (s, a, b) and q = (s, c, d) sharing only the vertex s meet elsewhere.
-/// The intersection is convex and contains s; if it holds more, its far end lies on the
-/// edge of one triangle opposite s (and in the other triangle), or on an edge through s
-/// that runs into the other triangle, which needs that edge's end in the other's plane
-/// and its direction inside the other's corner at s. The last case covers coplanar
-/// overlap as well: two corners at s overlap iff a side of one lies in the other.
+/// Triangles p = (s, a, b) and q = (s, c, d) sharing only the vertex s meet elsewhere
+/// iff the edge opposite s of one meets the other. Why: take a common point X != s and
+/// the ray from s through X. It leaves p at a point X1 of p's boundary other than s,
+/// which is on ab (were it inside side sa, the ray would run along sa and leave at a),
+/// and likewise leaves q at X2 on cd. Both triangles hold the segment from s to the
+/// nearer of X1, X2, so that point is on one opposite edge and in the other triangle.
+/// This holds for coplanar triangles as well.
 fn meet_beyond_vertex(p: &[Point; 3], q: &[Point; 3]) -> bool {
-    segment_meets_triangle(p[1], p[2], q)
-        || segment_meets_triangle(q[1], q[2], p)
-        || [p[1], p[2]].iter().any(|&x| side_enters_corner(x, q))
-        || [q[1], q[2]].iter().any(|&x| side_enters_corner(x, p))
-}
-
-/// The edge from t's corner t[0] to x (x != t[0]) runs into t: x is in t's plane and the
-/// direction x - t[0] lies in the closed angle of t at t[0].
-fn side_enters_corner(x: Point, t: &[Point; 3]) -> bool {
-    if orient3d(t[0], t[1], t[2], x) != 0.0 {
-        return false;
-    }
-    let k = projection_axis(t);
-    let [s, c, d] = t.map(|p| drop_axis(p, k));
-    let x = drop_axis(x, k);
-    let sigma = sign(orient2d(s, c, d));
-    sign(orient2d(s, c, x)) * sigma >= 0 && sign(orient2d(s, x, d)) * sigma >= 0
+    segment_meets_triangle(p[1], p[2], q) || segment_meets_triangle(q[1], q[2], p)
 }
 
 /// Triangles (e0, e1, a) and (e0, e1, b) sharing the edge e0 e1 overlap beyond it iff

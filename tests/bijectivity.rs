@@ -245,10 +245,31 @@ fn brute_force_agrees_with_hand_made_cases() {
     assert!(!brute_cross(&v, [0, 1, 2], [0, 6, 9])); // shared vertex, out of plane
 }
 
-/// Random coordinates on a small grid; `flat` puts everything in z = 0 (coplanar cases).
-fn random_point(rng: &mut Rng, flat: bool) -> I3 {
-    let mut c = || rng.below(5) as i128 - 2;
-    [c(), c(), if flat { 0 } else { c() }]
+#[test]
+fn coplanar_nested_triangles_cross_in_any_plane() {
+    // a small triangle strictly inside a big one, no edges touching, in the plane z = 0
+    // and the same pair turned into the planes x = 0 and y = 0 (where dropping z would
+    // flatten them to segments)
+    let big = [[0, 0, 0], [9, 0, 0], [0, 9, 0]];
+    let small = [[1, 1, 0], [3, 1, 0], [1, 3, 0]];
+    let far = [[1, 1, 5], [3, 1, 5], [1, 3, 5]];
+    for turn in 0..3 {
+        let r = |p: [i128; 3]| [p[(turn) % 3], p[(turn + 1) % 3], p[(turn + 2) % 3]].map(|x| x as f64);
+        let v: Vec<Point> = big.iter().chain(&small).chain(&far).map(|&p| r(p)).collect();
+        let tris = [[0, 1, 2], [3, 4, 5], [6, 7, 8]];
+        assert_eq!(bijectivity::self_intersections(&v, &tris), vec![(0, 1)], "turn {}", turn);
+    }
+}
+
+/// Random points on a small grid, or (`flat`) on a random lattice plane spanned by two
+/// small integer vectors, so coplanar pairs come in every orientation.
+fn random_points(rng: &mut Rng, flat: bool, n: usize) -> Vec<I3> {
+    let mut c = |r: usize| rng.below(2 * r + 1) as i128 - r as i128;
+    if !flat {
+        return (0..n).map(|_| [c(2), c(2), c(2)]).collect();
+    }
+    let (e1, e2) = ([c(1), c(1), c(1)], [c(1), c(1), c(1)]);
+    (0..n).map(|_| add(scale(e1, c(2)), scale(e2, c(2)))).collect()
 }
 
 #[test]
@@ -259,7 +280,7 @@ fn narrow_phase_matches_brute_force_on_random_grid_pairs() {
     let mut degenerate_seen = 0;
     for case in 0..60_000 {
         let flat = rng.below(3) == 0;
-        let v: Vec<I3> = (0..6).map(|_| random_point(&mut rng, flat)).collect();
+        let v = random_points(&mut rng, flat, 6);
         let shared = case % 3;
         // triangle 0 is (0, 1, 2); triangle 1 reuses `shared` of its indices in random slots
         let mut t1 = [3u32, 4, 5];
