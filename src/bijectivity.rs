@@ -65,6 +65,7 @@ pub struct Bijectivity {
 }
 
 /// Theorem 3's test on a mesh: `boundary` is its boundary triangles (from Mesh::topology().boundary).
+/// Assumes `Mesh::validate` passed (indices in range, finite coordinates).
 pub fn check(mesh: &Mesh, boundary: &[[u32; 3]]) -> Bijectivity {
     let inverted = inverted_tets(mesh);
     let crossings = self_intersections(&mesh.vertices, boundary);
