@@ -5,6 +5,7 @@
 use std::time::Instant;
 
 use crate::boundary::{self, BoundaryMode, Floor};
+use crate::bijectivity::{self, Bijectivity};
 use crate::error::{Error, Result};
 use crate::fidelity::{self, Fidelity};
 use crate::mesh::{Mesh, Topology};
@@ -57,6 +58,10 @@ pub struct Improvement {
     pub boundary_tets: Floor,
     /// Sliding boundary: the deviation bound (absolute) and how vertices were classified.
     pub slide: Option<(f64, Census)>,
+    /// Theorem 3 on the output: no tet inverted and the boundary embedded.
+    pub bijectivity: Bijectivity,
+    /// The input's bounding-box diagonal.
+    pub diagonal: f64,
     /// (output volume - input volume) / input volume.
     pub volume_change: f64,
     pub seconds: f64,
@@ -144,6 +149,8 @@ pub fn run(plan: Plan, settings: &ImproveSettings, progress: impl FnMut(&Iterati
         boundary_displacement: max_displacement(mesh, &out, topo),
         fidelity: fidelity::fidelity(&mesh.vertices, &out.vertices, &topo.boundary, mesh.bbox_diagonal()),
         slide: plan.slide(),
+        bijectivity: bijectivity::check(&out, &topo.boundary),
+        diagonal: mesh.bbox_diagonal(),
         volume_change: total_volume(&out) / total_volume(mesh) - 1.0,
         before: quality::summarize(&plan.quality),
         after: quality::summarize(&quality::mesh_quality(&out)),

@@ -168,6 +168,7 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
             "tetbound: output boundary vs input surface (% of the bbox diagonal): max {:.4}%, mean {:.4}%, Hausdorff {:.4}% (sampled, within {:.3}%)",
             100.0 * f.max_deviation, 100.0 * f.mean_deviation, 100.0 * f.hausdorff, 100.0 * f.resolution
         );
+        report_bijectivity(&run, &topo.boundary);
     }
     match &run.outcome.ending {
         Ending::Certified => write_with_quality(&args.output, &run.mesh, args.to),
@@ -201,6 +202,31 @@ fn announce(plan: &improve::Plan) {
             delta, c.band, c.plane, c.line, c.chains, c.feature_edges, c.fixed
         );
     }
+}
+
+/// Theorem 3 on stderr: bijective, or which boundary triangles intersect.
+fn report_bijectivity(run: &improve::Improvement, boundary: &[[u32; 3]]) {
+    let b = &run.bijectivity;
+    if b.bijective {
+        eprintln!("tetbound: bijective=true (no tet inverted, output boundary embedded: Theorem 3)");
+        return;
+    }
+    let shown: Vec<String> = b
+        .crossings
+        .iter()
+        .take(10)
+        .map(|&(i, j)| {
+            let t = |k: usize| boundary[k].map(|v| v + 1);
+            format!("{:?} x {:?}", t(i), t(j))
+        })
+        .collect();
+    eprintln!(
+        "tetbound: bijective=false ({} tets inverted, {} pairs of boundary triangles intersect{}{})",
+        b.inverted,
+        b.crossings.len(),
+        if shown.is_empty() { "" } else { "; by 1-based vertex numbers: " },
+        shown.join(", ")
+    );
 }
 
 /// Writes a mesh with its per-tet quality (kept by formats that can hold it).

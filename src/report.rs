@@ -146,7 +146,7 @@ pub struct ImproveRow {
     pub reason: String,
     /// The requested bound K.
     pub bound: f64,
-    /// free or pin.
+    /// free, pin or slide.
     pub boundary: String,
     pub vertices: usize,
     pub tets: usize,
@@ -170,6 +170,23 @@ pub struct ImproveRow {
     /// Tets with all four vertices pinned, and their worst K (the pinned floor).
     pub frozen_tets: usize,
     pub frozen_k: f64,
+    /// Sliding boundary: the deviation bound over the bounding-box diagonal (empty otherwise).
+    pub deviation_bound: Option<f64>,
+    /// Output boundary vertices' distance to the input surface over the bounding-box
+    /// diagonal: largest and mean.
+    pub max_deviation: f64,
+    pub mean_deviation: f64,
+    /// Sampled symmetric Hausdorff distance between input and output boundaries over the
+    /// bounding-box diagonal, and the sample spacing that bounds its error.
+    pub hausdorff: f64,
+    pub hausdorff_resolution: f64,
+    /// Theorem 3: no tet inverted and the output boundary embedded.
+    pub bijective: bool,
+    /// Pairs of output boundary triangles that intersect.
+    pub crossings: usize,
+    /// Tets with all four vertices on the boundary, and their worst input K.
+    pub boundary_tets: usize,
+    pub boundary_tets_k: f64,
 }
 
 impl ImproveRow {
@@ -202,6 +219,15 @@ impl ImproveRow {
             volume_change: run.volume_change,
             frozen_tets: run.floor.tets.len(),
             frozen_k: run.floor.k,
+            deviation_bound: run.slide.map(|(delta, _)| delta / run.diagonal),
+            max_deviation: run.fidelity.max_deviation,
+            mean_deviation: run.fidelity.mean_deviation,
+            hausdorff: run.fidelity.hausdorff,
+            hausdorff_resolution: run.fidelity.resolution,
+            bijective: run.bijectivity.bijective,
+            crossings: run.bijectivity.crossings.len(),
+            boundary_tets: run.boundary_tets.tets.len(),
+            boundary_tets_k: run.boundary_tets.k,
         }
     }
 }

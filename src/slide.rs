@@ -6,16 +6,17 @@
 //!   than the feature angle). It keeps its position bit for bit.
 //! - `Line`: on a feature chain (exactly two feature edges). It stays on the chain's input
 //!   polyline.
-//! - `Plane`: inside a flat patch. It stays on the patch's plane (flat faces stay flat).
+//! - `Plane`: inside a flat face (all its boundary faces in one plane). It stays on that
+//!   plane, so flat faces stay flat.
 //! - `Band`: inside a curved patch. It stays within the deviation bound delta of the
 //!   input surface (the band {x : dist(x, surface) <= delta}).
 //!
 //! A feature edge is a boundary edge whose two faces meet at a dihedral angle sharper than
 //! the feature angle (the angle between their normals exceeds it), whose faces carry
 //! different labels (region of the tet, marker of the file's triangle), or that does not
-//! have exactly two boundary faces. Patches are the components of boundary faces across
-//! non-feature edges; a patch is flat when all its vertices lie within 1e-10 of the
-//! bounding-box diagonal of one plane.
+//! have exactly two boundary faces; small or branching groups of sharp edges are clutter,
+//! not features (see `features`). Patches are the components of boundary faces across
+//! feature edges; a vertex in two patches without being on a feature line is a corner.
 //!
 //! Every set has a closed-form nearest point (`Slide::project`), which the fast method
 //! uses as one more local projection beside the per-tet one.
@@ -109,7 +110,6 @@ impl Slide {
         let edge_set: HashMap<[u32; 2], bool> = edges.iter().map(|(e, _)| (*e, kept.contains(e))).collect();
         let is_feature = |fs: &Vec<usize>, e: &[u32; 2]| fs.len() != 2 || edge_set[e];
         let patches = patches(faces, &edges, &is_feature);
-        let planes = flat_patches(v, faces, &patches, mesh.bbox_diagonal());
         let mut slide = Slide {
             constraint: vec![None; v.len()],
             delta: settings.max_deviation * mesh.bbox_diagonal(),
@@ -117,12 +117,12 @@ impl Slide {
             surface: Surface::new(v, faces),
             segments: RTree::new(),
         };
-        slide.classify(v, faces, &patches, &planes, &feature, cos_limit);
+        slide.classify(v, faces, &patches, &feature, cos_limit, mesh.bbox_diagonal());
         slide
     }
 
     /// Assigns each boundary vertex its constraint and builds the feature chains.
-    fn classify(&mut self, v: &[Point], faces: &[[u32; 3]], patches: &[u32], planes: &[Option<(Point, Point)>], feature: &[[u32; 2]], cos_limit: f64) {
+    fn classify(&mut self, v: &[Point], faces: &[[u32; 3]], patches: &[u32], feature: &[[u32; 2]], cos_limit: f64, diagonal: f64) {
         let mut incident: Vec<Vec<u32>> = vec![Vec::new(); v.len()];
         for e in feature {
             incident[e[0] as usize].push(e[1]);
@@ -130,9 +130,11 @@ impl Slide {
         }
         let mut vertex_patch: Vec<Option<u32>> = vec![None; v.len()];
         let mut mixed = vec![false; v.len()];
+        let mut faces_at: Vec<Vec<usize>> = vec![Vec::new(); v.len()];
         for (f, face) in faces.iter().enumerate() {
             for &x in face {
                 let x = x as usize;
+                faces_at[x].push(f);
                 match vertex_patch[x] {
                     None => vertex_patch[x] = Some(patches[f]),
                     Some(p) if p != patches[f] => mixed[x] = true,
@@ -141,9 +143,11 @@ impl Slide {
             }
         }
         for x in 0..v.len() {
-            let Some(p) = vertex_patch[x] else { continue };
+            if vertex_patch[x].is_none() {
+                continue;
+            }
             let c = match incident[x].len() {
-                0 if !mixed[x] => match planes[p as usize] {
+                0 if !mixed[x] => match local_plane(v, faces, &faces_at[x], diagonal) {
                     Some((origin, normal)) => Constraint::Plane { origin, normal },
                     None => Constraint::Band,
                 },
@@ -438,35 +442,25 @@ fn features(sharp: &[[u32; 2]]) -> Vec<[u32; 2]> {
         .collect()
 }
 
-/// Per patch: its plane (a point and the unit normal of its largest face) when every
-/// vertex of the patch lies within 1e-10 x `diagonal` of it.
-fn flat_patches(v: &[Point], faces: &[[u32; 3]], patch: &[u32], diagonal: f64) -> Vec<Option<(Point, Point)>> {
-    let n = patch.iter().map(|&p| p as usize + 1).max().unwrap_or(0);
-    let mut largest: Vec<Option<(f64, usize)>> = vec![None; n];
-    for (f, t) in faces.iter().enumerate() {
-        let area = normal(&v[t[0] as usize], &v[t[1] as usize], &v[t[2] as usize]).1;
-        let p = patch[f] as usize;
-        if largest[p].map_or(true, |(a, _)| area > a) {
-            largest[p] = Some((area, f));
-        }
+/// The plane of a vertex's boundary faces `around` (a point and the unit normal of the
+/// largest), when every corner of them lies within 1e-10 x `diagonal` of it: the vertex
+/// sits inside a flat face (of a flat patch, or of a flat part of a smooth one).
+fn local_plane(v: &[Point], faces: &[[u32; 3]], around: &[usize], diagonal: f64) -> Option<(Point, Point)> {
+    let corners = |f: usize| faces[f].map(|x| v[x as usize]);
+    let largest = around.iter().copied().max_by(|&a, &b| {
+        let area = |f: usize| {
+            let [p, q, r] = corners(f);
+            normal(&p, &q, &r).1
+        };
+        area(a).total_cmp(&area(b))
+    })?;
+    let [p, q, r] = corners(largest);
+    let (n, area) = normal(&p, &q, &r);
+    if !(area > 0.0) {
+        return None;
     }
-    let mut planes: Vec<Option<(Point, Point)>> = largest
-        .iter()
-        .map(|l| {
-            let (area, f) = (*l)?;
-            let t = faces[f];
-            (area > 0.0).then(|| (v[t[0] as usize], normal(&v[t[0] as usize], &v[t[1] as usize], &v[t[2] as usize]).0))
-        })
-        .collect();
-    for (f, t) in faces.iter().enumerate() {
-        let p = patch[f] as usize;
-        if let Some((o, nrm)) = planes[p] {
-            if t.iter().any(|&x| dot(&sub(&v[x as usize], &o), &nrm).abs() > 1e-10 * diagonal) {
-                planes[p] = None;
-            }
-        }
-    }
-    planes
+    let flat = around.iter().all(|&f| corners(f).iter().all(|c| dot(&sub(c, &p), &n).abs() <= 1e-10 * diagonal));
+    flat.then_some((p, n))
 }
 
 /// True when the two feature edges at vertex x turn by more than the feature angle.

@@ -419,6 +419,22 @@ fn finish_locally(problem: &Problem, w: &[Point], stubborn: &[bool], settings: &
     certify(&snapped, problem.tets, problem.reference, settings.k).holds().then_some(snapped)
 }
 
+/// Tries to end the run from map `w`: snaps a sliding boundary onto its exact sets, and
+/// when a few tets are then over the bound, runs Algorithm 1 on their neighbourhood
+/// (`finish_locally`). Returns a map whose certificate holds, or None.
+fn settle(problem: &Problem, global: &Global, w: &[Point], aim: &[f64], settings: &Settings) -> Option<Vec<Point>> {
+    let snapped = snap(problem, w);
+    let c = certify(&snapped, problem.tets, problem.reference, settings.k);
+    if c.holds() {
+        return Some(snapped);
+    }
+    if c.inverted > 0 || c.over_bound > finish_limit(problem.tets.len()) {
+        return None;
+    }
+    let local = global.local(&snapped, settings.k, aim);
+    finish_locally(problem, &snapped, &local.stubborn, settings)
+}
+
 /// Rings of neighbours around the stubborn tets that the local finish may move.
 const FINISH_RINGS: usize = 2;
 
@@ -465,16 +481,17 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
         let start = Instant::now();
         // a sliding boundary may settle slightly outside its sets while every tet is inside
         // the bound: try the snapped map now and then anyway
-        if local.over == 0 && (local.slide_excess <= snap_tolerance || n % SNAP_EVERY == 0) {
-            let snapped = snap(problem, &w);
-            let c = certify(&snapped, problem.tets, problem.reference, k);
-            if c.holds() {
-                let w = if free_gauge { super::recentre(source, snapped) } else { snapped };
-                let c = certify(&w, problem.tets, problem.reference, k);
-                state.certificate = c;
-                state.current = w;
-                let ending = if c.holds() { Ending::Certified } else { Ending::NotReached("the recentred map failed its certificate".into()) };
-                return state.finish(ending, problem, source, &grads);
+        let ready = local.over == 0 && (local.slide_excess <= snap_tolerance || n % SNAP_EVERY == 0);
+        let few = local.over > 0 && local.over <= finish_limit(problem.tets.len()) && n % FINISH_EVERY == 0;
+        if ready || few {
+            if let Some(done) = settle(problem, &global, &w, &aim, settings) {
+                let done = if free_gauge { super::recentre(source, done) } else { done };
+                let c = certify(&done, problem.tets, problem.reference, k);
+                if c.holds() {
+                    state.certificate = c;
+                    state.current = done;
+                    return state.finish(Ending::Certified, problem, source, &grads);
+                }
             }
         }
         let t = Instant::now();
@@ -518,18 +535,6 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
             since_progress = 0;
         } else {
             since_progress += 1;
-        }
-        let few = local.over > 0 && local.over <= finish_limit(problem.tets.len());
-        if few && local.slide_excess <= snap_tolerance && n % FINISH_EVERY == 0 {
-            if let Some(done) = finish_locally(problem, &snap(problem, &w), &local.stubborn, settings) {
-                let done = if free_gauge { super::recentre(source, done) } else { done };
-                let c = certify(&done, problem.tets, problem.reference, k);
-                if c.holds() {
-                    state.certificate = c;
-                    state.current = done;
-                    return state.finish(Ending::Certified, problem, source, &grads);
-                }
-            }
         }
         if n % TIGHTEN_EVERY == 0 && tighten(&mut aim, &local.stubborn) {
             // a new target map: the old history and energy no longer apply

@@ -1,0 +1,202 @@
+//! The sliding boundary on real meshes: whenever it reports success, every tet is
+//! certified (checked with an independent K), no tet is inverted, and every boundary
+//! vertex lies within the deviation bound of the input surface (checked by brute force
+//! over every input boundary triangle, not with the R-tree the code uses). On a CAD part
+//! (fandisk, meshed by TetGen with -Y so its surface is the input's), flat faces stay flat
+//! and sharp edges stay on their lines, checked from the input geometry alone.
+
+mod common;
+
+use std::process::Command;
+use tetbound::boundary::BoundaryMode;
+use tetbound::improve::{improve, ImproveSettings, Method};
+use tetbound::io;
+use tetbound::mesh::{Mesh, Point};
+use tetbound::projection::{Ending, Settings};
+use tetbound::slide::SlideSettings;
+
+fn sub(a: &Point, b: &Point) -> Point {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn dot(a: &Point, b: &Point) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn cross(a: &Point, b: &Point) -> Point {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+fn norm(a: &Point) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Distance from p to segment [a, b].
+fn segment_distance(p: &Point, a: &Point, b: &Point) -> f64 {
+    let ab = sub(b, a);
+    let t = (dot(&sub(p, a), &ab) / dot(&ab, &ab)).clamp(0.0, 1.0);
+    norm(&sub(p, &[a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]]))
+}
+
+/// Distance from p to triangle (a, b, c): the distance to the plane when the foot lies
+/// inside (all three edge functions agree in sign with the normal), else the nearest edge.
+fn triangle_distance(p: &Point, a: &Point, b: &Point, c: &Point) -> f64 {
+    let n = cross(&sub(b, a), &sub(c, a));
+    let len = norm(&n);
+    let edges = segment_distance(p, a, b).min(segment_distance(p, b, c)).min(segment_distance(p, c, a));
+    if !(len > 0.0) {
+        return edges;
+    }
+    let inside = [(a, b), (b, c), (c, a)].iter().all(|(u, v)| dot(&cross(&sub(v, u), &sub(p, u)), &n) >= 0.0);
+    if inside {
+        (dot(&sub(p, a), &n) / len).abs()
+    } else {
+        edges
+    }
+}
+
+/// The largest distance of an output boundary vertex to the input boundary, by brute force.
+fn max_deviation(input: &Mesh, output: &Mesh, boundary: &[[u32; 3]]) -> f64 {
+    let on = Mesh::boundary_vertices(boundary, input.vertices.len());
+    let tri: Vec<[Point; 3]> = boundary.iter().map(|f| f.map(|v| input.vertices[v as usize])).collect();
+    (0..output.vertices.len())
+        .filter(|&v| on[v])
+        .map(|v| tri.iter().map(|t| triangle_distance(&output.vertices[v], &t[0], &t[1], &t[2])).fold(f64::INFINITY, f64::min))
+        .fold(0.0, f64::max)
+}
+
+fn settings(deviation: f64) -> ImproveSettings {
+    ImproveSettings {
+        boundary: BoundaryMode::Slide,
+        slide: SlideSettings { max_deviation: deviation, ..Default::default() },
+        method: Method::Fast,
+        fast: Default::default(),
+        finish: false,
+        projection: Settings { k: 5.0, ..Default::default() },
+    }
+}
+
+/// Improves with a sliding boundary and checks everything a success promises.
+fn slide_and_check(path: &std::path::Path, deviation: f64) -> (Mesh, Mesh, Vec<[u32; 3]>) {
+    let mesh = io::read(path, None).unwrap().mesh;
+    let topo = mesh.topology();
+    let run = improve(&mesh, &topo, &settings(deviation), |_| {}).unwrap();
+    assert_eq!(run.outcome.ending, Ending::Certified, "{}: {:?}", path.display(), run.outcome.ending);
+    assert_eq!(run.mesh.tets, mesh.tets, "connectivity changed");
+    let (k, inverted) = common::independent_k(&run.mesh);
+    assert_eq!(inverted, 0, "{}", path.display());
+    assert!(k <= 5.0 * (1.0 + 1e-12), "{}: independent max K {}", path.display(), k);
+    let bound = deviation * mesh.bbox_diagonal();
+    let worst = max_deviation(&mesh, &run.mesh, &topo.boundary);
+    assert!(worst <= bound, "{}: a boundary vertex ended {:.3e} from the input surface (bound {:.3e})", path.display(), worst, bound);
+    // the reported fidelity agrees with the brute force
+    let reported = run.fidelity.max_deviation * mesh.bbox_diagonal();
+    assert!((reported - worst).abs() <= 1e-9 * mesh.bbox_diagonal(), "reported {} brute force {}", reported, worst);
+    (mesh, run.mesh, topo.boundary)
+}
+
+#[test]
+fn cgal_meshes_slide_to_k5_within_half_a_percent() {
+    for path in common::cgal_fixtures() {
+        slide_and_check(&path, 0.005);
+    }
+}
+
+#[test]
+fn tighter_band_keeps_the_surface_closer() {
+    // the CGAL hand at 0.2% of the diagonal: still certified, and the brute-force
+    // deviation respects the tighter bound (checked inside)
+    let hand = common::cgal_fixtures().into_iter().find(|p| p.to_string_lossy().contains("hand")).unwrap();
+    slide_and_check(&hand, 0.002);
+}
+
+/// Unit normal of an input boundary face.
+fn face_normal(m: &Mesh, f: &[u32; 3]) -> Point {
+    let [a, b, c] = f.map(|v| m.vertices[v as usize]);
+    let n = cross(&sub(&b, &a), &sub(&c, &a));
+    let l = norm(&n);
+    n.map(|x| x / l)
+}
+
+#[test]
+fn fandisk_keeps_flat_faces_flat_and_edges_on_their_lines() {
+    let prefix = common::tetgen_mesh("fandisk", "pq2Y", "slide_fandisk");
+    let (input, output, boundary) = slide_and_check(&prefix, 0.005);
+    let diag = input.bbox_diagonal();
+    let n = input.vertices.len();
+    // per vertex its incident boundary faces; per edge its two faces
+    let mut faces_at: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut edge_faces: std::collections::HashMap<(u32, u32), Vec<usize>> = Default::default();
+    for (i, f) in boundary.iter().enumerate() {
+        for k in 0..3 {
+            faces_at[f[k] as usize].push(i);
+            let (a, b) = (f[k], f[(k + 1) % 3]);
+            edge_faces.entry((a.min(b), a.max(b))).or_default().push(i);
+        }
+    }
+    let normals: Vec<Point> = boundary.iter().map(|f| face_normal(&input, f)).collect();
+    // flat: a vertex whose incident faces share one plane stays on it
+    let mut flat = 0;
+    for v in 0..n {
+        let fs = &faces_at[v];
+        if fs.is_empty() || !fs.iter().all(|&f| dot(&normals[f], &normals[fs[0]]) > 1.0 - 1e-12) {
+            continue;
+        }
+        flat += 1;
+        let off = dot(&sub(&output.vertices[v], &input.vertices[v]), &normals[fs[0]]).abs();
+        assert!(off <= 1e-9 * diag, "vertex {} left its flat face by {:.3e} of the diagonal", v, off / diag);
+    }
+    assert!(flat > 100, "fandisk should have many vertices inside flat faces, found {}", flat);
+    // sharp edges: faces meeting at more than 75 degrees (the default feature angle)
+    let cos = 75f64.to_radians().cos();
+    let sharp: Vec<(u32, u32)> = edge_faces.iter().filter(|(_, fs)| fs.len() == 2 && dot(&normals[fs[0]], &normals[fs[1]]) < cos).map(|(e, _)| *e).collect();
+    let mut degree = vec![0usize; n];
+    for &(a, b) in &sharp {
+        degree[a as usize] += 1;
+        degree[b as usize] += 1;
+    }
+    let (mut on_lines, mut corners) = (0, 0);
+    for v in 0..n {
+        match degree[v] {
+            0 => {}
+            2 => {
+                on_lines += 1;
+                let p = &output.vertices[v];
+                let d = sharp
+                    .iter()
+                    .map(|&(a, b)| segment_distance(p, &input.vertices[a as usize], &input.vertices[b as usize]))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(d <= 1e-9 * diag, "vertex {} left its feature line by {:.3e} of the diagonal", v, d / diag);
+            }
+            _ => {
+                corners += 1;
+                assert_eq!(output.vertices[v], input.vertices[v], "corner {} moved", v);
+            }
+        }
+    }
+    assert!(on_lines > 100 && corners >= 8, "fandisk: {} line vertices, {} corners", on_lines, corners);
+}
+
+#[test]
+fn cli_slide_writes_its_fidelity_and_bijectivity() {
+    let dir = common::scratch("slide_cli");
+    let hand = common::cgal_fixtures().into_iter().find(|p| p.to_string_lossy().contains("hand")).unwrap();
+    let out = dir.join("hand.vtk");
+    let report = dir.join("table1.csv");
+    let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+        .args(["improve", hand.to_str().unwrap(), "-o", out.to_str().unwrap(), "--boundary", "slide", "--max-deviation", "0.005", "--report", report.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{}", stderr);
+    assert!(stderr.contains("have all four vertices on the boundary") && stderr.contains("bijective=true"), "{}", stderr);
+    let mut rd = csv::Reader::from_path(&report).unwrap();
+    let header = rd.headers().unwrap().clone();
+    let row = rd.records().next().unwrap().unwrap();
+    let col = |name: &str| row.get(header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {}", name))).unwrap().to_string();
+    assert_eq!(col("boundary"), "slide");
+    assert_eq!(col("status"), "certified");
+    assert_eq!(col("bijective"), "true");
+    assert_eq!(col("deviation_bound").parse::<f64>().unwrap(), 0.005);
+    let dev: f64 = col("max_deviation").parse().unwrap();
+    let haus: f64 = col("hausdorff").parse().unwrap();
+    assert!(dev > 0.0 && dev <= 0.005, "max_deviation {}", dev);
+    assert!(haus >= dev - 1e-12, "the Hausdorff distance {} cannot be below the vertex deviation {}", haus, dev);
+}
