@@ -187,6 +187,8 @@ pub struct ImproveRow {
     /// Tets with all four vertices on the boundary, and their worst input K.
     pub boundary_tets: usize,
     pub boundary_tets_k: f64,
+    /// The input's bounding-box diagonal, against which the relative lengths are taken.
+    pub bbox_diagonal: f64,
 }
 
 impl ImproveRow {
@@ -228,6 +230,7 @@ impl ImproveRow {
             crossings: run.bijectivity.crossings.len(),
             boundary_tets: run.boundary_tets.tets.len(),
             boundary_tets_k: run.boundary_tets.k,
+            bbox_diagonal: run.diagonal,
         }
     }
 }
@@ -276,6 +279,8 @@ pub struct IterationRow<'a> {
     pub qp_iterations: u32,
     pub qp_unknowns: usize,
     pub qp_rows: usize,
+    /// Sliding boundary: the farthest a sliding vertex lies outside its set.
+    pub slide_excess: f64,
 }
 
 impl<'a> IterationRow<'a> {
@@ -296,6 +301,7 @@ impl<'a> IterationRow<'a> {
             qp_iterations: it.qp_iterations,
             qp_unknowns: it.qp_unknowns,
             qp_rows: it.qp_rows,
+            slide_excess: it.slide_excess,
         }
     }
 }

@@ -525,6 +525,7 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
             qp_iterations: 0,
             qp_unknowns: 3 * unknowns.count,
             qp_rows: next_local.projected,
+            slide_excess: next_local.slide_excess,
         };
         progress(&report);
         state.advance(next.clone(), report);

@@ -83,6 +83,9 @@ pub struct Iteration {
     /// QP size: unknowns and constraint rows.
     pub qp_unknowns: usize,
     pub qp_rows: usize,
+    /// Sliding boundary: how far the farthest sliding vertex of Psi^n lies outside its
+    /// admissible set (beyond the deviation bound, off its plane or line); 0 otherwise.
+    pub slide_excess: f64,
 }
 
 /// Why a projection ended.
@@ -150,6 +153,7 @@ pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut pro
             qp_iterations: sol.iterations,
             qp_unknowns: 3 * unknowns.count,
             qp_rows: rows,
+            slide_excess: 0.0,
         };
         if !sol.status.usable() {
             report.seconds = start.elapsed().as_secs_f64();
@@ -163,6 +167,7 @@ pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut pro
         }
         report.dist = dist(&state.current, &next, problem.tets, &grads, &problem.reference.weight);
         report.certificate = certify(&next, problem.tets, problem.reference, settings.k);
+        report.slide_excess = slide_excess(problem, &next);
         report.seconds = start.elapsed().as_secs_f64();
         progress(&report);
         state.advance(next, report);
@@ -316,6 +321,12 @@ impl LoopState {
 /// The QPs keep sliding vertices inside their band narrowed to this fraction of the
 /// deviation bound (the rows are linearised, so the band needs slack).
 pub const SLIDE_BAND: f64 = 0.9;
+
+/// How far the farthest sliding vertex of `w` lies outside its admissible set.
+fn slide_excess(problem: &Problem, w: &[Point]) -> f64 {
+    let Some(slide) = problem.slide else { return 0.0 };
+    w.par_iter().enumerate().map(|(v, p)| slide.aim(v, p, 1.0).1).reduce(|| 0.0, f64::max)
+}
 
 /// True when nothing holds the map in place, so results are recentred on the source.
 fn free_gauge(problem: &Problem) -> bool {

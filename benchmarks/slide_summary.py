@@ -1,0 +1,128 @@
+#!/usr/bin/env python3
+"""Turns the rows of benchmarks/slide.sh into benchmarks/results/slide.{csv,md}.
+
+    python3 benchmarks/slide_summary.py WORK_DIR RESULTS_DIR COMMAND
+
+WORK_DIR/rows/MESH@MODE.csv are tetbound's own --report rows; WORK_DIR/pipeline/meshes
+holds each mesh's generator command (MESH.cmd). Standard library only.
+"""
+
+import csv
+import datetime
+import os
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from summarize import git_revision, machine  # noqa: E402
+
+MODES = ["free", "pin", "slide-0.002", "slide-0.005", "slide-0.02"]
+COLS = ["mesh", "mode", "status", "tets", "k_before", "k_after", "iterations", "seconds",
+        "max_deviation", "max_excess_mid_run", "mean_deviation", "hausdorff", "hausdorff_resolution", "volume_change",
+        "bijective", "crossings", "boundary_tets", "boundary_tets_k", "frozen_tets", "frozen_k",
+        "reason", "generator_cmd"]
+
+
+def load(work):
+    rows = []
+    for p in sorted((work / "rows").glob("*.csv")):
+        mesh, mode = p.stem.split("@")
+        with open(p) as f:
+            r = list(csv.DictReader(f))
+        if not r:
+            continue
+        r = r[-1]
+        r["mesh"], r["mode"] = mesh, mode
+        cmd = work / "pipeline" / "meshes" / f"{mesh}.cmd"
+        r["generator_cmd"] = cmd.read_text().splitlines()[0] if cmd.exists() else ""
+        r["max_excess_mid_run"] = mid_run_excess(work / "logs" / f"{p.stem}.iterations.csv", r)
+        rows.append(r)
+    key = {m: i for i, m in enumerate(MODES)}
+    rows.sort(key=lambda r: (r["mesh"], key.get(r["mode"], 99)))
+    return rows
+
+
+def mid_run_excess(log, row):
+    """The farthest any sliding vertex strayed outside its set during the run, over the
+    bounding-box diagonal (from tetbound's --log)."""
+    try:
+        with open(log) as f:
+            worst = max((float(r["slide_excess"]) for r in csv.DictReader(f)), default=0.0)
+        return worst / float(row["bbox_diagonal"])
+    except (OSError, KeyError, ValueError, ZeroDivisionError):
+        return ""
+
+
+def pct(x):
+    try:
+        return f"{100 * float(x):.3f}%"
+    except (TypeError, ValueError):
+        return ""
+
+
+def num(x, fmt):
+    try:
+        return fmt.format(float(x))
+    except (TypeError, ValueError):
+        return ""
+
+
+def main():
+    work, out, command = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
+    rows = load(work)
+    m = machine()
+    head = [f"machine: {m['nproc']} cores, {m['cpu']}, {m['memory']}; load average {m['load']}",
+            f"date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}; "
+            f"git revision {git_revision()}",
+            f"command: {command}"]
+    tmp = out / f".slide.csv.{os.getpid()}"
+    with open(tmp, "w", newline="") as f:
+        for h in head:
+            f.write(f"# {h}\n")
+        w = csv.DictWriter(f, fieldnames=COLS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({c: r.get(c, "") for c in COLS})
+    os.replace(tmp, out / "slide.csv")
+
+    md = ["# Sliding boundary: K reached versus boundary deviation", ""] + [f"- {h}" for h in head] + [
+        "",
+        "K reached = max K of the final map (certified rows: every tet K <= bound, none inverted, "
+        "every boundary vertex within the deviation bound of the input surface). Deviation = "
+        "largest distance of an output boundary vertex to the input surface; Hausdorff = sampled "
+        "symmetric Hausdorff distance between the boundaries; both over the bounding-box diagonal. "
+        "A pinned run below its floor is refused up front (K stays the input's). Beyond band "
+        "mid-run: the farthest a sliding vertex strayed outside its set during the iterations "
+        "(the fast method keeps the band as a penalty term; the final map is snapped onto the "
+        "exact sets and certified again).",
+        "",
+        "| mesh | mode | status | tets | K before | K reached | deviation | beyond band mid-run | Hausdorff | volume | bijective | iterations | seconds |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|"]
+    for r in rows:
+        status = r.get("status", "")
+        if status != "certified":
+            status = f"**{status}**"
+        md.append("| " + " | ".join([
+            r["mesh"], r["mode"], status, r.get("tets", ""), num(r.get("k_before"), "{:.1f}"),
+            num(r.get("k_after"), "{:.3f}"), pct(r.get("max_deviation")),
+            pct(r.get("max_excess_mid_run")) if r["mode"].startswith("slide") else "", pct(r.get("hausdorff")),
+            pct(r.get("volume_change")), r.get("bijective", ""), r.get("iterations", ""),
+            num(r.get("seconds"), "{:.1f}")]) + " |")
+    md += ["", "Reasons for rows not certified:", ""]
+    for r in rows:
+        if r.get("status") != "certified" and r.get("reason"):
+            md.append(f"- {r['mesh']} {r['mode']}: {r['reason']}")
+    md += ["", "Generators:", ""]
+    seen = set()
+    for r in rows:
+        if r["mesh"] not in seen and r.get("generator_cmd"):
+            seen.add(r["mesh"])
+            md.append(f"- {r['mesh']}: `{r['generator_cmd']}`")
+    tmp = out / f".slide.md.{os.getpid()}"
+    tmp.write_text("\n".join(md) + "\n")
+    os.replace(tmp, out / "slide.md")
+    print(f"{out}/slide.csv, {out}/slide.md: {len(rows)} rows")
+
+
+if __name__ == "__main__":
+    main()
