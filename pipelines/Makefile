@@ -138,6 +138,7 @@ $(foreach v,$(TG_VARIANTS),$(eval $(call TG_RULE,$(v))))
 
 define CGAL_RULE
 $(B)/meshes/%__cgal-$(1).cmd: $(B)/surfaces/%.ok $(B)/flags/cgal-$(1).flags $(MESH3)
+	@mkdir -p $$(@D)
 	@echo "mesh3 $$*.off $$*__cgal-$(1).mesh $(CGAL_$(1))   [mesh3 = pipelines/cgal/build/mesh3; $$*.off = data/meshes/$$*.off of $(DATA_TAR)]" > $$@.tmp
 	@echo "# CGAL $$$$(dpkg-query -W -f='$$$${Version}' libcgal-dev 2>/dev/null), $$$$(date -u +%FT%TZ), $$$$(uname -n)" >> $$@.tmp
 	$(NICE) $(abspath $(MESH3)) $(B)/surfaces/$$*.off $(B)/meshes/$$*__cgal-$(1).part.mesh $(CGAL_$(1)) > $(B)/meshes/$$*__cgal-$(1).log 2>&1; rc=$$$$?; \
