@@ -428,7 +428,7 @@ fn settle(problem: &Problem, global: &Global, w: &[Point], aim: &[f64], settings
     if c.holds() {
         return Some(snapped);
     }
-    if c.inverted > 0 || c.over_bound > finish_limit(problem.tets.len()) {
+    if c.over_bound > finish_limit(problem.tets.len()) {
         return None;
     }
     let local = global.local(&snapped, settings.k, aim);
