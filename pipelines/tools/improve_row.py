@@ -23,7 +23,9 @@ import time
 TB_COLS = ["mesh", "status", "reason", "bound", "boundary", "vertices", "tets", "k_before",
            "k_after", "dihedral_min_before", "dihedral_max_before", "dihedral_min_after",
            "dihedral_max_after", "inverted_before", "inverted_after", "iterations", "seconds",
-           "dist_to_input", "boundary_displacement", "volume_change", "frozen_tets", "frozen_k"]
+           "dist_to_input", "boundary_displacement", "volume_change", "frozen_tets", "frozen_k",
+           "deviation_bound", "max_deviation", "mean_deviation", "hausdorff", "hausdorff_resolution",
+           "bijective", "crossings", "boundary_tets", "boundary_tets_k", "bbox_diagonal"]
 EXTRA = ["case", "generator", "generator_cmd", "tool", "keeps_connectivity", "exit_code"]
 COLS = EXTRA + TB_COLS
 
