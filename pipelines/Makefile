@@ -4,8 +4,17 @@
 #   make -C pipelines -j2 table        # the corpus in SURFACES (results/full/)
 #   make -C pipelines K=4 BOUNDARY=pin METHOD=qp FLAGS=--finish table
 #
+#   make -C pipelines -j2 table PEERS="tetgen-O tetgen-qO gmsh-opt gmsh-relocate gmsh-netgen"
+#
 # Variables: SURFACES, TG_VARIANTS, CGAL_VARIANTS, CGAL_SIZE, K, BOUNDARY, METHOD,
-# FLAGS, TIMEOUT (seconds per tetbound run, 0 = none), B (work dir), RESULTS.
+# FLAGS, TIMEOUT (seconds per tetbound run, 0 = none), B (work dir), RESULTS,
+# PEERS (default empty): other optimisers run on the same meshes (peers.mk), one row
+# each next to tetbound's, with keeps_connectivity measured. tetgen-O = `tetgen
+# -rqS0O9/7` (flips + smoothing, no Steiner points; never keeps connectivity),
+# tetgen-qO = `tetgen -rq1.2O9/7` (adds Steiner points), gmsh-opt / gmsh-relocate /
+# gmsh-netgen = gmsh 4.8's optimize("" / "Relocate3D" / "Netgen", force=True) via
+# libgmsh (default optimiser swaps; Relocate3D keeps connectivity; Netgen is not
+# compiled into Debian's gmsh, so its rows are errors). `make peers` = peer rows only.
 # Everything is read from Debian packages; nothing touches the network.
 # Every output is written under a temporary name and renamed into place, and
 # every target is a file, so `make -j N` is safe and reruns only what is stale
@@ -62,12 +71,13 @@ gen_of  = $(if $(findstring __tg-,$(1)),tetgen,cgal-mesh3)
 define need
 command -v $(1) >/dev/null || { echo "error: '$(1)' not found. Install it: sudo apt-get install -y $(2)" >&2; exit 1; }
 endef
+include peers.mk
 
 .PHONY: help small table surfaces meshes check-deps clean FORCE
 
 help:
 	@echo "targets: small (CI), table (SURFACES x generators -> $(RESULTS)/table1.{csv,md}),"
-	@echo "         surfaces, meshes, check-deps, clean"
+	@echo "         peers (PEERS=\"$(PEERS_ALL)\"), surfaces, meshes, check-deps, clean"
 	@echo "SURFACES=$(SURFACES)"
 	@echo "TG_VARIANTS=$(TG_VARIANTS) CGAL_VARIANTS=$(CGAL_VARIANTS) CGAL_SIZE=$(CGAL_SIZE)"
 	@echo "K=$(K) BOUNDARY=$(BOUNDARY) METHOD=$(METHOD) FLAGS=$(FLAGS) TIMEOUT=$(TIMEOUT) B=$(B)"
@@ -157,14 +167,11 @@ $(RUNDIR)/rows/%.csv: $(B)/meshes/%.cmd $(TETBOUND) $(RUNDIR)/run.flags tools/im
 	  -K $(K) --boundary $(BOUNDARY) --method $(METHOD) $(FLAGS)
 
 table: $(RESULTS)/table1.md
-$(RESULTS)/table1.md: $(ROWS) tools/gather.py
-	$(PY) tools/gather.py $(RESULTS) "# Table 1: tetbound $(RUN)\n\nSURFACES=$(SURFACES); TetGen variants $(TG_VARIANTS); CGAL variants $(CGAL_VARIANTS) at CGAL_SIZE=$(CGAL_SIZE). Generator command per row in table1.csv (generator_cmd)." $(ROWS)
+$(RESULTS)/table1.md: $(ROWS) $(PEER_ROWS) tools/gather.py
+	$(PY) tools/gather.py $(RESULTS) "# Table 1: tetbound $(RUN)\n\nSURFACES=$(SURFACES); TetGen variants $(TG_VARIANTS); CGAL variants $(CGAL_VARIANTS) at CGAL_SIZE=$(CGAL_SIZE). Generator command per row in table1.csv (generator_cmd).$(if $(PEERS), Peers on the same meshes: $(PEERS) (pipelines/peers.mk; exact call in the tool column).)" $(ROWS) $(PEER_ROWS)
 	@cat $@
 
-# ---- 4. peers: NOT DONE yet. Findings so far: `gmsh IN.msh -optimize -save`
-# and a .geo `Merge "IN.msh"; OptimizeMesh "Gmsh"|"Netgen";` leave a mesh read
-# from .msh unchanged (the optimiser returns in ~1e-4 s), and `tetgen -rO9/7`
-# without -q leaves a TetGen mesh unchanged; `-rq1.2O9/7` adds Steiner points.
+# ---- 4. peers (PEERS=...): rules in peers.mk, rows in $(B)/peers/rows/CASE__PEER.csv.
 
 clean:
 	rm -rf build

@@ -2,7 +2,9 @@
 """Gather per-run rows into table1.csv and table1.md.
 
 Usage: gather.py OUT_DIR HEADER_TEXT ROW.csv [ROW.csv ...]
-Every ROW.csv named must exist (make guarantees it); rows are sorted by case.
+Every ROW.csv named must exist (make guarantees it); rows are sorted by case, tetbound's
+rows first, then the peers' (rows whose tool does not start with "tetbound", see peers.mk).
+Peer rows may carry vertices_after / tets_after; the markdown shows "before→after" there.
 Both outputs are written to temporary names and renamed into place.
 """
 import csv
@@ -20,6 +22,15 @@ def f(x, fmt):
     return fmt.format(v)
 
 
+def is_peer(r):
+    return not r.get("tool", "tetbound").startswith("tetbound")
+
+
+def before_after(r, col):
+    b, a = r.get(col, ""), r.get(col + "_after", "")
+    return f"{b}→{a}" if a and a != b else b
+
+
 def main():
     out, header, paths = sys.argv[1], sys.argv[2], sys.argv[3:]
     rows, cols = [], []
@@ -33,7 +44,7 @@ def main():
                 if c not in cols:
                     cols.append(c)
         rows.extend(r)
-    rows.sort(key=lambda r: (r.get("case", ""), r.get("tool", "")))
+    rows.sort(key=lambda r: (r.get("case", ""), is_peer(r), r.get("tool", "")))
     os.makedirs(out, exist_ok=True)
     tmp = os.path.join(out, f".table1.csv.{os.getpid()}")
     with open(tmp, "w", newline="") as fh:
@@ -50,7 +61,9 @@ def main():
           "|---|---|---|---|---:|---:|---:|---:|---|---|---:|---:|---:|---:|---|"]
     for r in rows:
         st = r.get("status", "")
-        if st != "certified" and r.get("reason"):
+        if is_peer(r) and r.get("reason"):
+            st = f"{st}: {r['reason']}" if st in ("done", "unchanged") else f"**{st}**: {r['reason']}"
+        elif st != "certified" and r.get("reason"):
             st = f"**{st}**: {r['reason']}"
         elif st != "certified":
             st = f"**{st}**"
@@ -60,21 +73,26 @@ def main():
         md.append("| " + " | ".join([
             r.get("case", "").split("__")[0], r.get("generator_cmd") or r.get("generator", ""),
             r.get("tool", ""), r.get("keeps_connectivity", ""),
-            r.get("vertices", ""), r.get("tets", ""),
+            before_after(r, "vertices"), before_after(r, "tets"),
             f(r.get("k_before"), "{:.1f}"), f(r.get("k_after"), "{:.3f}"), dih_b, dih_a,
             r.get("iterations", ""), f(r.get("seconds"), "{:.1f}"),
             f(r.get("boundary_displacement"), "{:.4f}"), f(r.get("volume_change"), "{:+.4f}"),
             st.replace("|", "/")]) + " |")
-    n = len(rows)
-    ok = sum(1 for r in rows if r.get("status") == "certified")
-    md += ["", f"{n} rows, {ok} certified, {n - ok} not certified (not reached, error or timeout). "
+    peers = [r for r in rows if is_peer(r)]
+    n = len(rows) - len(peers)
+    ok = sum(1 for r in rows if r.get("status") == "certified" and not is_peer(r))
+    peer_note = (f" Plus {len(peers)} peer rows (other optimisers on the same meshes; they certify "
+                 "no bound: status done / unchanged / error, keeps conn. measured as same vertices "
+                 "and same set of tets, vertices/tets shown before→after)." if peers else "")
+    md += ["", f"{n} rows, {ok} certified, {n - ok} not certified (not reached, error or timeout).{peer_note} "
            "Boundary displacement: largest move of a boundary vertex over the bounding-box diagonal; "
            "volume change: relative. Dihedral ranges are min–max over all tets.", ""]
     tmp = os.path.join(out, f".table1.md.{os.getpid()}")
     with open(tmp, "w") as fh:
         fh.write("\n".join(md))
     os.replace(tmp, os.path.join(out, "table1.md"))
-    print(f"{out}/table1.csv, {out}/table1.md: {n} rows, {ok} certified")
+    print(f"{out}/table1.csv, {out}/table1.md: {n} rows, {ok} certified"
+          + (f", {len(peers)} peer rows" if peers else ""))
 
 
 if __name__ == "__main__":
