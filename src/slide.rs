@@ -169,13 +169,6 @@ impl Slide {
     fn chain(&mut self, v: &[Point], feature: &[[u32; 2]]) {
         // union-find over feature edges that meet at a line vertex
         let mut parent: Vec<usize> = (0..feature.len()).collect();
-        fn root(p: &mut [usize], mut x: usize) -> usize {
-            while p[x] != x {
-                p[x] = p[p[x]];
-                x = p[x];
-            }
-            x
-        }
         let mut at: HashMap<u32, usize> = HashMap::new();
         for (i, e) in feature.iter().enumerate() {
             for &x in e {
@@ -385,6 +378,15 @@ fn patches(faces: &[[u32; 3]], edges: &[([u32; 2], Vec<usize>)], is_feature: &dy
     patch
 }
 
+/// Union-find: the representative of x's set (with path halving).
+fn root(p: &mut [usize], mut x: usize) -> usize {
+    while p[x] != x {
+        p[x] = p[p[x]];
+        x = p[x];
+    }
+    x
+}
+
 /// Connected groups of sharp edges with fewer edges than this are not features: on a
 /// coarse triangulation of a smooth surface (CGAL Mesh_3, TetGen -Y) single sharp edges
 /// and short runs of them appear everywhere, and each would pin two corners.
@@ -405,13 +407,6 @@ fn features(sharp: &[[u32; 2]]) -> Vec<[u32; 2]> {
     }
     let mut parent: Vec<usize> = (0..index.len()).collect();
     let mut degree = vec![0usize; index.len()];
-    fn root(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
     for e in sharp {
         let (i, j) = (index[&e[0]], index[&e[1]]);
         degree[i] += 1;
