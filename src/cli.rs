@@ -124,6 +124,13 @@ pub struct ImproveArgs {
     /// CGAL; 180 turns features off (only region and marker changes remain).
     #[arg(long, default_value_t = 75.0, value_name = "DEGREES")]
     pub feature_angle: f64,
+    /// Before improving, split the longest interior edge of every tet whose four vertices
+    /// are all on the boundary (each tet around the edge splits in two; the boundary
+    /// surface triangulation is unchanged). Such tets set the floor under --boundary pin and
+    /// barely move under slide. CHANGES THE CONNECTIVITY: the output has more vertices
+    /// and tets than the input.
+    #[arg(long)]
+    pub split_boundary_tets: bool,
     /// Append the Table-1 row of this run to this CSV file (created with a header).
     #[arg(long, value_name = "CSV")]
     pub report: Option<PathBuf>,

@@ -17,6 +17,7 @@ pub mod projection;
 pub mod quality;
 pub mod report;
 pub mod slide;
+pub mod split;
 pub mod surface;
 
 pub use error::{Error, Result};

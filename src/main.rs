@@ -104,7 +104,18 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     if !(args.margin >= 0.0 && args.margin < 0.5) {
         return Err(Error::Usage(format!("--margin {} must lie in [0, 0.5)", args.margin)));
     }
-    let (mesh, topo) = load(&args.input, args.from)?;
+    let (mut mesh, mut topo) = load(&args.input, args.from)?;
+    if args.split_boundary_tets {
+        let (split, s) = tetbound::split::split_boundary_tets(&mesh, &topo);
+        if !args.quiet {
+            eprintln!(
+                "tetbound: split {} interior edges of {} of the {} tets with all four vertices on the boundary ({} such tets remain); the mesh now has {} vertices and {} tets (connectivity changed, boundary surface unchanged)",
+                s.edges, s.splittable, s.boundary_tets, s.remaining, split.vertices.len(), split.tets.len()
+            );
+        }
+        topo = split.topology();
+        mesh = split;
+    }
     if !(args.max_deviation > 0.0 && args.max_deviation.is_finite()) {
         return Err(Error::Usage(format!("--max-deviation {} must be a positive fraction of the bounding-box diagonal", args.max_deviation)));
     }

@@ -200,3 +200,36 @@ fn cli_slide_writes_its_fidelity_and_bijectivity() {
     assert!(dev > 0.0 && dev <= 0.005, "max_deviation {}", dev);
     assert!(haus >= dev - 1e-12, "the Hausdorff distance {} cannot be below the vertex deviation {}", haus, dev);
 }
+
+#[test]
+fn splitting_boundary_tets_lowers_the_pinned_floor_on_the_cgal_hand() {
+    // measured: pinned, the CGAL hand's all-boundary tets set a floor of 15.59; with their
+    // interior edges split it reaches K = 12 with the boundary bit for bit in place
+    let hand = common::cgal_fixtures().into_iter().find(|p| p.to_string_lossy().contains("hand")).unwrap();
+    let mesh = io::read(&hand, None).unwrap().mesh;
+    let topo = mesh.topology();
+    let mut s = settings(0.005);
+    s.boundary = BoundaryMode::Pin;
+    s.projection.k = 12.0;
+    s.fast.max_iterations = 1500;
+    let plain = improve(&mesh, &topo, &s, |_| {}).unwrap();
+    assert!(plain.floor.k > 12.0 && plain.outcome.history.is_empty(), "floor {}", plain.floor.k);
+    let (split, summary) = tetbound::split::split_boundary_tets(&mesh, &topo);
+    assert_eq!(summary.remaining, 0, "{:?}", summary);
+    let split_topo = split.topology();
+    let key = |f: &[u32; 3]| {
+        let mut k = *f;
+        k.sort_unstable();
+        k
+    };
+    let surface = |b: &[[u32; 3]]| b.iter().map(key).collect::<std::collections::BTreeSet<_>>();
+    assert_eq!(surface(&topo.boundary), surface(&split_topo.boundary), "the boundary triangulation changed");
+    let run = improve(&split, &split_topo, &s, |_| {}).unwrap();
+    assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
+    let (k, inverted) = common::independent_k(&run.mesh);
+    assert!(k <= 12.0 * (1.0 + 1e-12) && inverted == 0, "K {} inverted {}", k, inverted);
+    let on = Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len());
+    for v in (0..mesh.vertices.len()).filter(|&v| on[v]) {
+        assert_eq!(run.mesh.vertices[v], mesh.vertices[v], "boundary vertex {} moved", v);
+    }
+}

@@ -1,0 +1,137 @@
+//! An optional remedy for the tets that no boundary motion can fix: tets whose four
+//! vertices all lie on the boundary. Each such tet with an interior edge (an edge that is
+//! not an edge of the boundary surface) has its longest interior edge split at the
+//! midpoint; every tet around that edge is split in two. The new vertex is interior, so
+//! the tet's two halves each have a vertex the projection can move, while the boundary
+//! surface triangulation stays exactly as it was (the split edges run through the
+//! interior). This changes the connectivity, which is why it is opt-in
+//! (`tetbound improve --split-boundary-tets`). Tets all of whose edges are boundary edges
+//! (e.g. a tet filling a convex corner) are left alone.
+//!
+//! The paper (Section 5.2) also subdivides so that no tet has all its vertices on the
+//! boundary; a split at the tet's centroid does not help (its four children are flatter
+//! than the parent).
+
+use std::collections::HashSet;
+
+use crate::mesh::{Mesh, Topology};
+
+/// What `split_boundary_tets` did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Split {
+    /// All-boundary tets before, and how many of them had an interior edge.
+    pub boundary_tets: usize,
+    pub splittable: usize,
+    /// Interior edges split (one new vertex each).
+    pub edges: usize,
+    /// All-boundary tets after.
+    pub remaining: usize,
+}
+
+/// Splits the longest interior edge of every tet whose four vertices are on the boundary
+/// (boundary from `topo`). Returns the refined mesh (new vertices appended, tets
+/// replaced in place by their first half and the second halves appended) and a summary.
+pub fn split_boundary_tets(mesh: &Mesh, topo: &Topology) -> (Mesh, Split) {
+    let on = Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len());
+    let surface_edges = surface_edges(&topo.boundary);
+    // vertices added by the splits (indices past `on`) are interior
+    let all_on = |t: &[u32; 4]| t.iter().all(|&v| on.get(v as usize).copied().unwrap_or(false));
+    let mut edges: Vec<[u32; 2]> = Vec::new();
+    let mut seen = HashSet::new();
+    let mut summary = Split::default();
+    for t in &mesh.tets {
+        if !all_on(t) {
+            continue;
+        }
+        summary.boundary_tets += 1;
+        if let Some(e) = longest_interior_edge(mesh, t, &surface_edges) {
+            summary.splittable += 1;
+            if seen.insert(e) {
+                edges.push(e);
+            }
+        }
+    }
+    let mut out = mesh.clone();
+    for e in &edges {
+        split_edge(&mut out, *e);
+    }
+    summary.edges = edges.len();
+    summary.remaining = out.tets.iter().filter(|t| all_on(t)).count();
+    (out, summary)
+}
+
+/// The edges of the boundary surface, as sorted vertex pairs.
+fn surface_edges(boundary: &[[u32; 3]]) -> HashSet<[u32; 2]> {
+    boundary
+        .iter()
+        .flat_map(|f| (0..3).map(move |i| [f[i].min(f[(i + 1) % 3]), f[i].max(f[(i + 1) % 3])]))
+        .collect()
+}
+
+/// The longest edge of tet t that is not an edge of the boundary surface.
+fn longest_interior_edge(mesh: &Mesh, t: &[u32; 4], surface: &HashSet<[u32; 2]>) -> Option<[u32; 2]> {
+    let mut best: Option<([u32; 2], f64)> = None;
+    for i in 0..4 {
+        for j in i + 1..4 {
+            let e = [t[i].min(t[j]), t[i].max(t[j])];
+            if surface.contains(&e) {
+                continue;
+            }
+            let len = crate::surface::dist2(&mesh.vertices[e[0] as usize], &mesh.vertices[e[1] as usize]);
+            if best.map_or(true, |(_, l)| len > l) {
+                best = Some((e, len));
+            }
+        }
+    }
+    best.map(|(e, _)| e)
+}
+
+/// Splits edge e = (a, b) at its midpoint m: every tet containing both a and b becomes
+/// two, one with a replaced by m and one with b replaced by m (both keep the parent's
+/// orientation, since m lies on the segment ab, and its region).
+fn split_edge(mesh: &mut Mesh, e: [u32; 2]) {
+    let [a, b] = e;
+    let (pa, pb) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
+    let m = mesh.vertices.len() as u32;
+    mesh.vertices.push(std::array::from_fn(|k| 0.5 * (pa[k] + pb[k])));
+    mesh.vertex_refs.push(0);
+    let n = mesh.tets.len();
+    for t in 0..n {
+        let tet = mesh.tets[t];
+        if !(tet.contains(&a) && tet.contains(&b)) {
+            continue;
+        }
+        mesh.tets[t] = tet.map(|v| if v == b { m } else { v });
+        mesh.tets.push(tet.map(|v| if v == a { m } else { v }));
+        let region = mesh.regions[t];
+        mesh.regions.push(region);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::quality::signed_volume;
+
+    #[test]
+    fn splitting_keeps_volume_orientation_and_surface() {
+        let mesh = Mesh::unit_cube(2);
+        let topo = mesh.topology();
+        let (out, s) = split_boundary_tets(&mesh, &topo);
+        // the 2x2x2 Kuhn cube has all-boundary tets with interior edges
+        assert!(s.boundary_tets > 0 && s.edges > 0, "{:?}", s);
+        let volume = |m: &Mesh| (0..m.tets.len()).map(|t| signed_volume(&m.tet_points(t))).sum::<f64>();
+        assert!((volume(&out) - 1.0).abs() < 1e-12 && (volume(&mesh) - 1.0).abs() < 1e-12);
+        assert!((0..out.tets.len()).all(|t| signed_volume(&out.tet_points(t)) > 0.0));
+        // the boundary surface is the same set of triangles
+        let key = |f: &[u32; 3]| {
+            let mut k = *f;
+            k.sort_unstable();
+            k
+        };
+        let before: HashSet<[u32; 3]> = topo.boundary.iter().map(key).collect();
+        let after: HashSet<[u32; 3]> = out.topology().boundary.iter().map(key).collect();
+        assert_eq!(before, after);
+        assert!(s.remaining < s.boundary_tets, "{:?}", s);
+    }
+}
