@@ -20,8 +20,8 @@ pub enum BoundaryMode {
     Free,
     /// Boundary vertices stay exactly where they are.
     Pin,
-    /// Boundary vertices slide along the input surface, within a deviation bound
-    /// (`crate::slide`); corners stay, feature-line vertices stay on their lines.
+    /// Boundary vertices slide along the input surface, within a deviation bound;
+    /// corners stay, feature-line vertices stay on their lines.
     Slide,
 }
 

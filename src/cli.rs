@@ -41,7 +41,7 @@ pub enum Command {
     Quality(QualityArgs),
     /// Move the vertices of a mesh until every tet has K <= the bound and none is
     /// inverted (Aigerman & Lipman 2013, Section 5.3); connectivity, regions and
-    /// markers are kept.
+    /// markers are kept (unless --split-boundary-tets).
     ///
     /// One progress line per iteration goes to stderr: iteration, Dist to the previous
     /// map, max K, tets over the bound, inverted tets, seconds. The output is written
@@ -145,7 +145,8 @@ pub struct ImproveArgs {
     /// qp: Algorithm 1, one convex QP per iteration (quadratic convergence, the closest
     /// result); fast: prefactored alternating projection with Anderson acceleration
     /// (one sparse factorisation, then cheap iterations; for large meshes).
-    /// Default: qp, or fast with --boundary slide (which runs on the fast method only).
+    /// Default: qp, or fast with --boundary slide (qp runs it too, with the sliding sets
+    /// linearised as QP rows, but from a poor input those rows and the cone rows fight).
     #[arg(long, value_enum)]
     pub method: Option<tetbound::improve::Method>,
     /// fast method: finish with one Algorithm-1 QP that pulls the certified result back
