@@ -233,3 +233,19 @@ fn splitting_boundary_tets_lowers_the_pinned_floor_on_the_cgal_hand() {
         assert_eq!(run.mesh.vertices[v], mesh.vertices[v], "boundary vertex {} moved", v);
     }
 }
+
+#[test]
+fn slide_output_is_bit_identical_with_one_and_two_threads() {
+    let dir = common::scratch("slide_threads");
+    let hand = common::cgal_fixtures().into_iter().find(|p| p.to_string_lossy().contains("hand")).unwrap();
+    let run = |threads: &str| {
+        let out = dir.join(format!("hand-{}.mesh", threads));
+        let st = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+            .args(["--threads", threads, "improve", hand.to_str().unwrap(), "-o", out.to_str().unwrap(), "--boundary", "slide", "-q"])
+            .status()
+            .unwrap();
+        assert!(st.success());
+        std::fs::read(&out).unwrap()
+    };
+    assert!(run("1") == run("2"), "the output differs between 1 and 2 threads");
+}
