@@ -410,7 +410,16 @@ fn finish_locally(problem: &Problem, w: &[Point], stubborn: &[bool], settings: &
         }
     }
     let fixed: Vec<bool> = (0..n).map(|v| problem.pinned[v] || !free[v]).collect();
-    let sub = Problem { tets: problem.tets, reference: problem.reference, pinned: &fixed, slide: problem.slide };
+    // only the tets that can change take part (the others keep their K)
+    let near: Vec<usize> = (0..problem.tets.len()).filter(|&j| problem.tets[j].iter().any(|&v| !fixed[v as usize])).collect();
+    let tets: Vec<[u32; 4]> = near.iter().map(|&j| problem.tets[j]).collect();
+    let reference = super::reference::Reference {
+        r_inv: near.iter().map(|&j| problem.reference.r_inv[j]).collect(),
+        weight: near.iter().map(|&j| problem.reference.weight[j]).collect(),
+    };
+    let sub = Problem { tets: &tets, reference: &reference, pinned: &fixed, slide: problem.slide };
+    // the QPs are small: every tet gets its row (no screening, so no re-solve rounds)
+    let settings = &Settings { screen: 0.0, ..settings.clone() };
     let out = super::project(&sub, w, settings, |_| {});
     if out.ending != Ending::Certified {
         return None;
