@@ -16,8 +16,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from summarize import git_revision, machine  # noqa: E402
 
-MODES = ["free", "pin", "slide-0.002", "slide-0.005", "slide-0.02"]
-COLS = ["mesh", "mode", "status", "tets", "k_before", "k_after", "iterations", "seconds",
+MODES = ["free", "pin", "pin-floor", "slide-0.002", "slide-0.005", "slide-0.02", "slide-0.005-smooth"]
+COLS = ["mesh", "mode", "bound", "status", "tets", "k_before", "k_after", "iterations", "seconds",
         "max_deviation", "max_excess_mid_run", "mean_deviation", "hausdorff", "hausdorff_resolution", "volume_change",
         "bijective", "crossings", "boundary_tets", "boundary_tets_k", "frozen_tets", "frozen_k",
         "reason", "generator_cmd"]
@@ -96,14 +96,14 @@ def main():
         "(the fast method keeps the band as a penalty term; the final map is snapped onto the "
         "exact sets and certified again).",
         "",
-        "| mesh | mode | status | tets | K before | K reached | deviation | beyond band mid-run | Hausdorff | volume | bijective | iterations | seconds |",
-        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|"]
+        "| mesh | mode | bound K | status | tets | K before | K reached | deviation | beyond band mid-run | Hausdorff | volume | bijective | iterations | seconds |",
+        "|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|"]
     for r in rows:
         status = r.get("status", "")
         if status != "certified":
             status = f"**{status}**"
         md.append("| " + " | ".join([
-            r["mesh"], r["mode"], status, r.get("tets", ""), num(r.get("k_before"), "{:.1f}"),
+            r["mesh"], r["mode"], num(r.get("bound"), "{:.2f}"), status, r.get("tets", ""), num(r.get("k_before"), "{:.1f}"),
             num(r.get("k_after"), "{:.3f}"), pct(r.get("max_deviation")),
             pct(r.get("max_excess_mid_run")) if r["mode"].startswith("slide") else "", pct(r.get("hausdorff")),
             pct(r.get("volume_change")), r.get("bijective", ""), r.get("iterations", ""),
