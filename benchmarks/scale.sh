@@ -4,8 +4,8 @@
 #   bash benchmarks/scale.sh
 #
 # Real TetGen and CGAL Mesh_3 meshes of about 10K, 100K and 1M tets are generated here
-# (timed), TetGen's own optimiser is timed on each (tetgen -rO9/7, which keeps the
-# connectivity only when it finds nothing to flip), and tetbound improves each to K = 5
+# (timed), TetGen's own optimiser is timed on each (tetgen -rO9/7; with -r and no -q
+# TetGen sets the optimisation level to 0), and tetbound improves each to K = 5
 # with the fast method: free boundary, and pinned at 1.05 x the floor that its
 # all-boundary tets set (pinning cannot go below it). Algorithm 1 (--method qp) runs on
 # the smaller meshes so the fast result's Dist to the input can be compared with it.
