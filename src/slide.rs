@@ -99,17 +99,10 @@ impl Slide {
     pub fn new(mesh: &Mesh, topo: &Topology, settings: &SlideSettings) -> Slide {
         let v = &mesh.vertices;
         let faces = &topo.boundary;
-        let labels = face_labels(mesh, faces);
         let edges = edge_faces(faces);
         let cos_limit = settings.feature_angle.to_radians().cos();
-        let normals: Vec<Point> = faces.iter().map(|f| normal(&v[f[0] as usize], &v[f[1] as usize], &v[f[2] as usize]).0).collect();
-        let is_feature = |fs: &Vec<usize>| fs.len() != 2 || labels[fs[0]] != labels[fs[1]] || dot(&normals[fs[0]], &normals[fs[1]]) < cos_limit;
-        let sharp: Vec<[u32; 2]> = edges.iter().filter(|(_, fs)| is_feature(fs)).map(|(e, _)| *e).collect();
-        let feature = features(&sharp);
-        let kept: std::collections::HashSet<[u32; 2]> = feature.iter().copied().collect();
-        let edge_set: HashMap<[u32; 2], bool> = edges.iter().map(|(e, _)| (*e, kept.contains(e))).collect();
-        let is_feature = |fs: &Vec<usize>, e: &[u32; 2]| fs.len() != 2 || edge_set[e];
-        let patches = patches(faces, &edges, &is_feature);
+        let feature = features(&sharp_edges(mesh, faces, &edges, cos_limit));
+        let patches = patches(faces, &edges, &feature);
         let mut slide = Slide {
             constraint: vec![None; v.len()],
             delta: settings.max_deviation * mesh.bbox_diagonal(),
@@ -348,11 +341,23 @@ fn edge_faces(faces: &[[u32; 3]]) -> Vec<([u32; 2], Vec<usize>)> {
     edges
 }
 
-/// Patch number per face: components of faces joined across non-feature edges.
-fn patches(faces: &[[u32; 3]], edges: &[([u32; 2], Vec<usize>)], is_feature: &dyn Fn(&Vec<usize>, &[u32; 2]) -> bool) -> Vec<u32> {
+/// Boundary edges (of `edges`, with their faces) that are sharper than the feature angle,
+/// separate faces with different labels, or do not have exactly two faces.
+fn sharp_edges(mesh: &Mesh, faces: &[[u32; 3]], edges: &[([u32; 2], Vec<usize>)], cos_limit: f64) -> Vec<[u32; 2]> {
+    let v = &mesh.vertices;
+    let labels = face_labels(mesh, faces);
+    let normals: Vec<Point> = faces.iter().map(|f| normal(&v[f[0] as usize], &v[f[1] as usize], &v[f[2] as usize]).0).collect();
+    let sharp = |fs: &[usize]| fs.len() != 2 || labels[fs[0]] != labels[fs[1]] || dot(&normals[fs[0]], &normals[fs[1]]) < cos_limit;
+    edges.iter().filter(|(_, fs)| sharp(fs)).map(|(e, _)| *e).collect()
+}
+
+/// Patch number per face: components of faces joined across edges that are neither
+/// `feature` edges nor non-manifold.
+fn patches(faces: &[[u32; 3]], edges: &[([u32; 2], Vec<usize>)], feature: &[[u32; 2]]) -> Vec<u32> {
+    let feature: std::collections::HashSet<[u32; 2]> = feature.iter().copied().collect();
     let mut adjacent: Vec<Vec<usize>> = vec![Vec::new(); faces.len()];
     for (e, fs) in edges {
-        if !is_feature(fs, e) {
+        if fs.len() == 2 && !feature.contains(e) {
             adjacent[fs[0]].push(fs[1]);
             adjacent[fs[1]].push(fs[0]);
         }
