@@ -28,7 +28,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := help
 
 # ---- what to run (edit freely) ------------------------------------------
-SURFACES      ?= elephant hand femur fandisk knot1 homer triceratops cow
+SURFACES      ?= elephant hand femur fandisk knot1 homer triceratops cow eight
 TG_VARIANTS   ?= pq12Y pq12 p
 CGAL_VARIANTS ?= odt default
 CGAL_SIZE     ?= 0.03

@@ -71,7 +71,9 @@ def main():
         dih_a = (f"{f(r.get('dihedral_min_after'), '{:.2f}')}–{f(r.get('dihedral_max_after'), '{:.2f}')}"
                  if r.get("dihedral_min_after") else "")
         md.append("| " + " | ".join([
-            r.get("case", "").split("__")[0], r.get("generator_cmd") or r.get("generator", ""),
+            r.get("case", "").split("__")[0],
+            # the bracketed note (where the .off came from) stays in table1.csv
+            (r.get("generator_cmd") or r.get("generator", "")).split("   [")[0],
             r.get("tool", ""), r.get("keeps_connectivity", ""),
             before_after(r, "vertices"), before_after(r, "tets"),
             f(r.get("k_before"), "{:.1f}"), f(r.get("k_after"), "{:.3f}"), dih_b, dih_a,
