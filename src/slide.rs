@@ -263,7 +263,11 @@ impl Slide {
             Some(Constraint::Line { chain }) => {
                 let Some(seg) = self.segments.nearest_neighbor_iter(p).find(|s| s.chain == chain) else { return Linearised::None };
                 let c = closest_on_segment(p, &seg.ends[0], &seg.ends[1]);
-                let (e1, e2) = across(&sub(&seg.ends[1], &seg.ends[0]));
+                let t = sub(&seg.ends[1], &seg.ends[0]);
+                if !(dot(&t, &t) > 0.0) {
+                    return Linearised::None;
+                }
+                let (e1, e2) = across(&t);
                 Linearised::Fix { normals: [e1, e2], offsets: [dot(&sub(p, &c), &e1), dot(&sub(p, &c), &e2)], count: 2 }
             }
             Some(Constraint::Band) => {
@@ -288,11 +292,11 @@ pub enum Linearised {
     Fix { normals: [Point; 2], offsets: [f64; 2], count: usize },
 }
 
-/// Two unit vectors orthogonal to t and to each other.
+/// Two unit vectors orthogonal to t (non-zero) and to each other.
 fn across(t: &Point) -> (Point, Point) {
     let len = dot(t, t).sqrt();
     let t = t.map(|c| c / len);
-    let k = (0..3).min_by(|&a, &b| t[a].abs().total_cmp(&t[b].abs())).unwrap();
+    let k = (0..3).fold(0, |k, a| if t[a].abs() < t[k].abs() { a } else { k });
     let mut e = [0.0; 3];
     e[k] = 1.0;
     let e1 = surface::cross(&t, &e);

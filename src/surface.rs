@@ -63,10 +63,8 @@ pub fn closest_on_triangle(p: &Point, a: &Point, b: &Point, c: &Point) -> Point 
             return axpy(&axpy(a, s, &ab), t, &ac);
         }
     }
-    [closest_on_segment(p, a, b), closest_on_segment(p, b, c), closest_on_segment(p, c, a)]
-        .into_iter()
-        .min_by(|x, y| dist2(p, x).total_cmp(&dist2(p, y)))
-        .unwrap()
+    let [ab, bc, ca] = [closest_on_segment(p, a, b), closest_on_segment(p, b, c), closest_on_segment(p, c, a)];
+    [bc, ca].into_iter().fold(ab, |best, x| if dist2(p, &x) < dist2(p, &best) { x } else { best })
 }
 
 /// One surface triangle in the R-tree.

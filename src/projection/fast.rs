@@ -170,18 +170,19 @@ impl<'a> Global<'a> {
     fn slide_terms(&self, w: &[Point], rhs: &mut Mat<f64>) -> (f64, f64) {
         let Some(slide) = self.problem.slide else { return (0.0, 0.0) };
         let s = self.scale;
-        let terms: Vec<(usize, Point, f64)> = (0..w.len())
+        // (mu_v > 0 only for sliding vertices, which are unknowns)
+        let terms: Vec<(usize, usize, Point, f64)> = (0..w.len())
             .into_par_iter()
             .filter(|&v| self.mu[v] > 0.0)
-            .map(|v| {
+            .filter_map(|v| {
+                let i = self.unknowns.index[v]? as usize;
                 let (target, excess) = slide.aim(v, &w[v], BAND_AIM);
-                (v, crate::surface::sub(&target, &w[v]), excess)
+                Some((v, i, crate::surface::sub(&target, &w[v]), excess))
             })
             .collect();
         let mut energy = 0.0;
         let mut worst = 0.0f64;
-        for (v, e, excess) in terms {
-            let i = self.unknowns.index[v].expect("sliding vertices are unknowns") as usize;
+        for (v, i, e, excess) in terms {
             let m = self.mu[v];
             for k in 0..3 {
                 rhs[(i, k)] += m / s * e[k];
