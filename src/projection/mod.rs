@@ -18,6 +18,7 @@ pub mod qp;
 pub mod reference;
 pub mod solver;
 
+use clarabel::algebra::CscMatrix;
 use nalgebra::{Matrix3, Matrix4x3};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -206,10 +207,7 @@ impl Step<'_> {
         loop {
             let t = Instant::now();
             let (a, rhs, _) = qp::constraints(tets, self.grads, self.svd, self.unknowns, self.aim, settings.constraints, self.scale, &active);
-            let (a, rhs, equalities) = match self.problem.slide {
-                Some(slide) => qp::with_slide_rows(a, rhs, slide, current, self.unknowns, self.scale, SLIDE_BAND),
-                None => (a, rhs, 0),
-            };
+            let (a, rhs, equalities) = with_slide_rows(self.problem, a, rhs, current, self.unknowns, self.scale);
             assembly += t.elapsed().as_secs_f64();
             let mut sol = solver::solve(self.hessian, &[], &a, &rhs, equalities, &settings.qp);
             solve_seconds += sol.seconds;
@@ -316,11 +314,18 @@ impl LoopState {
     }
 }
 
-/// Fixed vertices: the pinned ones plus, in every connected component with no pinned
-/// vertex, its lowest-numbered vertex (the gauge).
 /// The QPs keep sliding vertices inside their band narrowed to this fraction of the
 /// deviation bound (the rows are linearised, so the band needs slack).
 pub const SLIDE_BAND: f64 = 0.9;
+
+/// The QP rows A, b with a sliding boundary's rows appended (linearised at `current`),
+/// and how many of the last rows are equalities.
+fn with_slide_rows(problem: &Problem, a: CscMatrix<f64>, b: Vec<f64>, current: &[Point], u: &Unknowns, scale: f64) -> (CscMatrix<f64>, Vec<f64>, usize) {
+    match problem.slide {
+        Some(slide) => qp::with_slide_rows(a, b, slide, current, u, scale, SLIDE_BAND),
+        None => (a, b, 0),
+    }
+}
 
 /// How far the farthest sliding vertex of `w` lies outside its admissible set.
 fn slide_excess(problem: &Problem, w: &[Point]) -> f64 {
@@ -347,6 +352,8 @@ fn unknowns(problem: &Problem) -> Unknowns {
     }
 }
 
+/// Fixed vertices: the pinned ones plus, in every connected component with no pinned
+/// vertex, its lowest-numbered vertex (the gauge).
 fn gauge(tets: &[[u32; 4]], pinned: &[bool]) -> Vec<bool> {
     let mut parent: Vec<u32> = (0..pinned.len() as u32).collect();
     fn root(p: &mut [u32], mut x: u32) -> u32 {
@@ -462,10 +469,7 @@ pub fn pull_back(problem: &Problem, source: &[Point], current: &[Point], setting
     let aim = settings.k * (1.0 - settings.margin);
     let all = qp::screened_tets(problem.tets, &svd, &unknowns, aim, 0.0);
     let (a, rhs, _) = qp::constraints(problem.tets, &grads, &svd, &unknowns, aim, settings.constraints, scale, &all);
-    let (a, rhs, equalities) = match problem.slide {
-        Some(slide) => qp::with_slide_rows(a, rhs, slide, current, &unknowns, scale, SLIDE_BAND),
-        None => (a, rhs, 0),
-    };
+    let (a, rhs, equalities) = with_slide_rows(problem, a, rhs, current, &unknowns, scale);
     let sol = solver::solve(&hessian, &q, &a, &rhs, equalities, &settings.qp);
     if !sol.status.usable() {
         return None;
