@@ -93,8 +93,9 @@ for c in "${CASES[@]}"; do
   kpin=$(python3 -c "import sys; print(max(float(sys.argv[1]) * 1.05, $K))" "$floor")
   log "$id: tetbound pinned at K = $kpin (floor $floor)"
   timed "$id@fast-pin" "$BIN" "${THREADS_ARGS[@]}" improve "$mesh" -o "$W/out.vtk" -K "$kpin" --boundary pin --method fast -q --report "$W/rows/$id@fast-pin.csv"
-  tets=$(python3 -c "import csv,sys; print(list(csv.DictReader(open(sys.argv[1])))[-1]['tets'])" "$W/rows/$id@fast-free.csv" 2>/dev/null || echo 0)
-  if (( tets <= QP_MAX_TETS )); then
+  # the size from the pinned run's row (written even when the bound is refused)
+  tets=$(python3 -c "import csv,sys; print(list(csv.DictReader(open(sys.argv[1])))[-1]['tets'])" "$W/logs/$id.floor.csv" 2>/dev/null || echo 0)
+  if (( tets > 0 && tets <= QP_MAX_TETS )); then
     log "$id: Algorithm 1 (qp) free"
     timed "$id@qp-free" "$BIN" "${THREADS_ARGS[@]}" improve "$mesh" -o "$W/out.vtk" -K "$K" --method qp -q --report "$W/rows/$id@qp-free.csv"
   fi

@@ -41,6 +41,11 @@ def fl(x):
         return None
 
 
+def ended(rc):
+    """How a run without a report row ended, from its exit code."""
+    return {"": "", "124": "timeout", "143": "killed"}.get(rc, f"exit {rc}")
+
+
 def same_connectivity(a_ele, b_ele):
     """True when two TetGen .ele files list the same set of tets (as vertex sets)."""
     def tets(p):
@@ -72,16 +77,16 @@ def main():
         peer = work / "meshes" / f"{case}.peer"
         keeps = same_connectivity(peer / f"{case}.1.ele", peer / f"{case}.2.ele")
         r = {
-            "case": case, "generator": gen, "tets": free.get("tets", ""),
+            "case": case, "generator": gen, "tets": free.get("tets") or pin.get("tets", ""),
             "generate_s": gen_s, "tetgen_rO_s": tg_s,
             "tetgen_rO_keeps_connectivity": "" if keeps is None else ("yes" if keeps else "no"),
-            "free_status": free.get("status", "timeout/error" if free_t[2] else ""),
+            "free_status": free.get("status") or ended(free_t[2]),
             "free_k_after": free.get("k_after", ""), "free_iterations": free.get("iterations", ""),
             "free_s": free_t[0], "free_rss_mib": free_t[1] / 1024 if free_t[1] else None,
             "free_dist": free.get("dist_to_input", ""),
             "pin_bound": pin.get("bound", ""), "pin_status": pin.get("status", ""),
             "pin_k_after": pin.get("k_after", ""), "pin_s": pin_t,
-            "qp_status": qp.get("status", ""), "qp_s": qp_t, "qp_dist": qp.get("dist_to_input", ""),
+            "qp_status": qp.get("status") or ended(t("qp-free")[2]), "qp_s": qp_t, "qp_dist": qp.get("dist_to_input", ""),
         }
         fd, qd = fl(r["free_dist"]), fl(r["qp_dist"])
         r["dist_ratio_fast_over_qp"] = fd / qd if fd and qd and qp.get("status") == "certified" else None
@@ -89,7 +94,8 @@ def main():
         r["free_over_tetgen_rO"] = free_t[0] / tg_s if free_t[0] and tg_s else None
         rows.append(r)
     # fitted exponent of the free fast run's wall time against tets (log-log least squares)
-    pts = [(math.log(fl(r["tets"])), math.log(r["free_s"])) for r in rows if fl(r["tets"]) and r["free_s"]]
+    # over the certified runs only: a run that ends at its iteration cap measures the cap
+    pts = [(math.log(fl(r["tets"])), math.log(r["free_s"])) for r in rows if fl(r["tets"]) and r["free_s"] and r["free_status"] == "certified"]
     exponent = None
     if len(pts) >= 2:
         mx = sum(p[0] for p in pts) / len(pts)
@@ -127,7 +133,7 @@ def main():
             fmt(r["pin_bound"], "{:.2f}"), r["pin_status"], fmt(r["pin_s"], "{:.1f}"),
             r["qp_status"], fmt(r["qp_s"], "{:.1f}"), fmt(r["dist_ratio_fast_over_qp"], "{:.2f}"),
             fmt(r["free_over_generate"], "{:.2f}"), fmt(r["free_over_tetgen_rO"], "{:.2f}")]) + " |")
-    md += ["", f"Fitted exponent of free-run time against tets (log-log least squares over {len(pts)} meshes): "
+    md += ["", f"Fitted exponent of free-run time against tets (log-log least squares over the {len(pts)} certified free runs): "
            + (f"{exponent:.2f}" if exponent is not None else "n/a"), "", "Generators:", ""]
     md += [f"- {c}: `{g}`" for c, g in gens.items()]
     tmp = out / f".scale.md.{os.getpid()}"
