@@ -9,14 +9,12 @@ WORK_DIR/generators.tsv: the generator command per case. Standard library only.
 """
 
 import csv
-import datetime
 import math
-import os
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from summarize import git_revision, machine  # noqa: E402
+from results_files import head_lines, write_csv, write_lines  # noqa: E402
 
 COLS = ["case", "generator", "tets", "generate_s", "tetgen_rO_s", "tetgen_rO_keeps_connectivity",
         "free_status", "free_k_after", "free_iterations", "free_s", "free_rss_mib", "free_dist",
@@ -102,20 +100,9 @@ def main():
         my = sum(p[1] for p in pts) / len(pts)
         sxx = sum((p[0] - mx) ** 2 for p in pts)
         exponent = sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx if sxx > 0 else None
-    m = machine()
-    head = [f"machine: {m['nproc']} cores, {m['cpu']}, {m['memory']}; load average {m['load']}",
-            f"date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}; git revision {git_revision()}",
-            f"command: {command}"]
+    head = head_lines(command)
     fmt = lambda v, f: "" if v in (None, "") else (f.format(v) if isinstance(v, float) else (f.format(float(v)) if fl(v) is not None else str(v)))
-    tmp = out / f".scale.csv.{os.getpid()}"
-    with open(tmp, "w", newline="") as f:
-        for h in head:
-            f.write(f"# {h}\n")
-        w = csv.DictWriter(f, fieldnames=COLS)
-        w.writeheader()
-        for r in rows:
-            w.writerow({c: ("" if r.get(c) is None else r.get(c)) for c in COLS})
-    os.replace(tmp, out / "scale.csv")
+    write_csv(out / "scale.csv", head, COLS, rows)
     md = ["# Mesh improvement at scale (K = 5, fast method)", ""] + [f"- {h}" for h in head] + [
         "",
         "Wall times end to end (reading and writing included), one run each, niced, on a shared machine. "
@@ -136,9 +123,7 @@ def main():
     md += ["", f"Fitted exponent of free-run time against tets (log-log least squares over the {len(pts)} certified free runs): "
            + (f"{exponent:.2f}" if exponent is not None else "n/a"), "", "Generators:", ""]
     md += [f"- {c}: `{g}`" for c, g in gens.items()]
-    tmp = out / f".scale.md.{os.getpid()}"
-    tmp.write_text("\n".join(md) + "\n")
-    os.replace(tmp, out / "scale.md")
+    write_lines(out / "scale.md", md)
     print(f"{out}/scale.csv, {out}/scale.md: {len(rows)} cases")
 
 

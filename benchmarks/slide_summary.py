@@ -8,13 +8,11 @@ holds each mesh's generator command (MESH.cmd). Standard library only.
 """
 
 import csv
-import datetime
-import os
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from summarize import git_revision, machine  # noqa: E402
+from results_files import head_lines, write_csv, write_lines  # noqa: E402
 
 MODES = ["free", "pin", "pin-floor", "slide-0.002", "slide-0.005", "slide-0.02", "slide-0.005-smooth"]
 COLS = ["mesh", "mode", "bound", "status", "tets", "k_before", "k_after", "iterations", "seconds",
@@ -70,20 +68,8 @@ def num(x, fmt):
 def main():
     work, out, command = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
     rows = load(work)
-    m = machine()
-    head = [f"machine: {m['nproc']} cores, {m['cpu']}, {m['memory']}; load average {m['load']}",
-            f"date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}; "
-            f"git revision {git_revision()}",
-            f"command: {command}"]
-    tmp = out / f".slide.csv.{os.getpid()}"
-    with open(tmp, "w", newline="") as f:
-        for h in head:
-            f.write(f"# {h}\n")
-        w = csv.DictWriter(f, fieldnames=COLS)
-        w.writeheader()
-        for r in rows:
-            w.writerow({c: r.get(c, "") for c in COLS})
-    os.replace(tmp, out / "slide.csv")
+    head = head_lines(command)
+    write_csv(out / "slide.csv", head, COLS, rows)
 
     md = ["# Sliding boundary: K reached versus boundary deviation", ""] + [f"- {h}" for h in head] + [
         "",
@@ -118,9 +104,7 @@ def main():
         if r["mesh"] not in seen and r.get("generator_cmd"):
             seen.add(r["mesh"])
             md.append(f"- {r['mesh']}: `{r['generator_cmd']}`")
-    tmp = out / f".slide.md.{os.getpid()}"
-    tmp.write_text("\n".join(md) + "\n")
-    os.replace(tmp, out / "slide.md")
+    write_lines(out / "slide.md", md)
     print(f"{out}/slide.csv, {out}/slide.md: {len(rows)} rows")
 
 
