@@ -104,6 +104,12 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     if !(args.margin >= 0.0 && args.margin < 0.5) {
         return Err(Error::Usage(format!("--margin {} must lie in [0, 0.5)", args.margin)));
     }
+    if !(args.max_deviation > 0.0 && args.max_deviation.is_finite()) {
+        return Err(Error::Usage(format!("--max-deviation {} must be a positive fraction of the bounding-box diagonal", args.max_deviation)));
+    }
+    if !(args.feature_angle >= 0.0 && args.feature_angle <= 180.0) {
+        return Err(Error::Usage(format!("--feature-angle {} must lie in [0, 180] degrees", args.feature_angle)));
+    }
     let (mut mesh, mut topo) = load(&args.input, args.from)?;
     if args.split_boundary_tets {
         let (split, s) = tetbound::split::split_boundary_tets(&mesh, &topo);
@@ -115,12 +121,6 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
         }
         topo = split.topology();
         mesh = split;
-    }
-    if !(args.max_deviation > 0.0 && args.max_deviation.is_finite()) {
-        return Err(Error::Usage(format!("--max-deviation {} must be a positive fraction of the bounding-box diagonal", args.max_deviation)));
-    }
-    if !(args.feature_angle >= 0.0 && args.feature_angle <= 180.0) {
-        return Err(Error::Usage(format!("--feature-angle {} must lie in [0, 180] degrees", args.feature_angle)));
     }
     let boundary = if args.pin_boundary { BoundaryMode::Pin } else { args.boundary };
     let method = args.method.unwrap_or(if boundary == BoundaryMode::Slide { improve::Method::Fast } else { improve::Method::Qp });
