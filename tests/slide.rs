@@ -249,3 +249,19 @@ fn slide_output_is_bit_identical_with_one_and_two_threads() {
     };
     assert!(run("1") == run("2"), "the output differs between 1 and 2 threads");
 }
+
+#[test]
+fn cli_rejects_bad_slide_flags_before_reading_the_mesh() {
+    let dir = common::scratch("slide_bad_flags");
+    let out = dir.join("out.vtk");
+    for (flag, value) in [("--max-deviation", "0"), ("--max-deviation", "nan"), ("--feature-angle", "200")] {
+        let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+            .args(["improve", "no-such-file.mesh", "-o", out.to_str().unwrap(), "--boundary", "slide", flag, value])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{} {}: {}", flag, value, stderr);
+        assert!(stderr.contains(flag), "{} {}: the message should name the flag: {}", flag, value, stderr);
+        assert!(!out.exists());
+    }
+}
