@@ -30,12 +30,13 @@ EXTRA = ["case", "generator", "generator_cmd", "tool", "keeps_connectivity", "ex
 COLS = EXTRA + TB_COLS
 
 
-def write_row(path, row):
+def write_row(path, row, cols=COLS):
+    """Writes one row (with header) under a temporary name and renames it to path."""
     tmp = f"{path}.tmp.{os.getpid()}"
     with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLS)
+        w = csv.DictWriter(f, fieldnames=cols)
         w.writeheader()
-        w.writerow({c: row.get(c, "") for c in COLS})
+        w.writerow({c: row.get(c, "") for c in cols})
     os.replace(tmp, path)
 
 

@@ -43,17 +43,13 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from improve_row import COLS as BASE_COLS  # noqa: E402
+import improve_row  # noqa: E402
 
 COLS = BASE_COLS + ["vertices_after", "tets_after"]
 
 
 def write_row(path, row):
-    tmp = f"{path}.tmp.{os.getpid()}"
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLS)
-        w.writeheader()
-        w.writerow({c: row.get(c, "") for c in COLS})
-    os.replace(tmp, path)
+    improve_row.write_row(path, row, COLS)
 
 
 # ---- mesh readers (just enough: vertex ids, coordinates, tets, boundary triangles) ------
