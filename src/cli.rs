@@ -131,6 +131,13 @@ pub struct ImproveArgs {
     /// and tets than the input.
     #[arg(long)]
     pub split_boundary_tets: bool,
+    /// Before improving, apply 3-2 flips to interior edges shared by exactly three tets:
+    /// the three tets around such an edge become two, when both new tets are positive
+    /// and no worse in K than the old ones. Tets around valence-3 edges are most of what
+    /// stays over the bound on TetGen meshes. No vertex moves and the boundary surface is
+    /// unchanged. CHANGES THE CONNECTIVITY: the output has fewer tets than the input.
+    #[arg(long)]
+    pub flip_valence3: bool,
     /// Append the Table-1 row of this run to this CSV file (created with a header).
     #[arg(long, value_name = "CSV")]
     pub report: Option<PathBuf>,

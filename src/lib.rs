@@ -6,6 +6,7 @@
 
 pub mod error;
 pub mod fidelity;
+pub mod flip;
 pub mod improve;
 pub mod io;
 pub mod linalg;

@@ -111,6 +111,17 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
         return Err(Error::Usage(format!("--feature-angle {} must lie in [0, 180] degrees", args.feature_angle)));
     }
     let (mut mesh, mut topo) = load(&args.input, args.from)?;
+    if args.flip_valence3 {
+        let (flipped, f) = tetbound::flip::flip_valence3_edges(&mesh);
+        if !args.quiet {
+            eprintln!(
+                "tetbound: {} 3-2 flips of the {} interior edges shared by three tets ({} such edges remain); the mesh now has {} tets instead of {}, worst K {:.4} -> {:.4} (connectivity changed, vertices and boundary surface unchanged; the K before below is that of the flipped mesh)",
+                f.flips, f.candidates, f.remaining, flipped.tets.len(), mesh.tets.len(), f.k_before, f.k_after
+            );
+        }
+        topo = flipped.topology();
+        mesh = flipped;
+    }
     if args.split_boundary_tets {
         let (split, s) = tetbound::split::split_boundary_tets(&mesh, &topo);
         if !args.quiet {

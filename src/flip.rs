@@ -1,0 +1,170 @@
+//! An optional remedy for the tets that keep a free-boundary run from reaching the
+//! bound on TetGen meshes: 3-2 flips of interior edges shared by exactly three tets.
+//!
+//! Measured on TetGen -pq1.2Y meshes (fandisk 49K tets, elephant 96K): 4% of all tets
+//! have two opposite interior edges of valence 3, but about half of the tets that stay
+//! over K = 5 do; 20-23% of all tets touch an interior valence-3 edge, but 92-97% of the
+//! stubborn ones do. Around such an edge ab the three tets abcd, abde, abec fill the
+//! bipyramid over the link triangle cde and are tied to each other; when ab crosses the
+//! triangle cde, the flip replaces them by the two tets cdea and cdeb. No vertex moves
+//! and the boundary surface is unchanged (every face around an interior edge is
+//! interior), but the connectivity changes, which is why it is opt-in
+//! (`tetbound improve --flip-valence3`).
+//!
+//! A flip is made only when both new tets are positively oriented (exact orient3d) and
+//! the worse of them is no worse, in K, than the worst of the three old ones (the usual
+//! rule of flip-based mesh improvement); tets of different regions and listed
+//! (interface) faces are left alone. Flips run in passes, in sorted edge order, so the
+//! result does not depend on hashing or threads.
+
+use std::collections::{HashMap, HashSet};
+
+use crate::mesh::{Mesh, Point};
+use crate::predicates::orient3d;
+use crate::quality::{aspect_ratio_distortion, regular_edges_inverse};
+
+/// What `flip_valence3_edges` did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Flips {
+    /// Interior edges of valence 3 in the input.
+    pub candidates: usize,
+    /// 3-2 flips made (each removes one edge and one tet).
+    pub flips: usize,
+    /// Interior edges of valence 3 left.
+    pub remaining: usize,
+    /// Worst K over all tets before and after the flips.
+    pub k_before: f64,
+    pub k_after: f64,
+}
+
+/// Passes over the mesh at most (flips can create new valence-3 edges).
+const MAX_PASSES: usize = 10;
+
+/// Applies improving 3-2 flips to interior edges of valence 3 until none is left or
+/// MAX_PASSES passes are done. Returns the new mesh (vertices, their labels and the
+/// listed faces unchanged; tets renumbered) and a summary.
+pub fn flip_valence3_edges(mesh: &Mesh) -> (Mesh, Flips) {
+    let mut tets = mesh.tets.clone();
+    let mut regions = mesh.regions.clone();
+    let candidates = valence3_edges(&tets, &mesh.faces).len();
+    let mut flips = 0;
+    for _ in 0..MAX_PASSES {
+        let made = flip_pass(&mesh.vertices, &mesh.faces, &mut tets, &mut regions);
+        flips += made;
+        if made == 0 {
+            break;
+        }
+    }
+    let remaining = valence3_edges(&tets, &mesh.faces).len();
+    let (k_before, k_after) = (worst_k(&mesh.vertices, &mesh.tets), worst_k(&mesh.vertices, &tets));
+    let out = Mesh { tets, regions, ..mesh.clone() };
+    (out, Flips { candidates, flips, remaining, k_before, k_after })
+}
+
+/// One pass: every valid, improving flip whose three tets no earlier flip of this pass
+/// touched. Returns the number of flips.
+fn flip_pass(vertices: &[Point], faces: &[[u32; 3]], tets: &mut Vec<[u32; 4]>, regions: &mut Vec<i32>) -> usize {
+    let mut touched = vec![false; tets.len()];
+    let mut removed: Vec<usize> = Vec::new();
+    let mut added: Vec<([u32; 4], i32)> = Vec::new();
+    for (_, around) in valence3_edges(tets, faces) {
+        if around.iter().any(|&j| touched[j]) || around.iter().any(|&j| regions[j] != regions[around[0]]) {
+            continue;
+        }
+        let Some(new) = flip(vertices, around.map(|j| tets[j])) else { continue };
+        around.iter().for_each(|&j| touched[j] = true);
+        removed.extend(around);
+        added.extend(new.map(|t| (t, regions[around[0]])));
+    }
+    let flips = removed.len() / 3;
+    rebuild(tets, regions, &removed, &added);
+    flips
+}
+
+/// The tets without those in `removed`, followed by `added` (with their regions).
+fn rebuild(tets: &mut Vec<[u32; 4]>, regions: &mut Vec<i32>, removed: &[usize], added: &[([u32; 4], i32)]) {
+    let gone: HashSet<usize> = removed.iter().copied().collect();
+    let kept: Vec<usize> = (0..tets.len()).filter(|j| !gone.contains(j)).collect();
+    let mut t: Vec<[u32; 4]> = kept.iter().map(|&j| tets[j]).collect();
+    let mut r: Vec<i32> = kept.iter().map(|&j| regions[j]).collect();
+    t.extend(added.iter().map(|a| a.0));
+    r.extend(added.iter().map(|a| a.1));
+    *tets = t;
+    *regions = r;
+}
+
+/// Interior edges shared by exactly three tets, none of whose faces around the edge is
+/// a listed (interface) face, in sorted order, with the three tets.
+fn valence3_edges(tets: &[[u32; 4]], faces: &[[u32; 3]]) -> Vec<([u32; 2], [usize; 3])> {
+    let mut around: HashMap<[u32; 2], Vec<usize>> = HashMap::new();
+    let mut face_count: HashMap<[u32; 3], usize> = HashMap::new();
+    for (j, t) in tets.iter().enumerate() {
+        for a in 0..4 {
+            for b in a + 1..4 {
+                around.entry(sorted2(t[a], t[b])).or_default().push(j);
+            }
+            let f: Vec<u32> = (0..4).filter(|&c| c != a).map(|c| t[c]).collect();
+            *face_count.entry(sorted3([f[0], f[1], f[2]])).or_default() += 1;
+        }
+    }
+    let listed: HashSet<[u32; 3]> = faces.iter().map(|f| sorted3(*f)).collect();
+    let mut out: Vec<([u32; 2], [usize; 3])> = around
+        .into_iter()
+        .filter(|(_, ts)| ts.len() == 3)
+        .filter_map(|(e, ts)| {
+            let link = link_vertices(tets, e, &ts)?;
+            // every face e + link vertex must be shared by two tets (interior) and unlisted
+            let interior = link.iter().all(|&c| {
+                let f = sorted3([e[0], e[1], c]);
+                face_count.get(&f) == Some(&2) && !listed.contains(&f)
+            });
+            // the new face cde must not exist already (it cannot in a valid mesh)
+            let fresh = !face_count.contains_key(&sorted3(link));
+            (interior && fresh).then_some((e, [ts[0], ts[1], ts[2]]))
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+/// The three vertices of the link of edge e (the vertices other than e's in its three
+/// tets), or None when the tets do not close up around e.
+fn link_vertices(tets: &[[u32; 4]], e: [u32; 2], around: &[usize]) -> Option<[u32; 3]> {
+    let mut link: Vec<u32> = around.iter().flat_map(|&j| tets[j]).filter(|v| !e.contains(v)).collect();
+    link.sort_unstable();
+    link.dedup();
+    (link.len() == 3).then(|| [link[0], link[1], link[2]])
+}
+
+/// The 3-2 flip of the three tets around an edge ab: the two tets (c, d, e, a) and
+/// (c, e, d, b), ordered to be positive, when both are strictly positive (exact) and
+/// their worst K is no worse than the old tets' worst; else None.
+fn flip(vertices: &[Point], old: [[u32; 4]; 3]) -> Option<[[u32; 4]; 2]> {
+    let mut shared: Vec<u32> = old[0].iter().copied().filter(|v| old[1].contains(v) && old[2].contains(v)).collect();
+    shared.sort_unstable();
+    let [a, b] = <[u32; 2]>::try_from(shared).ok()?;
+    let mut link: Vec<u32> = old.iter().flatten().copied().filter(|&v| v != a && v != b).collect();
+    link.sort_unstable();
+    link.dedup();
+    let [c, d, e] = <[u32; 3]>::try_from(link).ok()?;
+    let p = |v: u32| vertices[v as usize];
+    let (d, e) = if orient3d(p(c), p(d), p(e), p(a)) > 0.0 { (d, e) } else { (e, d) };
+    let new = [[c, d, e, a], [c, e, d, b]];
+    let positive = new.iter().all(|t| orient3d(p(t[0]), p(t[1]), p(t[2]), p(t[3])) > 0.0);
+    (positive && worst_k(vertices, &new) <= worst_k(vertices, &old)).then_some(new)
+}
+
+/// The largest K over the given tets.
+fn worst_k(vertices: &[Point], tets: &[[u32; 4]]) -> f64 {
+    let r = regular_edges_inverse();
+    tets.iter().map(|t| aspect_ratio_distortion(&t.map(|v| vertices[v as usize]), &r)).fold(0.0, f64::max)
+}
+
+fn sorted2(a: u32, b: u32) -> [u32; 2] {
+    [a.min(b), a.max(b)]
+}
+
+fn sorted3(mut f: [u32; 3]) -> [u32; 3] {
+    f.sort_unstable();
+    f
+}

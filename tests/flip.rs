@@ -1,0 +1,137 @@
+//! `--flip-valence3`: 3-2 flips of interior valence-3 edges, checked against the input
+//! geometry by independent counts (volumes, faces, edges), and a TetGen mesh certified
+//! at K = 5 with it (without it, the fast method ends over K = 5.5 on this mesh: see
+//! benchmarks/results/flip.md).
+
+mod common;
+
+use std::collections::{HashMap, HashSet};
+use std::process::Command;
+use tetbound::flip::flip_valence3_edges;
+use tetbound::io;
+use tetbound::quality::signed_volume;
+use tetbound::Mesh;
+
+fn sorted<const N: usize>(mut a: [u32; N]) -> [u32; N] {
+    a.sort_unstable();
+    a
+}
+
+/// How many tets share each triangle.
+fn face_counts(m: &Mesh) -> HashMap<[u32; 3], usize> {
+    let mut c = HashMap::new();
+    for t in &m.tets {
+        for skip in 0..4 {
+            let f: Vec<u32> = (0..4).filter(|&i| i != skip).map(|i| t[i]).collect();
+            *c.entry(sorted([f[0], f[1], f[2]])).or_insert(0) += 1;
+        }
+    }
+    c
+}
+
+/// Triangles owned by one tet, as sorted vertex triples.
+fn boundary_faces(m: &Mesh) -> HashSet<[u32; 3]> {
+    face_counts(m).into_iter().filter(|&(_, n)| n == 1).map(|(f, _)| f).collect()
+}
+
+/// Interior edges (not edges of a boundary triangle) shared by exactly three tets.
+fn interior_valence3(m: &Mesh) -> usize {
+    let surface: HashSet<[u32; 2]> = boundary_faces(m).iter().flat_map(|f| [[f[0], f[1]], [f[0], f[2]], [f[1], f[2]]]).collect();
+    let mut valence: HashMap<[u32; 2], usize> = HashMap::new();
+    for t in &m.tets {
+        for i in 0..4 {
+            for j in i + 1..4 {
+                *valence.entry(sorted([t[i], t[j]])).or_insert(0) += 1;
+            }
+        }
+    }
+    valence.iter().filter(|(e, &n)| n == 3 && !surface.contains(*e)).count()
+}
+
+fn volume(m: &Mesh) -> f64 {
+    (0..m.tets.len()).map(|t| signed_volume(&m.tet_points(t))).sum()
+}
+
+/// Three tets around the edge ab, a = (0,0,1), b = (0,0,-1), whose link triangle cde in
+/// z = 0 has `offset` added to its x coordinates.
+fn bipyramid(offset: f64) -> Mesh {
+    let s3 = 3f64.sqrt() / 2.0;
+    let vertices = vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [1.0 + offset, 0.0, 0.0], [-0.5 + offset, s3, 0.0], [-0.5 + offset, -s3, 0.0]];
+    let mut tets = vec![[0, 1, 2, 3], [0, 1, 3, 4], [0, 1, 4, 2]];
+    for t in tets.iter_mut() {
+        let p = t.map(|v| vertices[v as usize]);
+        if signed_volume(&p) < 0.0 {
+            t.swap(2, 3);
+        }
+    }
+    Mesh { vertex_refs: vec![0; 5], regions: vec![0; 3], vertices, tets, ..Mesh::default() }
+}
+
+#[test]
+fn a_bipyramid_around_a_valence3_edge_becomes_two_tets_over_its_link_triangle() {
+    // the edge ab is interior (no boundary triangle contains it) and has valence 3
+    let m = bipyramid(0.0);
+    assert_eq!(interior_valence3(&m), 1);
+    let (out, f) = flip_valence3_edges(&m);
+    assert_eq!((f.candidates, f.flips, f.remaining), (1, 1, 0));
+    assert_eq!(out.tets.len(), 2);
+    assert!((0..2).all(|t| signed_volume(&out.tet_points(t)) > 0.0));
+    // the bipyramid's volume: two cones of height 1 over the triangle of side sqrt(3)
+    let area = 3.0 * 3f64.sqrt() / 4.0;
+    assert!((volume(&out) - 2.0 * area / 3.0).abs() < 1e-12);
+    assert_eq!(boundary_faces(&out), boundary_faces(&m));
+    assert_eq!(face_counts(&out).get(&[2, 3, 4]), Some(&2), "the link triangle is the new shared face");
+    assert!(out.tets.iter().all(|t| !(t.contains(&0) && t.contains(&1))), "the edge ab is gone");
+    // and K got better: the old tets are flatter than the two cones
+    let (k0, _) = common::independent_k(&m);
+    let (k1, _) = common::independent_k(&out);
+    assert!(k1 < k0, "K {} -> {}", k0, k1);
+}
+
+#[test]
+fn a_flip_that_would_invert_a_tet_is_not_made() {
+    // ab misses the link triangle: the three tets overlap, and the two tets over cde
+    // cannot both be positive
+    let m = bipyramid(1.5);
+    let (_, f) = flip_valence3_edges(&m);
+    assert_eq!(f.flips, 0);
+}
+
+#[test]
+fn flips_on_a_tetgen_mesh_keep_vertices_surface_and_volume_and_never_worsen_k() {
+    let prefix = common::tetgen_mesh("fandisk", "pq1.2Y", "flip_fandisk");
+    let m = io::read(&prefix, None).unwrap().mesh;
+    let before = interior_valence3(&m);
+    let (out, f) = flip_valence3_edges(&m);
+    assert_eq!(f.candidates, before, "valence-3 interior edges by an independent count");
+    assert!(f.flips > before / 2, "{} flips of {} edges", f.flips, before);
+    assert_eq!(f.remaining, interior_valence3(&out));
+    assert_eq!(out.tets.len(), m.tets.len() - f.flips);
+    assert_eq!(out.vertices, m.vertices);
+    assert_eq!(boundary_faces(&out), boundary_faces(&m));
+    assert!(face_counts(&out).values().all(|&n| n <= 2), "a face shared by more than two tets");
+    assert!((0..out.tets.len()).all(|t| signed_volume(&out.tet_points(t)) > 0.0));
+    let (v0, v1) = (volume(&m), volume(&out));
+    assert!((v1 - v0).abs() < 1e-10 * v0, "volume {} -> {}", v0, v1);
+    let (k0, _) = common::independent_k(&m);
+    let (k1, inverted) = common::independent_k(&out);
+    assert_eq!(inverted, 0);
+    assert!(k1 <= k0, "worst K {} -> {}", k0, k1);
+}
+
+#[test]
+fn with_flips_tetgen_fandisk_pq12y_is_certified_at_k5() {
+    let prefix = common::tetgen_mesh("fandisk", "pq1.2Y", "flip_fandisk_cli");
+    let out = prefix.with_file_name("fandisk-k5.vtk");
+    let status = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+        .args(["--threads", "2", "improve"])
+        .arg(&prefix)
+        .args(["-K", "5", "--method", "fast", "--flip-valence3", "-q", "-o"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success(), "tetbound improve --flip-valence3 failed: {:?}", status);
+    let m = io::read(&out, None).unwrap().mesh;
+    let (k, inverted) = common::independent_k(&m);
+    assert!(k <= 5.0 && inverted == 0, "K {} with {} inverted", k, inverted);
+}
