@@ -61,6 +61,16 @@ pub fn flip_valence3_edges(mesh: &Mesh) -> (Mesh, Flips) {
     (out, Flips { candidates, flips, remaining, k_before, k_after })
 }
 
+/// Per tet: whether it has an interior edge shared by exactly three tets (an edge that
+/// `flip_valence3_edges` would try to flip).
+pub fn around_valence3_edges(mesh: &Mesh) -> Vec<bool> {
+    let mut around = vec![false; mesh.tets.len()];
+    for (_, ts) in valence3_edges(&mesh.tets, &mesh.faces) {
+        ts.iter().for_each(|&j| around[j] = true);
+    }
+    around
+}
+
 /// One pass: every valid, improving flip whose three tets no earlier flip of this pass
 /// touched. Returns the number of flips.
 fn flip_pass(vertices: &[Point], faces: &[[u32; 3]], tets: &mut Vec<[u32; 4]>, regions: &mut Vec<i32>) -> usize {

@@ -135,3 +135,23 @@ fn with_flips_tetgen_fandisk_pq12y_is_certified_at_k5() {
     let (k, inverted) = common::independent_k(&m);
     assert!(k <= 5.0 && inverted == 0, "K {} with {} inverted", k, inverted);
 }
+
+#[test]
+fn a_run_that_stops_over_the_bound_names_the_valence3_remedy() {
+    let prefix = common::tetgen_mesh("fandisk", "pq1.2Y", "flip_fandisk_hint");
+    let out = prefix.with_file_name("never.vtk");
+    let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+        .arg("improve")
+        .arg(&prefix)
+        .args(["-K", "5", "--method", "fast", "--max-iterations", "5", "-q", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(3), "{}", stderr);
+    assert!(!out.exists());
+    let line = stderr.lines().find(|l| l.contains("--flip-valence3")).unwrap_or_else(|| panic!("no hint in: {}", stderr));
+    // "N of the M tets still over the bound ...": N > 0 and N <= M
+    let nums: Vec<usize> = line.split_whitespace().filter_map(|w| w.parse().ok()).take(2).collect();
+    assert!(nums.len() == 2 && nums[0] > 0 && nums[0] <= nums[1], "{}", line);
+}
