@@ -17,7 +17,8 @@
 //! (interface) faces are left alone. Flips run in passes, in sorted edge order, so the
 //! result does not depend on hashing or threads.
 
-use std::collections::{HashMap, HashSet};
+use rayon::prelude::*;
+use std::collections::HashSet;
 
 use crate::mesh::{Mesh, Point};
 use crate::predicates::orient3d;
@@ -46,19 +47,23 @@ const MAX_PASSES: usize = 10;
 pub fn flip_valence3_edges(mesh: &Mesh) -> (Mesh, Flips) {
     let mut tets = mesh.tets.clone();
     let mut regions = mesh.regions.clone();
-    let candidates = valence3_edges(&tets, &mesh.faces).len();
-    let mut flips = 0;
-    for _ in 0..MAX_PASSES {
-        let made = flip_pass(&mesh.vertices, &mesh.faces, &mut tets, &mut regions);
-        flips += made;
+    let mut summary = Flips::default();
+    for pass in 0..=MAX_PASSES {
+        let edges = valence3_edges(&tets, &mesh.faces);
+        let count = edges.len();
+        if pass == 0 {
+            summary.candidates = count;
+        }
+        let made = if pass < MAX_PASSES { flip_pass(&mesh.vertices, edges, &mut tets, &mut regions) } else { 0 };
+        summary.flips += made;
         if made == 0 {
+            summary.remaining = count;
             break;
         }
     }
-    let remaining = valence3_edges(&tets, &mesh.faces).len();
-    let (k_before, k_after) = (worst_k(&mesh.vertices, &mesh.tets), worst_k(&mesh.vertices, &tets));
-    let out = Mesh { tets, regions, ..mesh.clone() };
-    (out, Flips { candidates, flips, remaining, k_before, k_after })
+    summary.k_before = worst_k(&mesh.vertices, &mesh.tets);
+    summary.k_after = worst_k(&mesh.vertices, &tets);
+    (Mesh { tets, regions, ..mesh.clone() }, summary)
 }
 
 /// Per tet: whether it has an interior edge shared by exactly three tets (an edge that
@@ -71,13 +76,13 @@ pub fn around_valence3_edges(mesh: &Mesh) -> Vec<bool> {
     around
 }
 
-/// One pass: every valid, improving flip whose three tets no earlier flip of this pass
-/// touched. Returns the number of flips.
-fn flip_pass(vertices: &[Point], faces: &[[u32; 3]], tets: &mut Vec<[u32; 4]>, regions: &mut Vec<i32>) -> usize {
+/// One pass over the valence-3 `edges` of `tets`: every valid, improving flip whose
+/// three tets no earlier flip of this pass touched. Returns the number of flips.
+fn flip_pass(vertices: &[Point], edges: Vec<([u32; 2], [usize; 3])>, tets: &mut Vec<[u32; 4]>, regions: &mut Vec<i32>) -> usize {
     let mut touched = vec![false; tets.len()];
     let mut removed: Vec<usize> = Vec::new();
     let mut added: Vec<([u32; 4], i32)> = Vec::new();
-    for (_, around) in valence3_edges(tets, faces) {
+    for (_, around) in edges {
         if around.iter().any(|&j| touched[j]) || around.iter().any(|&j| regions[j] != regions[around[0]]) {
             continue;
         }
@@ -104,37 +109,53 @@ fn rebuild(tets: &mut Vec<[u32; 4]>, regions: &mut Vec<i32>, removed: &[usize], 
 }
 
 /// Interior edges shared by exactly three tets, none of whose faces around the edge is
-/// a listed (interface) face, in sorted order, with the three tets.
+/// a listed (interface) face, in sorted order, with the three tets. (Sorted lists
+/// rather than hash maps: a 1M-tet mesh has 6M edge slots, and sorting them in
+/// parallel is fast and does not depend on the thread count.)
 fn valence3_edges(tets: &[[u32; 4]], faces: &[[u32; 3]]) -> Vec<([u32; 2], [usize; 3])> {
-    let mut around: HashMap<[u32; 2], Vec<usize>> = HashMap::new();
-    let mut face_count: HashMap<[u32; 3], usize> = HashMap::new();
-    for (j, t) in tets.iter().enumerate() {
-        for a in 0..4 {
-            for b in a + 1..4 {
-                around.entry(sorted2(t[a], t[b])).or_default().push(j);
-            }
-            let f: Vec<u32> = (0..4).filter(|&c| c != a).map(|c| t[c]).collect();
-            *face_count.entry(sorted3([f[0], f[1], f[2]])).or_default() += 1;
-        }
-    }
-    let listed: HashSet<[u32; 3]> = faces.iter().map(|f| sorted3(*f)).collect();
-    let mut out: Vec<([u32; 2], [usize; 3])> = around
-        .into_iter()
-        .filter(|(_, ts)| ts.len() == 3)
-        .filter_map(|(e, ts)| {
+    let mut edges: Vec<([u32; 2], u32)> = tets
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(j, t)| EDGES.iter().map(move |&(a, b)| (sorted2(t[a], t[b]), j as u32)))
+        .collect();
+    edges.par_sort_unstable();
+    let mut all_faces: Vec<[u32; 3]> = tets.par_iter().flat_map_iter(|t| (0..4).map(move |skip| face_of(t, skip))).collect();
+    all_faces.par_sort_unstable();
+    let mut listed: Vec<[u32; 3]> = faces.iter().map(|f| sorted3(*f)).collect();
+    listed.sort_unstable();
+    let count = |f: &[u32; 3]| all_faces.partition_point(|g| g <= f) - all_faces.partition_point(|g| g < f);
+    let groups: Vec<&[([u32; 2], u32)]> = edges.chunk_by(|x, y| x.0 == y.0).filter(|g| g.len() == 3).collect();
+    groups
+        .par_iter()
+        .filter_map(|g| {
+            let (e, ts) = (g[0].0, [g[0].1 as usize, g[1].1 as usize, g[2].1 as usize]);
             let link = link_vertices(tets, e, &ts)?;
             // every face e + link vertex must be shared by two tets (interior) and unlisted
             let interior = link.iter().all(|&c| {
                 let f = sorted3([e[0], e[1], c]);
-                face_count.get(&f) == Some(&2) && !listed.contains(&f)
+                count(&f) == 2 && listed.binary_search(&f).is_err()
             });
             // the new face cde must not exist already (it cannot in a valid mesh)
-            let fresh = !face_count.contains_key(&sorted3(link));
-            (interior && fresh).then_some((e, [ts[0], ts[1], ts[2]]))
+            let fresh = count(&sorted3(link)) == 0;
+            (interior && fresh).then_some((e, ts))
         })
-        .collect();
-    out.sort_unstable();
-    out
+        .collect()
+}
+
+/// The six edges of a tet, as pairs of corners.
+const EDGES: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+
+/// The face of tet t opposite corner `skip`, as a sorted triple.
+fn face_of(t: &[u32; 4], skip: usize) -> [u32; 3] {
+    let mut f = [0; 3];
+    let mut k = 0;
+    for (c, &v) in t.iter().enumerate() {
+        if c != skip {
+            f[k] = v;
+            k += 1;
+        }
+    }
+    sorted3(f)
 }
 
 /// The three vertices of the link of edge e (the vertices other than e's in its three
@@ -167,7 +188,7 @@ fn flip(vertices: &[Point], old: [[u32; 4]; 3]) -> Option<[[u32; 4]; 2]> {
 /// The largest K over the given tets.
 fn worst_k(vertices: &[Point], tets: &[[u32; 4]]) -> f64 {
     let r = regular_edges_inverse();
-    tets.iter().map(|t| aspect_ratio_distortion(&t.map(|v| vertices[v as usize]), &r)).fold(0.0, f64::max)
+    tets.par_iter().map(|t| aspect_ratio_distortion(&t.map(|v| vertices[v as usize]), &r)).reduce(|| 0.0, f64::max)
 }
 
 fn sorted2(a: u32, b: u32) -> [u32; 2] {

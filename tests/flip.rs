@@ -155,3 +155,21 @@ fn a_run_that_stops_over_the_bound_names_the_valence3_remedy() {
     let nums: Vec<usize> = line.split_whitespace().filter_map(|w| w.parse().ok()).take(2).collect();
     assert!(nums.len() == 2 && nums[0] > 0 && nums[0] <= nums[1], "{}", line);
 }
+
+#[test]
+fn flipped_and_improved_output_is_the_same_with_one_and_two_threads() {
+    let prefix = common::tetgen_mesh("elephant", "pq1.2Y", "flip_elephant_threads");
+    let run = |threads: &str| {
+        let out = prefix.with_file_name(format!("out-{}.node", threads));
+        let status = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+            .args(["--threads", threads, "improve"])
+            .arg(&prefix)
+            .args(["-K", "5", "--method", "fast", "--flip-valence3", "-q", "-o"])
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        (std::fs::read(&out).unwrap(), std::fs::read(out.with_extension("ele")).unwrap())
+    };
+    assert!(run("1") == run("2"), "1 and 2 threads wrote different meshes");
+}
