@@ -42,7 +42,7 @@ def main():
     write_csv(Path(out_csv), head, COLS, rows)
     md = ["# 3-2 flips of interior valence-3 edges (`--flip-valence3`), fast method, free boundary", ""]
     md += [f"- {h}" for h in head]
-    md += ["- noflip runs are capped (see command); K before of a flips row is that of the flipped mesh;",
+    md += ["- noflip runs are capped (see command); k_before is the input mesh's, tets the mesh improved (after flips);",
            "  tetbound_s is tetbound's own time (reading and writing excluded), wall_s the whole process.", ""]
     show = [c for c in COLS if c not in ("generator",)]
     md.append("| " + " | ".join(show) + " |")

@@ -111,11 +111,13 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
         return Err(Error::Usage(format!("--feature-angle {} must lie in [0, 180] degrees", args.feature_angle)));
     }
     let (mut mesh, mut topo) = load(&args.input, args.from)?;
+    // the input's quality, reported as "before" even when flips or splits change the mesh
+    let input_quality = (args.flip_valence3 || args.split_boundary_tets).then(|| quality::summarize(&quality::mesh_quality(&mesh)));
     if args.flip_valence3 {
         let (flipped, f) = tetbound::flip::flip_valence3_edges(&mesh);
         if !args.quiet {
             eprintln!(
-                "tetbound: {} 3-2 flips of the {} interior edges shared by three tets ({} such edges remain); the mesh now has {} tets instead of {}, worst K {:.4} -> {:.4} (connectivity changed, vertices and boundary surface unchanged; the K before below is that of the flipped mesh)",
+                "tetbound: {} 3-2 flips of the {} interior edges shared by three tets ({} such edges remain); the mesh now has {} tets instead of {}, worst K {:.4} -> {:.4} (connectivity changed, vertices and boundary surface unchanged)",
                 f.flips, f.candidates, f.remaining, flipped.tets.len(), mesh.tets.len(), f.k_before, f.k_after
             );
         }
@@ -161,7 +163,7 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     if !quiet {
         announce(&plan);
     }
-    let run = improve::run(plan, &settings, |it| {
+    let mut run = improve::run(plan, &settings, |it| {
         if !quiet && shown(it.n) {
             if it.n == 1 {
                 eprintln!("{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}", "iter", "Dist", "max K", "over K", "inverted", "seconds");
@@ -170,6 +172,9 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
             eprintln!("{:>4}  {:>10.3e}  {:>12.6}  {:>8}  {:>8}  {:>8.2}", it.n, it.dist, c.max_k, c.over_bound, c.inverted, it.seconds);
         }
     });
+    if let Some(q) = input_quality {
+        run.before = q;
+    }
     let mode = format!("{:?}", boundary).to_lowercase();
     if let Some(log) = &args.log {
         let name = report::mesh_name(&args.input);
