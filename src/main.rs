@@ -206,7 +206,9 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
                 write_with_quality(best, &m, args.to)?;
                 eprintln!("tetbound: wrote the best iterate (NOT certified: max K {:.4}, {} inverted) to {}", run.outcome.best_certificate.max_k, run.outcome.best_certificate.inverted, best.display());
             }
-            let hint = if args.flip_valence3 { None } else { flip_hint(&run.mesh, &run.outcome.vertices, args.k) };
+            // (a run refused up front, e.g. below a pinned floor, has other causes)
+            let iterated = !run.outcome.history.is_empty();
+            let hint = if args.flip_valence3 || !iterated { None } else { flip_hint(&run.mesh, &run.outcome.vertices, args.k) };
             Err(Error::NotReached(format!("{}; no output written to {}{}", why, args.output.display(), hint.unwrap_or_default())))
         }
     }

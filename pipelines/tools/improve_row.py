@@ -81,8 +81,10 @@ def main():
             rc = "cannot-run"
     os.replace(logtmp, a.log)
     secs = time.monotonic() - t0
+    # only these two options change the connectivity (flips remove tets, splits add some)
+    changes = any(x in cmd for x in ("--flip-valence3", "--split-boundary-tets"))
     row = {"case": a.case, "generator": a.generator, "generator_cmd": gen_cmd,
-           "keeps_connectivity": "yes", "exit_code": rc}
+           "keeps_connectivity": "no" if changes else "yes", "exit_code": rc}
     # tool column: the flags only (drop the binary, subcommand, input and output)
     flags, skip = [], 0
     start = cmd.index("improve") + 2 if "improve" in cmd else 0
