@@ -160,9 +160,13 @@ pub struct ImproveArgs {
     /// towards the input (closer result, at the cost of one full QP).
     #[arg(long)]
     pub finish: bool,
-    /// fast method: the local step aims at this fraction of K.
-    #[arg(long, default_value_t = 0.95, value_name = "FRACTION")]
-    pub aim: f64,
+    /// fast method: the local step aims at this fraction of K. Default: 0.99 (free or pinned
+    /// boundary), 0.95 (sliding boundary: snapping onto the sliding sets at the end needs the
+    /// room). Closer to 1 ends closer to the input (0.99: Dist within 1.22 x Algorithm 1's on
+    /// the meshes measured, 0.95: 1.42 x) at a few more iterations; lower helps maps with
+    /// many tets far outside the bound.
+    #[arg(long, value_name = "FRACTION")]
+    pub aim: Option<f64>,
     /// fast method: Anderson acceleration window (0 = plain alternating projection).
     #[arg(long, default_value_t = 5, value_name = "M")]
     pub anderson: usize,

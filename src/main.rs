@@ -98,8 +98,10 @@ fn quality_cmd(args: &QualityArgs) -> Result<()> {
 fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&Some(args.output.clone()), &args.best])?;
     refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&args.report, &args.log])?;
-    if !(args.aim >= 0.5 && args.aim <= 1.0) {
-        return Err(Error::Usage(format!("--aim {} must lie in [0.5, 1]", args.aim)));
+    let boundary = if args.pin_boundary { BoundaryMode::Pin } else { args.boundary };
+    let aim = args.aim.unwrap_or(if boundary == BoundaryMode::Slide { 0.95 } else { 0.99 });
+    if !(aim >= 0.5 && aim <= 1.0) {
+        return Err(Error::Usage(format!("--aim {} must lie in [0.5, 1]", aim)));
     }
     if !(args.margin >= 0.0 && args.margin < 0.5) {
         return Err(Error::Usage(format!("--margin {} must lie in [0, 0.5)", args.margin)));
@@ -135,14 +137,13 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
         topo = split.topology();
         mesh = split;
     }
-    let boundary = if args.pin_boundary { BoundaryMode::Pin } else { args.boundary };
     let method = args.method.unwrap_or(if boundary == BoundaryMode::Slide { improve::Method::Fast } else { improve::Method::Qp });
     let mut settings = ImproveSettings {
         boundary,
         slide: tetbound::slide::SlideSettings { max_deviation: args.max_deviation, feature_angle: args.feature_angle },
         method,
         finish: args.finish,
-        fast: projection::fast::FastSettings { aim: args.aim, window: args.anderson, ..Default::default() },
+        fast: projection::fast::FastSettings { aim, window: args.anderson, ..Default::default() },
         projection: projection::Settings {
             k: args.k,
             margin: args.margin,

@@ -38,7 +38,12 @@ use crate::mesh::Point;
 /// Knobs of the accelerated alternating projection.
 #[derive(Clone, Debug)]
 pub struct FastSettings {
-    /// The local step projects onto K_aim = aim x K.
+    /// The local step projects onto K_aim = aim x K. The default 0.95 works for every
+    /// boundary mode and for maps with many tets far outside the bound (the Table-2
+    /// deformation: 3.7 s at 41K tets, 12.5 s at 0.99); with a free or pinned boundary 0.99
+    /// ends closer to the input (Dist 1.22 instead of 1.42 x Algorithm 1's on CGAL's 105K
+    /// elephant), which is what `tetbound improve` uses there. A sliding boundary needs the
+    /// room: at 0.99 its final snap left fandisk's tets over the bound.
     pub aim: f64,
     /// Anderson window (0 = plain alternating projection).
     pub window: usize,
