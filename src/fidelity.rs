@@ -47,8 +47,9 @@ pub fn fidelity(input: &[Point], output: &[Point], triangles: &[[u32; 3]], diago
     let mean = deviations.iter().sum::<f64>() / deviations.len() as f64;
     let max = deviations.iter().copied().fold(0.0, f64::max);
     let h = SPACING * diagonal;
-    let (forward, r_out) = one_sided(output, triangles, &before, h);
-    let (backward, r_in) = one_sided(input, triangles, &after, h);
+    let back_corners = vertex_deviations(input, triangles, &after).into_iter().fold(0.0, f64::max);
+    let (forward, r_out) = one_sided(output, input, triangles, &before, h, max);
+    let (backward, r_in) = one_sided(input, output, triangles, &after, h, back_corners);
     let resolution = r_out.max(r_in);
     Fidelity { max_deviation: max / diagonal, mean_deviation: mean / diagonal, hausdorff: forward.max(backward) / diagonal, resolution: resolution / diagonal }
 }
@@ -60,19 +61,29 @@ pub fn vertex_deviations(points: &[Point], triangles: &[[u32; 3]], surface: &Sur
     vertices.par_iter().map(|&v| surface.nearest(&points[v]).map_or(0.0, |n| n.distance)).collect()
 }
 
-/// Largest distance from the samples of `triangles` (at `points`) to `surface`, and the
-/// largest sample spacing, for a target spacing `h`.
-fn one_sided(points: &[Point], triangles: &[[u32; 3]], surface: &Surface, h: f64) -> (f64, f64) {
+/// Largest distance from the samples of `triangles` (at `points`) to `surface` (the same
+/// triangles at `other`), and the largest sample spacing, for a target spacing `h`.
+/// `corners` is the largest distance of a triangle corner to `surface`, a sample value
+/// already known. A triangle whose corners all moved at most that far between `points` and
+/// `other` cannot raise the maximum (each of its samples lies within that distance of the
+/// same barycentric point of its twin on `surface`), so its samples are not queried: the
+/// result is the same as querying them all.
+fn one_sided(points: &[Point], other: &[Point], triangles: &[[u32; 3]], surface: &Surface, h: f64, corners: f64) -> (f64, f64) {
     triangles
         .par_iter()
         .map(|t| {
             let [a, b, c] = t.map(|v| points[v as usize]);
             let longest = dist2(&a, &b).max(dist2(&b, &c)).max(dist2(&c, &a)).sqrt();
             let m = ((longest / h).ceil() as usize).clamp(1, MAX_INTERVALS);
-            let far = samples(&a, &b, &c, m).iter().map(|p| surface.nearest(p).map_or(0.0, |n| n.distance)).fold(0.0, f64::max);
+            let moved = t.iter().map(|&v| dist2(&points[v as usize], &other[v as usize])).fold(0.0, f64::max).sqrt();
+            let far = if moved <= corners {
+                corners
+            } else {
+                samples(&a, &b, &c, m).iter().map(|p| surface.nearest(p).map_or(0.0, |n| n.distance)).fold(corners, f64::max)
+            };
             (far, longest / m as f64)
         })
-        .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)))
+        .reduce(|| (corners, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)))
 }
 
 /// The barycentric grid of triangle (a, b, c) with m intervals per edge.
@@ -103,6 +114,76 @@ mod tests {
         let (v, t) = octahedron(1.0);
         let f = fidelity(&v, &v, &t, 2.0);
         assert_eq!((f.max_deviation, f.mean_deviation, f.hausdorff), (0.0, 0.0, 0.0));
+    }
+
+    /// The sampled one-sided distances by linear scan over every triangle, with no R-tree and
+    /// no skipping: what `fidelity` must equal.
+    fn brute_hausdorff(a: &[Point], b: &[Point], t: &[[u32; 3]], h: f64) -> f64 {
+        let one = |from: &[Point], to: &[Point]| {
+            let mut worst: f64 = 0.0;
+            for tri in t {
+                let [p, q, r] = tri.map(|v| from[v as usize]);
+                let longest = dist2(&p, &q).max(dist2(&q, &r)).max(dist2(&r, &p)).sqrt();
+                let m = ((longest / h).ceil() as usize).clamp(1, MAX_INTERVALS);
+                for x in samples(&p, &q, &r, m) {
+                    let d = t
+                        .iter()
+                        .map(|u| {
+                            let [e, f, g] = u.map(|v| to[v as usize]);
+                            dist2(&x, &crate::surface::closest_on_triangle(&x, &e, &f, &g)).sqrt()
+                        })
+                        .fold(f64::INFINITY, f64::min);
+                    worst = worst.max(d);
+                }
+            }
+            worst
+        };
+        one(b, a).max(one(a, b))
+    }
+
+    #[test]
+    fn skipping_triangles_that_barely_moved_changes_nothing() {
+        // a 12 x 12 grid of the unit square, two triangles per cell; one vertex lifted far,
+        // a few nudged, most unmoved
+        let n = 12;
+        let mut a = Vec::new();
+        for i in 0..=n {
+            for j in 0..=n {
+                a.push([i as f64 / n as f64, j as f64 / n as f64, 0.0]);
+            }
+        }
+        let id = |i: usize, j: usize| (i * (n + 1) + j) as u32;
+        let mut t = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        let diagonal = 2f64.sqrt();
+        let mut b = a.clone();
+        b[id(6, 6) as usize][2] = 0.3;
+        b[id(2, 9) as usize][0] += 2e-3;
+        b[id(10, 3) as usize][2] -= 5e-3;
+        let f = fidelity(&a, &b, &t, diagonal);
+        let brute = brute_hausdorff(&a, &b, &t, SPACING * diagonal) / diagonal;
+        assert!((f.hausdorff - brute).abs() <= 1e-15, "{} vs brute force {}", f.hausdorff, brute);
+        assert!(f.hausdorff > 0.2 / diagonal, "{:?}", f);
+        // a bumpy surface, every vertex moved a little at random and a few more: the
+        // farthest sample need not be a corner
+        let mut rng = crate::linalg::test_util::Rng::new(7);
+        let bumpy: Vec<Point> = a.iter().map(|p| [p[0], p[1], 0.05 * (9.0 * p[0]).sin() * (7.0 * p[1]).cos()]).collect();
+        let moved: Vec<Point> = bumpy
+            .iter()
+            .enumerate()
+            .map(|(v, p)| {
+                let s = if v % 17 == 0 { 2e-2 } else { 1e-3 };
+                [p[0] + s * rng.range(-1.0, 1.0), p[1] + s * rng.range(-1.0, 1.0), p[2] + s * rng.range(-1.0, 1.0)]
+            })
+            .collect();
+        let f = fidelity(&bumpy, &moved, &t, diagonal);
+        let brute = brute_hausdorff(&bumpy, &moved, &t, SPACING * diagonal) / diagonal;
+        assert!((f.hausdorff - brute).abs() <= 1e-15, "{} vs brute force {}", f.hausdorff, brute);
     }
 
     #[test]
