@@ -10,7 +10,7 @@ import statistics
 import sys
 from pathlib import Path
 
-from results_files import head_lines, write_csv, write_lines
+from results_files import head_lines, markdown_table, write_csv, write_lines
 
 COLS = ["case", "aim", "runs", "wall_s_median", "wall_s_min", "wall_s_max", "dist_fast", "dist_qp", "ratio_fast_over_qp"]
 
@@ -36,10 +36,7 @@ def main():
     md += [f"- {h}" for h in head]
     md += ["- Dist of the fast result is the same in every run (deterministic); Algorithm 1's Dist is from",
            "  benchmarks/results/scale.csv. Target (issue 5): ratio <= 1.25.", ""]
-    md.append("| " + " | ".join(COLS) + " |")
-    md.append("|" + "---|" * len(COLS))
-    for r in rows:
-        md.append("| " + " | ".join("" if r.get(c) is None else str(r[c]) for c in COLS) + " |")
+    md += markdown_table(COLS, rows)
     write_lines(Path(out_md), md)
 
 

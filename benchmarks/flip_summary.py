@@ -9,7 +9,7 @@ import csv
 import sys
 from pathlib import Path
 
-from results_files import head_lines, write_csv, write_lines
+from results_files import head_lines, markdown_table, write_csv, write_lines
 
 COLS = ["mesh", "generator", "generator_s", "variant", "exit_code", "status", "flips", "tets", "k_before", "k_after",
         "dihedral_after", "iterations", "tetbound_s", "wall_s", "peak_rss_mib", "boundary_displacement", "volume_change",
@@ -44,11 +44,7 @@ def main():
     md += [f"- {h}" for h in head]
     md += ["- noflip runs are capped (see command); k_before is the input mesh's, tets the mesh improved (after flips);",
            "  tetbound_s is tetbound's own time (reading and writing excluded), wall_s the whole process.", ""]
-    show = [c for c in COLS if c not in ("generator",)]
-    md.append("| " + " | ".join(show) + " |")
-    md.append("|" + "---|" * len(show))
-    for r in rows:
-        md.append("| " + " | ".join("" if r.get(c) is None else str(r.get(c)) for c in show) + " |")
+    md += markdown_table([c for c in COLS if c != "generator"], rows)
     md += ["", "Generators: " + "; ".join(sorted({f"{r['mesh']}: {r['generator']}" for r in rows}))]
     write_lines(Path(out_md), md)
 

@@ -1,6 +1,6 @@
 """What every benchmarks/results file starts with, and atomic writes of CSV and Markdown.
 
-Shared by slide_summary.py and scale_summary.py. Standard library only.
+Shared by the *_summary.py scripts. Standard library only.
 """
 
 import csv
@@ -31,6 +31,13 @@ def write_csv(path: Path, head, cols, rows):
         for r in rows:
             w.writerow({c: ("" if r.get(c) is None else r.get(c)) for c in cols})
     os.replace(tmp, path)
+
+
+def markdown_table(cols, rows):
+    """A Markdown table of `rows` (dicts) over `cols`, as lines; None -> empty cell."""
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join("" if r.get(c) is None else str(r.get(c)) for c in cols) + " |" for r in rows]
+    return lines
 
 
 def write_lines(path: Path, lines):

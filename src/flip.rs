@@ -1,7 +1,7 @@
 //! An optional remedy for the tets that keep a free-boundary run from reaching the
 //! bound on TetGen meshes: 3-2 flips of interior edges shared by exactly three tets.
 //!
-//! Measured on TetGen -pq1.2Y meshes (fandisk 49K tets, elephant 96K): 4% of all tets
+//! Measured on TetGen meshes (fandisk -pq1.2Y, 49K tets; elephant -pq1.4a8e-6, 96K): 4% of all tets
 //! have two opposite interior edges of valence 3, but about half of the tets that stay
 //! over K = 5 do; 20-23% of all tets touch an interior valence-3 edge, but 92-97% of the
 //! stubborn ones do. Around such an edge ab the three tets abcd, abde, abec fill the
