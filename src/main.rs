@@ -209,29 +209,20 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
             }
             // (a run refused up front, e.g. below a pinned floor, has other causes)
             let iterated = !run.outcome.history.is_empty();
-            let hint = if args.flip_valence3 || !iterated { None } else { flip_hint(&run.mesh, &run.outcome.vertices, args.k) };
+            let hint = if args.flip_valence3 || !iterated { None } else { flip_hint(&run.mesh, args.k) };
             Err(Error::NotReached(format!("{}; no output written to {}{}", why, args.output.display(), hint.unwrap_or_default())))
         }
     }
 }
 
-/// When tets over the bound `k` in the final map `vertices` lie around interior edges of
+/// When tets over the bound `k` in `mesh` (the final map) lie around interior edges of
 /// valence 3 (most of the stubborn tets on TetGen meshes do), the remedy to suggest.
-fn flip_hint(mesh: &tetbound::Mesh, vertices: &[tetbound::mesh::Point], k: f64) -> Option<String> {
-    let r = quality::regular_edges_inverse();
-    let over: Vec<usize> = (0..mesh.tets.len())
-        .filter(|&j| {
-            let p = mesh.tets[j].map(|v| vertices[v as usize]);
-            !(quality::signed_volume(&p) > 0.0) || !(quality::aspect_ratio_distortion(&p, &r) <= k)
-        })
-        .collect();
-    let around = tetbound::flip::around_valence3_edges(mesh);
-    let n = over.iter().filter(|&&j| around[j]).count();
+fn flip_hint(mesh: &tetbound::Mesh, k: f64) -> Option<String> {
+    let (n, over) = tetbound::flip::over_bound_around_valence3(mesh, k);
     (n > 0).then(|| {
         format!(
             "\ntetbound: {} of the {} tets still over the bound lie around interior edges shared by three tets; --flip-valence3 flips such edges away first (it changes the connectivity), which let TetGen meshes that stall here reach K = 5",
-            n,
-            over.len()
+            n, over
         )
     })
 }
