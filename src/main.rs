@@ -98,6 +98,29 @@ fn quality_cmd(args: &QualityArgs) -> Result<()> {
 fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&Some(args.output.clone()), &args.best])?;
     refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&args.report, &args.log])?;
+    let settings = improve_settings(args)?;
+    let (mesh, topo) = load(&args.input, args.from)?;
+    // the input's quality, reported as "before" even when flips or splits change the mesh
+    let input_quality = (args.flip_valence3 || args.split_boundary_tets).then(|| quality::summarize(&quality::mesh_quality(&mesh)));
+    let (mesh, topo) = reconnect(args, mesh, topo);
+    let plan = improve::plan(&mesh, &topo, &settings)?;
+    if !args.quiet {
+        announce(&plan);
+    }
+    let mut run = improve::run(plan, &settings, progress_printer(args.quiet, settings.method));
+    if let Some(q) = input_quality {
+        run.before = q;
+    }
+    write_reports(args, &run, settings.boundary)?;
+    if !args.quiet && !run.outcome.history.is_empty() {
+        print_summary(&run, &topo.boundary);
+    }
+    conclude(args, &run)
+}
+
+/// The improvement settings the flags ask for, checked (bad values are usage errors,
+/// reported before any mesh is read).
+fn improve_settings(args: &ImproveArgs) -> Result<ImproveSettings> {
     let boundary = if args.pin_boundary { BoundaryMode::Pin } else { args.boundary };
     let aim = args.aim.unwrap_or(if boundary == BoundaryMode::Slide { 0.95 } else { 0.99 });
     if !(aim >= 0.5 && aim <= 1.0) {
@@ -112,9 +135,32 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     if !(args.feature_angle >= 0.0 && args.feature_angle <= 180.0) {
         return Err(Error::Usage(format!("--feature-angle {} must lie in [0, 180] degrees", args.feature_angle)));
     }
-    let (mut mesh, mut topo) = load(&args.input, args.from)?;
-    // the input's quality, reported as "before" even when flips or splits change the mesh
-    let input_quality = (args.flip_valence3 || args.split_boundary_tets).then(|| quality::summarize(&quality::mesh_quality(&mesh)));
+    let method = args.method.unwrap_or(if boundary == BoundaryMode::Slide { improve::Method::Fast } else { improve::Method::Qp });
+    let mut settings = ImproveSettings {
+        boundary,
+        slide: tetbound::slide::SlideSettings { max_deviation: args.max_deviation, feature_angle: args.feature_angle },
+        method,
+        finish: args.finish,
+        fast: projection::fast::FastSettings { aim, window: args.anderson, ..Default::default() },
+        projection: projection::Settings {
+            k: args.k,
+            margin: args.margin,
+            constraints: args.constraints,
+            screen: args.screen,
+            dist_tolerance: args.dist_tolerance,
+            ..Default::default()
+        },
+    };
+    if let Some(n) = args.max_iterations {
+        settings.projection.max_iterations = n;
+        settings.fast.max_iterations = n;
+    }
+    Ok(settings)
+}
+
+/// The opt-in connectivity changes (`--flip-valence3`, then `--split-boundary-tets`),
+/// each announced on stderr.
+fn reconnect(args: &ImproveArgs, mut mesh: tetbound::Mesh, mut topo: tetbound::mesh::Topology) -> (tetbound::Mesh, tetbound::mesh::Topology) {
     if args.flip_valence3 {
         let (flipped, f) = tetbound::flip::flip_valence3_edges(&mesh);
         if !args.quiet {
@@ -137,82 +183,71 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
         topo = split.topology();
         mesh = split;
     }
-    let method = args.method.unwrap_or(if boundary == BoundaryMode::Slide { improve::Method::Fast } else { improve::Method::Qp });
-    let mut settings = ImproveSettings {
-        boundary,
-        slide: tetbound::slide::SlideSettings { max_deviation: args.max_deviation, feature_angle: args.feature_angle },
-        method,
-        finish: args.finish,
-        fast: projection::fast::FastSettings { aim, window: args.anderson, ..Default::default() },
-        projection: projection::Settings {
-            k: args.k,
-            margin: args.margin,
-            constraints: args.constraints,
-            screen: args.screen,
-            dist_tolerance: args.dist_tolerance,
-            ..Default::default()
-        },
-    };
-    if let Some(n) = args.max_iterations {
-        settings.projection.max_iterations = n;
-        settings.fast.max_iterations = n;
-    }
-    let quiet = args.quiet;
-    // the fast method runs hundreds of cheap iterations: show the first few, then every 25th
-    let shown = |n: usize| method == improve::Method::Qp || n <= 5 || n % 25 == 0;
-    let plan = improve::plan(&mesh, &topo, &settings)?;
-    if !quiet {
-        announce(&plan);
-    }
-    let mut run = improve::run(plan, &settings, |it| {
-        if !quiet && shown(it.n) {
-            if it.n == 1 {
-                eprintln!("{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}", "iter", "Dist", "max K", "over K", "inverted", "seconds");
-            }
-            let c = &it.certificate;
-            eprintln!("{:>4}  {:>10.3e}  {:>12.6}  {:>8}  {:>8}  {:>8.2}", it.n, it.dist, c.max_k, c.over_bound, c.inverted, it.seconds);
+    (mesh, topo)
+}
+
+/// One progress line per iteration on stderr (the fast method runs hundreds of cheap
+/// iterations: the first few, then every 25th), nothing when `quiet`.
+fn progress_printer(quiet: bool, method: improve::Method) -> impl FnMut(&projection::Iteration) {
+    move |it| {
+        let shown = method == improve::Method::Qp || it.n <= 5 || it.n % 25 == 0;
+        if quiet || !shown {
+            return;
         }
-    });
-    if let Some(q) = input_quality {
-        run.before = q;
+        if it.n == 1 {
+            eprintln!("{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}", "iter", "Dist", "max K", "over K", "inverted", "seconds");
+        }
+        let c = &it.certificate;
+        eprintln!("{:>4}  {:>10.3e}  {:>12.6}  {:>8}  {:>8}  {:>8.2}", it.n, it.dist, c.max_k, c.over_bound, c.inverted, it.seconds);
     }
-    let mode = format!("{:?}", boundary).to_lowercase();
+}
+
+/// The per-iteration log (`--log`) and the Table-1 row (`--report`), when asked for.
+fn write_reports(args: &ImproveArgs, run: &improve::Improvement, boundary: BoundaryMode) -> Result<()> {
+    let name = report::mesh_name(&args.input);
     if let Some(log) = &args.log {
-        let name = report::mesh_name(&args.input);
         let rows: Vec<_> = run.outcome.history.iter().map(|it| report::IterationRow::new(&name, it)).collect();
         io::write_atomic(log, |w| report::write_csv(w, &rows))?;
     }
     if let Some(r) = &args.report {
-        report::append_csv(r, &[report::ImproveRow::new(&report::mesh_name(&args.input), &run, args.k, &mode)])?;
+        let mode = format!("{:?}", boundary).to_lowercase();
+        report::append_csv(r, &[report::ImproveRow::new(&name, run, args.k, &mode)])?;
     }
-    if !quiet && !run.outcome.history.is_empty() {
-        eprintln!(
-            "tetbound: K {:.4} -> {:.4}, dihedral [{:.2}, {:.2}] -> [{:.2}, {:.2}] deg, {} iterations, {:.2} s, boundary moved up to {:.3}% of the bbox diagonal, volume {:+.3}%",
-            run.before.k_max, run.after.k_max, run.before.dihedral_min, run.before.dihedral_max, run.after.dihedral_min,
-            run.after.dihedral_max, run.outcome.history.len(), run.seconds, 100.0 * run.boundary_displacement, 100.0 * run.volume_change
-        );
-        let f = &run.fidelity;
-        eprintln!(
-            "tetbound: output boundary vs input surface (% of the bbox diagonal): max {:.4}%, mean {:.4}%, Hausdorff {:.4}% (sampled, within {:.3}%)",
-            100.0 * f.max_deviation, 100.0 * f.mean_deviation, 100.0 * f.hausdorff, 100.0 * f.resolution
-        );
-        report_bijectivity(&run, &topo.boundary);
+    Ok(())
+}
+
+/// The before/after quality, the boundary's fidelity and bijectivity, on stderr.
+fn print_summary(run: &improve::Improvement, boundary: &[[u32; 3]]) {
+    eprintln!(
+        "tetbound: K {:.4} -> {:.4}, dihedral [{:.2}, {:.2}] -> [{:.2}, {:.2}] deg, {} iterations, {:.2} s, boundary moved up to {:.3}% of the bbox diagonal, volume {:+.3}%",
+        run.before.k_max, run.after.k_max, run.before.dihedral_min, run.before.dihedral_max, run.after.dihedral_min,
+        run.after.dihedral_max, run.outcome.history.len(), run.seconds, 100.0 * run.boundary_displacement, 100.0 * run.volume_change
+    );
+    let f = &run.fidelity;
+    eprintln!(
+        "tetbound: output boundary vs input surface (% of the bbox diagonal): max {:.4}%, mean {:.4}%, Hausdorff {:.4}% (sampled, within {:.3}%)",
+        100.0 * f.max_deviation, 100.0 * f.mean_deviation, 100.0 * f.hausdorff, 100.0 * f.resolution
+    );
+    report_bijectivity(run, boundary);
+}
+
+/// Writes the certified mesh; otherwise writes the best iterate if `--best` asks for it
+/// and returns the not-reached error (with the flip hint where it applies).
+fn conclude(args: &ImproveArgs, run: &improve::Improvement) -> Result<()> {
+    let why = match &run.outcome.ending {
+        Ending::Certified => return write_with_quality(&args.output, &run.mesh, args.to),
+        Ending::NotReached(why) => why,
+    };
+    if let Some(best) = &args.best {
+        let mut m = run.mesh.clone();
+        m.vertices = run.outcome.best.clone();
+        write_with_quality(best, &m, args.to)?;
+        eprintln!("tetbound: wrote the best iterate (NOT certified: max K {:.4}, {} inverted) to {}", run.outcome.best_certificate.max_k, run.outcome.best_certificate.inverted, best.display());
     }
-    match &run.outcome.ending {
-        Ending::Certified => write_with_quality(&args.output, &run.mesh, args.to),
-        Ending::NotReached(why) => {
-            if let Some(best) = &args.best {
-                let mut m = run.mesh.clone();
-                m.vertices = run.outcome.best.clone();
-                write_with_quality(best, &m, args.to)?;
-                eprintln!("tetbound: wrote the best iterate (NOT certified: max K {:.4}, {} inverted) to {}", run.outcome.best_certificate.max_k, run.outcome.best_certificate.inverted, best.display());
-            }
-            // (a run refused up front, e.g. below a pinned floor, has other causes)
-            let iterated = !run.outcome.history.is_empty();
-            let hint = if args.flip_valence3 || !iterated { None } else { flip_hint(&run.mesh, args.k) };
-            Err(Error::NotReached(format!("{}; no output written to {}{}", why, args.output.display(), hint.unwrap_or_default())))
-        }
-    }
+    // (a run refused up front, e.g. below a pinned floor, has other causes)
+    let iterated = !run.outcome.history.is_empty();
+    let hint = if args.flip_valence3 || !iterated { None } else { flip_hint(&run.mesh, args.k) };
+    Err(Error::NotReached(format!("{}; no output written to {}{}", why, args.output.display(), hint.unwrap_or_default())))
 }
 
 /// When tets over the bound `k` in `mesh` (the final map) lie around interior edges of
