@@ -10,7 +10,7 @@ const EXIT_CODES: &str = "\
 Exit codes:
   0  success
   2  bad input or usage (malformed file, unknown format, bad flag)
-  3  the requested bound was not reached (improve)";
+  3  the requested bound was not reached, or --require-bijective failed (improve)";
 
 /// Improve tetrahedral meshes to a guaranteed aspect-ratio distortion bound.
 ///
@@ -138,6 +138,13 @@ pub struct ImproveArgs {
     /// unchanged. CHANGES THE CONNECTIVITY: the output has fewer tets than the input.
     #[arg(long)]
     pub flip_valence3: bool,
+    /// Count a run as failed (exit code 3, no output) when every tet is within the bound
+    /// but the output boundary intersects itself, so the mesh overlaps itself in space
+    /// (it is locally injective, not injective: Theorem 3). Without it such a mesh is
+    /// written, exits 0, and stderr and the report say bijective=false. Only a free
+    /// boundary can move that far.
+    #[arg(long)]
+    pub require_bijective: bool,
     /// Append the Table-1 row of this run to this CSV file (created with a header).
     #[arg(long, value_name = "CSV")]
     pub report: Option<PathBuf>,

@@ -22,7 +22,8 @@ pub enum Error {
     Io { file: PathBuf, source: std::io::Error },
     /// The user asked for something that cannot be done as asked.
     Usage(String),
-    /// The bound was not reached: the run ended without a certified mesh.
+    /// The run ended without a certified mesh: the bound was not reached (or a check the
+    /// user asked for failed, such as --require-bijective); the message says which.
     NotReached(String),
 }
 
@@ -61,7 +62,7 @@ impl fmt::Display for Error {
             Error::Mesh { file, msg } => write!(f, "{}: invalid mesh: {}", file.display(), msg),
             Error::Io { file, source } => write!(f, "{}: {}", file.display(), source),
             Error::Usage(msg) => write!(f, "{}", msg),
-            Error::NotReached(msg) => write!(f, "bound not reached: {}", msg),
+            Error::NotReached(msg) => write!(f, "not certified: {}", msg),
         }
     }
 }

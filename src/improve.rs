@@ -35,6 +35,10 @@ pub struct ImproveSettings {
     /// After the fast method, one Algorithm-1 QP that pulls the certified map back
     /// towards the input (kept only if it is certified too).
     pub finish: bool,
+    /// Count a certified map whose output boundary self-intersects as not reached: it
+    /// is locally injective but not injective (Theorem 3). Off by default, as the K
+    /// certificate is the product's promise; the bijectivity is always measured.
+    pub require_bijective: bool,
     /// The projection's settings; `projection.k` is the bound K.
     pub projection: projection::Settings,
 }
@@ -145,11 +149,15 @@ pub fn run(plan: Plan, settings: &ImproveSettings, progress: impl FnMut(&Iterati
     if let Some(s) = &plan.slide {
         check_deviation(s, &out, topo, &mut outcome);
     }
+    let bijectivity = bijectivity::check(&out, &topo.boundary);
+    if settings.require_bijective {
+        check_bijective(&problem, &bijectivity, k, &mut outcome);
+    }
     Improvement {
         boundary_displacement: max_displacement(mesh, &out, topo),
         fidelity: fidelity::fidelity(&mesh.vertices, &out.vertices, &topo.boundary, mesh.bbox_diagonal()),
         slide: plan.slide(),
-        bijectivity: bijectivity::check(&out, &topo.boundary),
+        bijectivity,
         diagonal: mesh.bbox_diagonal(),
         volume_change: total_volume(&out) / total_volume(mesh) - 1.0,
         before: quality::summarize(&plan.quality),
@@ -188,6 +196,21 @@ fn check_deviation(slide: &Slide, out: &Mesh, topo: &Topology, outcome: &mut Out
     let worst = (0..out.vertices.len()).filter(|&v| on[v]).map(|v| slide.deviation(&out.vertices[v])).fold(0.0, f64::max);
     if worst > slide.delta {
         outcome.ending = Ending::NotReached(format!("a boundary vertex ended {:.3e} from the input surface, beyond the deviation bound {:.3e}", worst, slide.delta));
+    }
+}
+
+/// With `require_bijective`: a certified outcome whose output is not bijective (an
+/// inverted tet or a self-intersecting boundary) becomes NotReached, and its map (within
+/// the bound, only not injective) is the best iterate.
+fn check_bijective(problem: &Problem, b: &Bijectivity, k: f64, outcome: &mut Outcome) {
+    if outcome.ending == Ending::Certified && !b.bijective {
+        outcome.best = outcome.vertices.clone();
+        outcome.best_certificate = projection::certificate::certify(&outcome.vertices, problem.tets, problem.reference, k);
+        outcome.ending = Ending::NotReached(format!(
+            "every tet is within the bound, but the output is not bijective: {} pairs of boundary triangles intersect, {} tets inverted (Theorem 3); a free boundary moved too far (try --boundary slide, or drop --require-bijective)",
+            b.crossings.len(),
+            b.inverted
+        ));
     }
 }
 

@@ -141,6 +141,7 @@ fn improve_settings(args: &ImproveArgs) -> Result<ImproveSettings> {
         slide: tetbound::slide::SlideSettings { max_deviation: args.max_deviation, feature_angle: args.feature_angle },
         method,
         finish: args.finish,
+        require_bijective: args.require_bijective,
         fast: projection::fast::FastSettings { aim, window: args.anderson, ..Default::default() },
         projection: projection::Settings {
             k: args.k,

@@ -19,7 +19,7 @@ const K5_DIHEDRAL_MIN: f64 = 16.098933951056782;
 const K5_DIHEDRAL_MAX: f64 = 148.4136619034721;
 
 fn settings(k: f64, boundary: BoundaryMode) -> ImproveSettings {
-    ImproveSettings { boundary, slide: Default::default(), method: Method::Qp, fast: Default::default(), finish: false, projection: Settings { k, ..Default::default() } }
+    ImproveSettings { boundary, slide: Default::default(), method: Method::Qp, fast: Default::default(), finish: false, require_bijective: false, projection: Settings { k, ..Default::default() } }
 }
 
 
@@ -133,7 +133,7 @@ fn infeasible_requests_fail_quickly_with_exit_3_and_no_output() {
     let log = dir.join("log.csv");
     let (code, err) = tetbound(&["improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "1.2", "-q", "--log", log.to_str().unwrap()]);
     assert_eq!(code, Some(3), "{}", err);
-    assert!(err.contains("bound not reached"), "{}", err);
+    assert!(err.contains("not certified"), "{}", err);
     assert!(!out.exists(), "an uncertified mesh was written");
     let iterations = std::fs::read_to_string(&log).unwrap().lines().count() - 1;
     assert!(iterations <= 12, "gave up only after {} QPs", iterations);

@@ -19,6 +19,7 @@ fn run(mesh: &Mesh, method: Method, finish: bool) -> (Mesh, f64, usize) {
         method,
         fast: Default::default(),
         finish,
+        require_bijective: false,
         projection: Settings { k: 5.0, ..Default::default() },
     };
     let run = improve(mesh, &mesh.topology(), &settings, |_| {}).unwrap();

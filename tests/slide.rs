@@ -69,6 +69,7 @@ fn settings(deviation: f64) -> ImproveSettings {
         method: Method::Fast,
         fast: Default::default(),
         finish: false,
+        require_bijective: false,
         projection: Settings { k: 5.0, ..Default::default() },
     }
 }
