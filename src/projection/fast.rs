@@ -395,13 +395,35 @@ fn finish_limit(tets: usize) -> usize {
     (tets / 500).max(50)
 }
 
-/// Algorithm 1 on the neighbourhood of the `stubborn` tets (their vertices and two
-/// rings of neighbours; everything else held fixed), from the map `w`. The QPs are
-/// small, and they converge where alternating projection creeps. Returns the new map
-/// when that local projection is certified (the certificate covers every tet).
+/// Algorithm 1 on the neighbourhood of the `stubborn` tets (`moving_vertices`; everything
+/// else held fixed), from the map `w`, one run per cluster of that neighbourhood. The QPs
+/// are small, and they converge where alternating projection creeps. Clusters share no
+/// tet, so each runs on its own (in parallel, and a cluster that converges early stops
+/// early) and their maps combine. Returns the new map when every cluster is certified and
+/// then the whole map is (the certificate covers every tet).
 fn finish_locally(problem: &Problem, w: &[Point], stubborn: &[bool], settings: &Settings) -> Option<Vec<Point>> {
-    let n = problem.pinned.len();
-    let mut free = vec![false; n];
+    let (label, count) = clusters(problem.tets, &moving_vertices(problem, stubborn));
+    // the QPs are small: every tet gets its row (no screening, so no re-solve rounds); and
+    // any certified map will do, as the fast map it starts from minimises no Dist either
+    let settings = &Settings { screen: 0.0, dist_tolerance: f64::INFINITY, ..settings.clone() };
+    let parts: Vec<Option<Vec<Point>>> = (0..count).into_par_iter().map(|c| finish_cluster(problem, w, &label, c, settings)).collect();
+    let mut out = w.to_vec();
+    for (c, part) in parts.into_iter().enumerate() {
+        let part = part?;
+        for (v, p) in out.iter_mut().enumerate() {
+            if label[v] == Some(c) {
+                *p = part[v];
+            }
+        }
+    }
+    let snapped = snap(problem, &out);
+    certify(&snapped, problem.tets, problem.reference, settings.k).holds().then_some(snapped)
+}
+
+/// The vertices the local finish may move: those of the `stubborn` tets and FINISH_RINGS
+/// rings of neighbours, unless pinned.
+fn moving_vertices(problem: &Problem, stubborn: &[bool]) -> Vec<bool> {
+    let mut free = vec![false; problem.pinned.len()];
     for (t, &s) in problem.tets.iter().zip(stubborn) {
         if s {
             t.iter().for_each(|&v| free[v as usize] = true);
@@ -415,23 +437,64 @@ fn finish_locally(problem: &Problem, w: &[Point], stubborn: &[bool], settings: &
             }
         }
     }
-    let fixed: Vec<bool> = (0..n).map(|v| problem.pinned[v] || !free[v]).collect();
-    // only the tets that can change take part (the others keep their K)
-    let near: Vec<usize> = (0..problem.tets.len()).filter(|&j| problem.tets[j].iter().any(|&v| !fixed[v as usize])).collect();
+    free.iter().zip(problem.pinned).map(|(&f, &p)| f && !p).collect()
+}
+
+/// Per vertex, its cluster among the `moving` vertices (None when not moving), and the
+/// cluster count. Two moving vertices are in one cluster when a chain of tets, each with
+/// moving vertices of the chain, links them, so no tet has moving vertices of two
+/// clusters. Clusters are numbered in the order of their smallest vertex.
+fn clusters(tets: &[[u32; 4]], moving: &[bool]) -> (Vec<Option<usize>>, usize) {
+    fn root(parent: &mut [usize], mut v: usize) -> usize {
+        while parent[v] != v {
+            parent[v] = parent[parent[v]];
+            v = parent[v];
+        }
+        v
+    }
+    let mut parent: Vec<usize> = (0..moving.len()).collect();
+    for t in tets {
+        let mut first = None;
+        for v in t.iter().map(|&v| v as usize).filter(|&v| moving[v]) {
+            let r = root(&mut parent, v);
+            match first {
+                None => first = Some(r),
+                Some(f) if f != r => {
+                    let (lo, hi) = (f.min(r), f.max(r));
+                    parent[hi] = lo;
+                    first = Some(lo);
+                }
+                Some(_) => {}
+            }
+        }
+    }
+    let mut number = vec![None; moving.len()];
+    let mut label = vec![None; moving.len()];
+    let mut count = 0;
+    for v in (0..moving.len()).filter(|&v| moving[v]) {
+        let r = root(&mut parent, v);
+        let c = *number[r].get_or_insert_with(|| {
+            count += 1;
+            count - 1
+        });
+        label[v] = Some(c);
+    }
+    (label, count)
+}
+
+/// Algorithm 1 on cluster `c` (vertices labelled c move; the tets touching them take
+/// part), from `w`. The whole map when certified.
+fn finish_cluster(problem: &Problem, w: &[Point], label: &[Option<usize>], c: usize, settings: &Settings) -> Option<Vec<Point>> {
+    let near: Vec<usize> = (0..problem.tets.len()).filter(|&j| problem.tets[j].iter().any(|&v| label[v as usize] == Some(c))).collect();
     let tets: Vec<[u32; 4]> = near.iter().map(|&j| problem.tets[j]).collect();
     let reference = super::reference::Reference {
         r_inv: near.iter().map(|&j| problem.reference.r_inv[j]).collect(),
         weight: near.iter().map(|&j| problem.reference.weight[j]).collect(),
     };
+    let fixed: Vec<bool> = label.iter().map(|&l| l != Some(c)).collect();
     let sub = Problem { tets: &tets, reference: &reference, pinned: &fixed, slide: problem.slide };
-    // the QPs are small: every tet gets its row (no screening, so no re-solve rounds)
-    let settings = &Settings { screen: 0.0, ..settings.clone() };
     let out = super::project(&sub, w, settings, |_| {});
-    if out.ending != Ending::Certified {
-        return None;
-    }
-    let snapped = snap(problem, &out.vertices);
-    certify(&snapped, problem.tets, problem.reference, settings.k).holds().then_some(snapped)
+    (out.ending == Ending::Certified).then_some(out.vertices)
 }
 
 /// Tries to end the run from map `w`: snaps a sliding boundary onto its exact sets, and
@@ -582,4 +645,61 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
     let c = state.certificate;
     let why = format!("{} iterations reached without a certified map (max K {:.4}, {} tets over the bound, {} inverted)", fast.max_iterations, c.max_k, c.over_bound, c.inverted);
     state.finish(Ending::NotReached(why), problem, source, &grads)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::clusters;
+    use crate::linalg::test_util::Rng;
+    use crate::mesh::Mesh;
+
+    /// Connected components of the moving vertices by breadth-first search over "shares a
+    /// tet" (an independent count), as sets of vertices.
+    fn components_by_search(tets: &[[u32; 4]], moving: &[bool]) -> Vec<Vec<usize>> {
+        let n = moving.len();
+        let mut seen = vec![false; n];
+        let mut out = vec![];
+        for s in (0..n).filter(|&v| moving[v]) {
+            if seen[s] {
+                continue;
+            }
+            let mut part = vec![s];
+            seen[s] = true;
+            let mut i = 0;
+            while i < part.len() {
+                let v = part[i] as u32;
+                for t in tets.iter().filter(|t| t.contains(&v)) {
+                    for &x in t {
+                        let x = x as usize;
+                        if moving[x] && !seen[x] {
+                            seen[x] = true;
+                            part.push(x);
+                        }
+                    }
+                }
+                i += 1;
+            }
+            part.sort_unstable();
+            out.push(part);
+        }
+        out
+    }
+
+    #[test]
+    fn clusters_are_the_components_of_the_moving_vertices() {
+        let mesh = Mesh::unit_cube(4);
+        let mut rng = Rng::new(7);
+        for fraction in [0.05, 0.15, 0.3, 0.6] {
+            let moving: Vec<bool> = (0..mesh.vertices.len()).map(|_| rng.uniform() < fraction).collect();
+            let (label, count) = clusters(&mesh.tets, &moving);
+            let expected = components_by_search(&mesh.tets, &moving);
+            assert_eq!(count, expected.len(), "fraction {}", fraction);
+            assert!(count > 1 || fraction > 0.2, "the case should have several clusters");
+            for (c, part) in expected.iter().enumerate() {
+                // numbered in the order of their smallest vertex: the search visits in that order too
+                assert!(part.iter().all(|&v| label[v] == Some(c)), "fraction {} cluster {}", fraction, c);
+            }
+            assert!((0..moving.len()).all(|v| moving[v] == label[v].is_some()));
+        }
+    }
 }
