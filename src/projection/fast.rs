@@ -14,7 +14,8 @@
 //!   plain step taken instead, and the history cleared.
 //! Two remedies for the few tets that stay outside the bound: every 10 iterations their
 //! aim shrinks by 3% (a per-tet continuation), and every 50 iterations, when few remain,
-//! Algorithm 1 runs on their neighbourhood alone (small QPs, quadratic convergence).
+//! Algorithm 1 runs on their neighbourhood alone, one run per connected cluster of it
+//! (small QPs, quadratic convergence, clusters in parallel).
 //! The loop stops as soon as the independent certificate holds at K.
 //!
 //! Only tets outside the aim cone contribute to the right-hand side of the global step
