@@ -292,6 +292,11 @@ fn local_projection(b: &Matrix3<f64>, k_aim: f64) -> (Option<Matrix3<f64>>, f64,
         if bound <= k_aim {
             return (None, bound, det);
         }
+        // the closed-form eigenvalues of B^T B: a close estimate of K, trusted with a margin
+        let k_est = distortion_estimate(b, det);
+        if k_est <= k_aim * (1.0 - ESTIMATE_MARGIN) {
+            return (None, k_est, det);
+        }
     }
     let s = ssvd(b);
     let k_b = if s.sigma[2] > 0.0 { s.sigma[0] / s.sigma[2] } else { f64::INFINITY };
@@ -299,6 +304,32 @@ fn local_projection(b: &Matrix3<f64>, k_aim: f64) -> (Option<Matrix3<f64>>, f64,
         return (None, k_b, det);
     }
     (Some(project_ssvd(&s, k_aim) - b), k_b, det)
+}
+
+/// Relative margin below K_aim within which the closed-form estimate is not trusted.
+const ESTIMATE_MARGIN: f64 = 1e-6;
+
+/// K(B) = sqrt(lambda_1 / lambda_3) for the eigenvalues of M = B^T B: lambda_1 in closed
+/// form (the trigonometric solution of the characteristic cubic), then lambda_2 and
+/// lambda_3 from lambda_2 lambda_3 = det(B)^2 / lambda_1 and lambda_2 + lambda_3 =
+/// (||cof B||_F^2 - lambda_2 lambda_3) / lambda_1, sums of squares that keep their relative
+/// accuracy on flat tets. Much cheaper than the SSVD; the test below bounds its error.
+fn distortion_estimate(b: &Matrix3<f64>, det: f64) -> f64 {
+    let m = b.transpose() * b;
+    let q = m.trace() / 3.0;
+    let off = m[(0, 1)].powi(2) + m[(0, 2)].powi(2) + m[(1, 2)].powi(2);
+    let p2 = (m[(0, 0)] - q).powi(2) + (m[(1, 1)] - q).powi(2) + (m[(2, 2)] - q).powi(2) + 2.0 * off;
+    if !(p2 > 0.0) {
+        return 1.0;
+    }
+    let p = (p2 / 6.0).sqrt();
+    let r = ((m - Matrix3::identity() * q) / p).determinant() / 2.0;
+    let l1 = q + 2.0 * p * (r.clamp(-1.0, 1.0).acos() / 3.0).cos();
+    let product = det * det / l1;
+    let sum = (crate::quality::cofactor(b).norm_squared() - product) / l1;
+    let l2 = 0.5 * (sum + (sum * sum - 4.0 * product).max(0.0).sqrt());
+    let l3 = product / l2;
+    (l1 / l3).sqrt()
 }
 
 /// Anderson mixing over the last `window` fixed-point steps x -> g(x) with residual
@@ -684,6 +715,34 @@ mod tests {
             out.push(part);
         }
         out
+    }
+
+    /// The closed-form estimate against K from the signed SVD (Jacobi, independent) on
+    /// random positive matrices, K from 1.05 to 1e6 with sigma_2 anywhere between. It is
+    /// trusted only below K_aim (1 - 1e-6), and K_aim <= K: near such bounds it must
+    /// be far more accurate than that margin; far above them it need only stay far above.
+    #[test]
+    fn distortion_estimate_matches_the_ssvd() {
+        let mut rng = Rng::new(11);
+        let (mut near, mut far): (f64, f64) = (0.0, 0.0);
+        for _ in 0..20000 {
+            let k = 10f64.powf(rng.range(0.02, 6.0));
+            let s2 = 10f64.powf(rng.range(0.0, k.log10()));
+            let sigma = nalgebra::Vector3::new(k, s2, 1.0) * 10f64.powf(rng.range(-3.0, 3.0));
+            let b = rng.rotation() * nalgebra::Matrix3::from_diagonal(&sigma) * rng.rotation().transpose();
+            let det = b.determinant();
+            assert!(det > 0.0);
+            let s = crate::linalg::ssvd::ssvd(&b).sigma;
+            let exact = s[0] / s[2];
+            let error = (super::distortion_estimate(&b, det) / exact - 1.0).abs();
+            if exact < 100.0 {
+                near = near.max(error);
+            } else {
+                far = far.max(error);
+            }
+        }
+        assert!(near < 1e-9, "K < 100: worst relative error {:e}", near);
+        assert!(far < 1e-3, "K >= 100: worst relative error {:e}", far);
     }
 
     #[test]
