@@ -22,6 +22,7 @@
 //! uses as one more local projection beside the per-tet one.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
@@ -90,8 +91,8 @@ pub struct Slide {
     /// Deviation bound delta, absolute.
     pub delta: f64,
     pub census: Census,
-    surface: Surface,
-    segments: RTree<Segment>,
+    surface: Arc<Surface>,
+    segments: Arc<RTree<Segment>>,
 }
 
 impl Slide {
@@ -107,8 +108,8 @@ impl Slide {
             constraint: vec![None; v.len()],
             delta: settings.max_deviation * mesh.bbox_diagonal(),
             census: Census { feature_edges: feature.len(), ..Census::default() },
-            surface: Surface::new(v, faces),
-            segments: RTree::new(),
+            surface: Arc::new(Surface::new(v, faces)),
+            segments: Arc::new(RTree::new()),
         };
         slide.classify(v, faces, &patches, &feature, cos_limit, mesh.bbox_diagonal());
         slide
@@ -196,7 +197,19 @@ impl Slide {
         }
         self.census.chains = ids.len();
         let segments = feature.iter().zip(&chain_of).map(|(e, &chain)| Segment { ends: [v[e[0] as usize], v[e[1] as usize]], chain }).collect();
-        self.segments = RTree::bulk_load(segments);
+        self.segments = Arc::new(RTree::bulk_load(segments));
+    }
+
+    /// The same sets for the vertices `vertices` only, renumbered 0, 1, ... in that order
+    /// (for a sub-mesh of those vertices); the surface and feature lines are shared.
+    pub fn restricted(&self, vertices: &[u32]) -> Slide {
+        Slide {
+            constraint: vertices.iter().map(|&v| self.constraint[v as usize]).collect(),
+            delta: self.delta,
+            census: self.census,
+            surface: Arc::clone(&self.surface),
+            segments: Arc::clone(&self.segments),
+        }
     }
 
     /// Vertices whose constraint is Fixed (they join the pinned set).

@@ -438,14 +438,11 @@ fn finish_locally(problem: &Problem, w: &[Point], stubborn: &[bool], settings: &
     // the QPs are small: every tet gets its row (no screening, so no re-solve rounds); and
     // any certified map will do, as the fast map it starts from minimises no Dist either
     let settings = &Settings { screen: 0.0, dist_tolerance: f64::INFINITY, ..settings.clone() };
-    let parts: Vec<Option<Vec<Point>>> = (0..count).into_par_iter().map(|c| finish_cluster(problem, w, &label, c, settings)).collect();
+    let parts: Vec<Option<Vec<(u32, Point)>>> = tets_by_cluster(problem.tets, &label, count).par_iter().enumerate().map(|(c, near)| finish_cluster(problem, w, &label, c, near, settings)).collect();
     let mut out = w.to_vec();
-    for (c, part) in parts.into_iter().enumerate() {
-        let part = part?;
-        for (v, p) in out.iter_mut().enumerate() {
-            if label[v] == Some(c) {
-                *p = part[v];
-            }
+    for part in parts {
+        for (v, p) in part? {
+            out[v as usize] = p;
         }
     }
     let snapped = snap(problem, &out);
@@ -514,19 +511,36 @@ fn clusters(tets: &[[u32; 4]], moving: &[bool]) -> (Vec<Option<usize>>, usize) {
     (label, count)
 }
 
-/// Algorithm 1 on cluster `c` (vertices labelled c move; the tets touching them take
-/// part), from `w`. The whole map when certified.
-fn finish_cluster(problem: &Problem, w: &[Point], label: &[Option<usize>], c: usize, settings: &Settings) -> Option<Vec<Point>> {
-    let near: Vec<usize> = (0..problem.tets.len()).filter(|&j| problem.tets[j].iter().any(|&v| label[v as usize] == Some(c))).collect();
-    let tets: Vec<[u32; 4]> = near.iter().map(|&j| problem.tets[j]).collect();
+/// The tets of each cluster (those with a moving vertex of it), in tet order.
+fn tets_by_cluster(tets: &[[u32; 4]], label: &[Option<usize>], count: usize) -> Vec<Vec<usize>> {
+    let mut groups = vec![Vec::new(); count];
+    for (j, t) in tets.iter().enumerate() {
+        if let Some(c) = t.iter().find_map(|&v| label[v as usize]) {
+            groups[c].push(j);
+        }
+    }
+    groups
+}
+
+/// Algorithm 1 on cluster `c`: its tets `near` as a small mesh of their own vertices, those
+/// labelled c moving and the others held, from `w`. The new positions of its moving
+/// vertices when certified.
+fn finish_cluster(problem: &Problem, w: &[Point], label: &[Option<usize>], c: usize, near: &[usize], settings: &Settings) -> Option<Vec<(u32, Point)>> {
+    let mut vertices: Vec<u32> = near.iter().flat_map(|&j| problem.tets[j]).collect();
+    vertices.sort_unstable();
+    vertices.dedup();
+    let local = |v: u32| vertices.binary_search(&v).expect("a vertex of the cluster's tets") as u32;
+    let tets: Vec<[u32; 4]> = near.iter().map(|&j| problem.tets[j].map(local)).collect();
     let reference = super::reference::Reference {
         r_inv: near.iter().map(|&j| problem.reference.r_inv[j]).collect(),
         weight: near.iter().map(|&j| problem.reference.weight[j]).collect(),
     };
-    let fixed: Vec<bool> = label.iter().map(|&l| l != Some(c)).collect();
-    let sub = Problem { tets: &tets, reference: &reference, pinned: &fixed, slide: problem.slide };
-    let out = super::project(&sub, w, settings, |_| {});
-    (out.ending == Ending::Certified).then_some(out.vertices)
+    let fixed: Vec<bool> = vertices.iter().map(|&v| label[v as usize] != Some(c)).collect();
+    let start: Vec<Point> = vertices.iter().map(|&v| w[v as usize]).collect();
+    let slide = problem.slide.map(|s| s.restricted(&vertices));
+    let sub = Problem { tets: &tets, reference: &reference, pinned: &fixed, slide: slide.as_ref() };
+    let out = super::project(&sub, &start, settings, |_| {});
+    (out.ending == Ending::Certified).then(|| vertices.iter().zip(&out.vertices).zip(&fixed).filter(|(_, &f)| !f).map(|((&v, &p), _)| (v, p)).collect())
 }
 
 /// Tries to end the run from map `w`: snaps a sliding boundary onto its exact sets, and
