@@ -288,12 +288,13 @@ fn local_projection(b: &Matrix3<f64>, k_aim: f64) -> (Option<Matrix3<f64>>, f64,
     let det = b.determinant();
     if det > 0.0 {
         // K <= ||B||_F ||cof B||_F / det: when this bound is inside the aim cone, so is B
-        let bound = b.norm() * crate::quality::cofactor(b).norm() / det;
+        let cof2 = crate::quality::cofactor(b).norm_squared();
+        let bound = b.norm() * cof2.sqrt() / det;
         if bound <= k_aim {
             return (None, bound, det);
         }
         // the closed-form eigenvalues of B^T B: a close estimate of K, trusted with a margin
-        let k_est = distortion_estimate(b, det);
+        let k_est = distortion_estimate(b, det, cof2);
         if k_est <= k_aim * (1.0 - ESTIMATE_MARGIN) {
             return (None, k_est, det);
         }
@@ -312,9 +313,10 @@ const ESTIMATE_MARGIN: f64 = 1e-6;
 /// K(B) = sqrt(lambda_1 / lambda_3) for the eigenvalues of M = B^T B: lambda_1 in closed
 /// form (the trigonometric solution of the characteristic cubic), then lambda_2 and
 /// lambda_3 from lambda_2 lambda_3 = det(B)^2 / lambda_1 and lambda_2 + lambda_3 =
-/// (||cof B||_F^2 - lambda_2 lambda_3) / lambda_1, sums of squares that keep their relative
-/// accuracy on flat tets. Much cheaper than the SSVD; the test below bounds its error.
-fn distortion_estimate(b: &Matrix3<f64>, det: f64) -> f64 {
+/// (||cof B||_F^2 - lambda_2 lambda_3) / lambda_1 (`cof2` = ||cof B||_F^2), sums of squares
+/// that keep their relative accuracy on flat tets. Much cheaper than the SSVD; the test
+/// below bounds its error.
+fn distortion_estimate(b: &Matrix3<f64>, det: f64, cof2: f64) -> f64 {
     let m = b.transpose() * b;
     let q = m.trace() / 3.0;
     let off = m[(0, 1)].powi(2) + m[(0, 2)].powi(2) + m[(1, 2)].powi(2);
@@ -326,7 +328,7 @@ fn distortion_estimate(b: &Matrix3<f64>, det: f64) -> f64 {
     let r = ((m - Matrix3::identity() * q) / p).determinant() / 2.0;
     let l1 = q + 2.0 * p * (r.clamp(-1.0, 1.0).acos() / 3.0).cos();
     let product = det * det / l1;
-    let sum = (crate::quality::cofactor(b).norm_squared() - product) / l1;
+    let sum = (cof2 - product) / l1;
     let l2 = 0.5 * (sum + (sum * sum - 4.0 * product).max(0.0).sqrt());
     let l3 = product / l2;
     (l1 / l3).sqrt()
@@ -748,7 +750,8 @@ mod tests {
             assert!(det > 0.0);
             let s = crate::linalg::ssvd::ssvd(&b).sigma;
             let exact = s[0] / s[2];
-            let error = (super::distortion_estimate(&b, det) / exact - 1.0).abs();
+            let cof2 = crate::quality::cofactor(&b).norm_squared();
+            let error = (super::distortion_estimate(&b, det, cof2) / exact - 1.0).abs();
             if exact < 100.0 {
                 near = near.max(error);
             } else {
