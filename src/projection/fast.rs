@@ -15,7 +15,8 @@
 //! Two remedies for the few tets that stay outside the bound: every 10 iterations their
 //! aim shrinks by 3% (a per-tet continuation), and every 50 iterations, when few remain,
 //! Algorithm 1 runs on their neighbourhood alone, one run per connected cluster of it
-//! (small QPs, quadratic convergence, clusters in parallel).
+//! (small QPs, quadratic convergence, clusters in parallel); a cluster where the fast map
+//! folded gets a second run from a fresh start, closest to the source map.
 //! The loop stops as soon as the independent certificate holds at K.
 //!
 //! Only tets outside the aim cone contribute to the right-hand side of the global step
@@ -435,12 +436,12 @@ fn finish_limit(tets: usize) -> usize {
 /// tet, so each runs on its own (in parallel, and a cluster that converges early stops
 /// early) and their maps combine. Returns the new map when every cluster is certified and
 /// then the whole map is (the certificate covers every tet).
-fn finish_locally(problem: &Problem, w: &[Point], stubborn: &[bool], settings: &Settings) -> Option<Vec<Point>> {
+fn finish_locally(problem: &Problem, w: &[Point], source: &[Point], stubborn: &[bool], settings: &Settings) -> Option<Vec<Point>> {
     let (label, count) = clusters(problem.tets, &moving_vertices(problem, stubborn));
     // the QPs are small: every tet gets its row (no screening, so no re-solve rounds); and
     // any certified map will do, as the fast map it starts from minimises no Dist either
     let settings = &Settings { screen: 0.0, dist_tolerance: f64::INFINITY, ..settings.clone() };
-    let parts: Vec<Option<Vec<(u32, Point)>>> = tets_by_cluster(problem.tets, &label, count).par_iter().enumerate().map(|(c, near)| finish_cluster(problem, w, &label, c, near, settings)).collect();
+    let parts: Vec<Option<Vec<(u32, Point)>>> = tets_by_cluster(problem.tets, &label, count).par_iter().enumerate().map(|(c, near)| finish_cluster(problem, w, source, &label, c, near, settings)).collect();
     let mut out = w.to_vec();
     for part in parts {
         for (v, p) in part? {
@@ -525,9 +526,11 @@ fn tets_by_cluster(tets: &[[u32; 4]], label: &[Option<usize>], count: usize) -> 
 }
 
 /// Algorithm 1 on cluster `c`: its tets `near` as a small mesh of their own vertices, those
-/// labelled c moving and the others held, from `w`. The new positions of its moving
-/// vertices when certified.
-fn finish_cluster(problem: &Problem, w: &[Point], label: &[Option<usize>], c: usize, near: &[usize], settings: &Settings) -> Option<Vec<(u32, Point)>> {
+/// labelled c moving and the others held, from `w`. Where that fails (typically the fast
+/// map folded there and the folded tets stay inverted), a second run starts afresh from
+/// the map closest to the `source` map's differentials with the same vertices held. The
+/// new positions of the moving vertices when certified.
+fn finish_cluster(problem: &Problem, w: &[Point], source: &[Point], label: &[Option<usize>], c: usize, near: &[usize], settings: &Settings) -> Option<Vec<(u32, Point)>> {
     let mut vertices: Vec<u32> = near.iter().flat_map(|&j| problem.tets[j]).collect();
     vertices.sort_unstable();
     vertices.dedup();
@@ -541,14 +544,31 @@ fn finish_cluster(problem: &Problem, w: &[Point], label: &[Option<usize>], c: us
     let start: Vec<Point> = vertices.iter().map(|&v| w[v as usize]).collect();
     let slide = problem.slide.map(|s| s.restricted(&vertices));
     let sub = Problem { tets: &tets, reference: &reference, pinned: &fixed, slide: slide.as_ref() };
-    let out = super::project(&sub, &start, settings, |_| {});
+    let mut out = super::project(&sub, &start, settings, |_| {});
+    if out.ending != Ending::Certified {
+        let target: Vec<Point> = vertices.iter().map(|&v| source[v as usize]).collect();
+        let fresh = closest_to(&sub, &start, &target)?;
+        out = super::project(&sub, &fresh, settings, |_| {});
+    }
     (out.ending == Ending::Certified).then(|| vertices.iter().zip(&out.vertices).zip(&fixed).filter(|(_, &f)| !f).map(|((&v, &p), _)| (v, p)).collect())
+}
+
+/// The map that agrees with `w` on `problem`'s fixed vertices and whose differentials are
+/// closest to those of the map `target` (volume-weighted): one global step, exact, as
+/// this is a linear least-squares problem. None if the Laplacian cannot be factored.
+fn closest_to(problem: &Problem, w: &[Point], target: &[Point]) -> Option<Vec<Point>> {
+    let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.iter().map(super::qp::gradient_operator).collect();
+    let global = Global::new(problem, grads, super::unknowns(problem)).ok()?;
+    let b = super::differentials(w, problem.tets, &global.grads);
+    let b_target = super::differentials(target, problem.tets, &global.grads);
+    let correction: Vec<(Option<Matrix3<f64>>, f64, f64)> = b.iter().zip(&b_target).map(|(b, t)| (Some(t - b), 0.0, 0.0)).collect();
+    Some(global.step(w, global.rhs(&correction)))
 }
 
 /// Tries to end the run from map `w`: snaps a sliding boundary onto its exact sets, and
 /// when a few tets are then over the bound, runs Algorithm 1 on their neighbourhood
 /// (`finish_locally`). Returns a map whose certificate holds, or None.
-fn settle(problem: &Problem, global: &Global, w: &[Point], aim: &[f64], settings: &Settings) -> Option<Vec<Point>> {
+fn settle(problem: &Problem, global: &Global, w: &[Point], source: &[Point], aim: &[f64], settings: &Settings) -> Option<Vec<Point>> {
     let snapped = snap(problem, w);
     let c = certify(&snapped, problem.tets, problem.reference, settings.k);
     if c.holds() {
@@ -558,7 +578,7 @@ fn settle(problem: &Problem, global: &Global, w: &[Point], aim: &[f64], settings
         return None;
     }
     let local = global.local(&snapped, settings.k, aim);
-    finish_locally(problem, &snapped, &local.stubborn, settings)
+    finish_locally(problem, &snapped, source, &local.stubborn, settings)
 }
 
 /// Rings of neighbours around the stubborn tets that the local finish may move.
@@ -610,7 +630,7 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
         let ready = local.over == 0 && (local.slide_excess <= snap_tolerance || n % SNAP_EVERY == 0);
         let few = local.over > 0 && local.over <= finish_limit(problem.tets.len()) && n % FINISH_EVERY == 0;
         if ready || few {
-            if let Some(done) = settle(problem, &global, &w, &aim, settings) {
+            if let Some(done) = settle(problem, &global, &w, source, &aim, settings) {
                 let done = if free_gauge { super::recentre(source, done) } else { done };
                 let c = certify(&done, problem.tets, problem.reference, k);
                 if c.holds() {
@@ -778,5 +798,28 @@ mod tests {
             }
             assert!((0..moving.len()).all(|v| moving[v] == label[v].is_some()));
         }
+    }
+
+    /// When the held vertices already lie on the target map, the target itself is the
+    /// exact minimiser (zero residual), whatever the free vertices start from: the
+    /// fresh start must reproduce it, here the Table-2 map on a cube whose interior was
+    /// scrambled into a fold.
+    #[test]
+    fn closest_to_recovers_a_target_that_fits_the_held_vertices() {
+        let mesh = Mesh::unit_cube(5);
+        let reference = crate::projection::reference::Reference::rest(&mesh.vertices, &mesh.tets).unwrap();
+        let f = |p: &[f64; 3]| {
+            let a = 5.0 * std::f64::consts::PI * p[0];
+            [p[0], p[1] + p[0] * p[0] * a.sin(), p[2] + p[0] * p[0] * a.cos()]
+        };
+        let target: Vec<[f64; 3]> = mesh.vertices.iter().map(f).collect();
+        let held: Vec<bool> = mesh.vertices.iter().map(|p| p.iter().any(|&c| c == 0.0 || c == 1.0)).collect();
+        let mut rng = Rng::new(3);
+        let w: Vec<[f64; 3]> = target.iter().zip(&held).map(|(p, &h)| if h { *p } else { [rng.range(-2.0, 2.0), rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)] }).collect();
+        let problem = crate::projection::Problem { tets: &mesh.tets, reference: &reference, pinned: &held, slide: None };
+        let out = super::closest_to(&problem, &w, &target).unwrap();
+        let worst = out.iter().zip(&target).map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
+        assert!(worst < 1e-10, "the fresh start is {:e} away from the target", worst);
+        assert!(held.iter().zip(&out).zip(&w).all(|((&h, a), b)| !h || a == b), "held vertices moved");
     }
 }
