@@ -1,4 +1,4 @@
-//! Small dense linear algebra for the projection of Aigerman & Lipman,
+//! Linear algebra for the projection of Aigerman & Lipman,
 //! "Injective and Bounded Distortion Mappings in 3D" (SIGGRAPH 2013).
 //!
 //! * [`ssvd`]: the signed singular value decomposition A = U diag(sigma) V^T of a 3x3
@@ -7,8 +7,12 @@
 //! * [`bounded`]: Theorem 1 (Section 4.1, Appendix A): the closest K-bounded-distortion
 //!   matrix Pr(A) = U diag(x) V^T, x the nearest point of the polyhedral cone T_K
 //!   (eq. 8) to sigma(A) (eq. 7), in closed form; and the distortion sigma_1 / sigma_3.
+//! * [`cholesky`], [`ordering`]: the sparse Cholesky factor of the fast method's
+//!   Laplacian, in a nested-dissection order.
 
 pub mod bounded;
+pub mod cholesky;
+pub mod ordering;
 pub mod ssvd;
 
 /// Helpers shared by the unit tests of this module: a deterministic RNG (no new crates)

@@ -22,9 +22,7 @@
 //! Only tets outside the aim cone contribute to the right-hand side of the global step
 //! (Pr(B_j) = B_j inside it), and a cheap Frobenius bound on K spares most tets the SSVD.
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::{Mat, Side};
+use faer::Mat;
 use nalgebra::{Matrix3, Matrix4x3};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -34,6 +32,7 @@ use super::qp::Unknowns;
 use super::solver::QpStatus;
 use super::{dist, Ending, Iteration, LoopState, Outcome, Problem, Settings};
 use crate::linalg::bounded::project_ssvd;
+use crate::linalg::cholesky::Cholesky;
 use crate::linalg::ssvd::ssvd;
 use crate::mesh::Point;
 
@@ -115,7 +114,7 @@ struct Global<'a> {
     unknowns: Unknowns,
     /// Length scale: unknowns are displacements / scale.
     scale: f64,
-    factor: faer::sparse::linalg::solvers::Llt<usize, f64>,
+    factor: Cholesky,
     incidence: (Vec<usize>, Vec<(u32, u8)>),
     /// Per vertex: the weight mu_v s^2 of its sliding term mu_v |x_v - P_v(x_v)|^2, in
     /// scaled units (0 for vertices that do not slide).
@@ -124,8 +123,9 @@ struct Global<'a> {
 
 impl<'a> Global<'a> {
     /// Assembles and factors L_ff = sum_j w_j s^2 G_j G_j^T over the free vertices
-    /// (sequentially, so the bits do not depend on the thread count).
-    fn new(problem: &'a Problem<'a>, grads: Vec<Matrix4x3<f64>>, unknowns: Unknowns) -> Result<Self, String> {
+    /// (sequentially, so the bits do not depend on the thread count), its fill-reducing
+    /// order guided by the vertices' `positions`.
+    fn new(problem: &'a Problem<'a>, grads: Vec<Matrix4x3<f64>>, unknowns: Unknowns, positions: &[Point]) -> Result<Self, String> {
         let total: f64 = problem.reference.weight.iter().sum();
         let weight: Vec<f64> = problem.reference.weight.iter().map(|w| w / total).collect();
         let scale = (total / problem.tets.len().max(1) as f64).cbrt();
@@ -134,12 +134,13 @@ impl<'a> Global<'a> {
         let mut upper = super::qp::laplacian_upper(problem.tets, &grads, &c, &unknowns);
         let mu = sliding_weights(problem, &upper, &unknowns);
         upper.extend(unknowns.index.iter().zip(&mu).filter_map(|(i, &m)| Some((i.as_ref().copied()?, m))).filter(|&(_, m)| m > 0.0).map(|(i, m)| (i, i, m)));
-        let triplets: Vec<Triplet<usize, usize, f64>> = upper.into_iter().map(|(i, j, v)| Triplet::new(j as usize, i as usize, v)).collect();
-        let n = unknowns.count;
-        // sequential factorisation and solves: the same bits whatever the thread count
-        faer::set_global_parallelism(faer::Par::Seq);
-        let l = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets).map_err(|e| format!("{:?}", e))?;
-        let factor = l.sp_cholesky(Side::Lower).map_err(|e| format!("the Laplacian is not positive definite: {:?}", e))?;
+        let mut points = vec![[0.0; 3]; unknowns.count];
+        for (p, i) in positions.iter().zip(&unknowns.index) {
+            if let Some(i) = i {
+                points[*i as usize] = *p;
+            }
+        }
+        let factor = Cholesky::new(&upper, &points).map_err(|e| format!("the Laplacian: {}", e))?;
         let incidence = incidence(problem.tets, problem.pinned.len());
         Ok(Global { problem, grads, weight, unknowns, scale, factor, incidence, mu })
     }
@@ -544,11 +545,17 @@ fn finish_cluster(problem: &Problem, w: &[Point], source: &[Point], label: &[Opt
     let start: Vec<Point> = vertices.iter().map(|&v| w[v as usize]).collect();
     let slide = problem.slide.map(|s| s.restricted(&vertices));
     let sub = Problem { tets: &tets, reference: &reference, pinned: &fixed, slide: slide.as_ref() };
-    let mut out = super::project(&sub, &start, settings, |_| {});
+    let target: Vec<Point> = vertices.iter().map(|&v| source[v as usize]).collect();
+    let fresh_first = std::env::var_os("TB_FRESH_FIRST").is_some();
+    let t0 = Instant::now();
+    let first = if fresh_first { closest_to(&sub, &start, &target)? } else { start.clone() };
+    let mut out = super::project(&sub, &first, settings, |_| {});
+    if std::env::var_os("TB_DEBUG").is_some() { eprintln!("cluster {} tets {} first run {} QPs {:.3}s {:?}", c, near.len(), out.history.len(), t0.elapsed().as_secs_f64(), out.ending); }
+    if std::env::var_os("TB_HIST").is_some() { for it in &out.history { eprintln!("  c{} n {} dist {:.2e} maxK {:.3} over {} inv {} status {:?} ipm {} rows {} unk {} {:.3}s", c, it.n, it.dist, it.certificate.max_k, it.certificate.over_bound, it.certificate.inverted, it.qp_status, it.qp_iterations, it.qp_rows, it.qp_unknowns, it.seconds); } }
     if out.ending != Ending::Certified {
-        let target: Vec<Point> = vertices.iter().map(|&v| source[v as usize]).collect();
-        let fresh = closest_to(&sub, &start, &target)?;
+        let fresh = if fresh_first { start.clone() } else { closest_to(&sub, &start, &target)? };
         out = super::project(&sub, &fresh, settings, |_| {});
+        if std::env::var_os("TB_DEBUG").is_some() { eprintln!("cluster {} second run {} QPs {:.3}s {:?}", c, out.history.len(), t0.elapsed().as_secs_f64(), out.ending); }
     }
     (out.ending == Ending::Certified).then(|| vertices.iter().zip(&out.vertices).zip(&fixed).filter(|(_, &f)| !f).map(|((&v, &p), _)| (v, p)).collect())
 }
@@ -558,7 +565,7 @@ fn finish_cluster(problem: &Problem, w: &[Point], source: &[Point], label: &[Opt
 /// this is a linear least-squares problem. None if the Laplacian cannot be factored.
 fn closest_to(problem: &Problem, w: &[Point], target: &[Point]) -> Option<Vec<Point>> {
     let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.iter().map(super::qp::gradient_operator).collect();
-    let global = Global::new(problem, grads, super::unknowns(problem)).ok()?;
+    let global = Global::new(problem, grads, super::unknowns(problem), w).ok()?;
     let b = super::differentials(w, problem.tets, &global.grads);
     let b_target = super::differentials(target, problem.tets, &global.grads);
     let correction: Vec<(Option<Matrix3<f64>>, f64, f64)> = b.iter().zip(&b_target).map(|(b, t)| (Some(t - b), 0.0, 0.0)).collect();
@@ -612,7 +619,7 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
     let k = settings.k;
     let mut aim = vec![fast.aim.clamp(0.5, 1.0); problem.tets.len()];
     let mut state = LoopState::new(source, certify(source, problem.tets, problem.reference, k));
-    let global = match Global::new(problem, grads.clone(), unknowns.clone()) {
+    let global = match Global::new(problem, grads.clone(), unknowns.clone(), source) {
         Ok(g) => g,
         Err(e) => return state.finish(Ending::NotReached(format!("cannot factor the Laplacian: {}", e)), problem, source, &grads),
     };
