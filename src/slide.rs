@@ -267,7 +267,7 @@ impl Slide {
     /// Vertex x's set linearised at its position p, for the QPs of Algorithm 1: the
     /// displacement d must satisfy `Band`: -band - offset <= normal . d <= band - offset
     /// (normal: from the nearest surface point towards p, or the triangle's normal when
-    /// p lies on the surface), or `Fix`: normals[i] . d = -offsets[i] for i < count
+    /// p lies on the surface), or `Fix`: `normals[i] . d = -offsets[i]` for i < count
     /// (a plane's normal; two directions across a feature segment).
     pub fn linearise(&self, x: usize, p: &Point) -> Linearised {
         match self.constraint[x] {
