@@ -12,7 +12,11 @@
 # Results: benchmarks/results/scale.{csv,md}.
 #
 # Knobs (environment): K (5), TIMEOUT (1200 s per run), QP_MAX_TETS (120000: qp runs
-# only on meshes up to this size), NICE ("nice -n 10"), SKIP_BUILD (0), THREADS (unset).
+# only on meshes up to this size), NICE ("nice -n 10"), SKIP_BUILD (0), THREADS (unset),
+# FLIPS (0; 1 adds --flip-valence3 to the fast runs, which TetGen's meshes need to reach
+# K = 5: see benchmarks/results/flip.md; it changes the connectivity, so the qp runs,
+# which compare Dist on the same mesh, are then skipped, and the results go to
+# benchmarks/results/scale_flips.{csv,md}).
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -22,7 +26,10 @@ TIMEOUT=${TIMEOUT:-1200}
 QP_MAX_TETS=${QP_MAX_TETS:-120000}
 NICE=${NICE:-nice -n 10}
 read -r -a NICE_CMD <<< "$NICE"
-W=benchmarks/work/scale
+FLIPS=${FLIPS:-0}
+NAME=scale
+[[ $FLIPS == 1 ]] && NAME=scale_flips
+W=benchmarks/work/$NAME
 R=benchmarks/results
 MESH3=pipelines/cgal/build/mesh3
 ARCHIVE=/usr/share/doc/libcgal-dev/data.tar.gz
@@ -38,6 +45,8 @@ BIN=$W/tetbound
 cp target/release/tetbound "$BIN"
 THREADS_ARGS=()
 [[ -n "${THREADS:-}" ]] && THREADS_ARGS=(--threads "$THREADS")
+FLIP_ARGS=()
+if [[ $FLIPS == 1 ]]; then FLIP_ARGS=(--flip-valence3); QP_MAX_TETS=0; fi
 
 # timed NAME CMD...: runs CMD (niced) under GNU time; appends "NAME wall rss rc" to times.tsv
 TIMES=$W/times.tsv
@@ -87,12 +96,12 @@ for c in "${CASES[@]}"; do
   timed "$id@tetgen-rO" tetgen -rO9/7Q "$W/meshes/$id.peer/$id.1.node"
   log "$id: tetbound free"
   rm -f "$W/rows/$id@fast-free.csv" "$W/rows/$id@fast-pin.csv" "$W/rows/$id@qp-free.csv"
-  timed "$id@fast-free" "$BIN" "${THREADS_ARGS[@]}" improve "$mesh" -o "$W/out.vtk" -K "$K" --method fast -q --report "$W/rows/$id@fast-free.csv"
+  timed "$id@fast-free" "$BIN" "${THREADS_ARGS[@]}" improve "$mesh" -o "$W/out.vtk" -K "$K" --method fast "${FLIP_ARGS[@]}" -q --report "$W/rows/$id@fast-free.csv"
   floor=$("$BIN" improve "$mesh" -o "$W/out.vtk" -K 1.0001 --boundary pin -q --report "$W/logs/$id.floor.csv" >/dev/null 2>&1 || true
           python3 -c "import csv,sys; print(list(csv.DictReader(open(sys.argv[1])))[-1]['frozen_k'])" "$W/logs/$id.floor.csv")
   kpin=$(python3 -c "import sys; print(max(float(sys.argv[1]) * 1.05, $K))" "$floor")
   log "$id: tetbound pinned at K = $kpin (floor $floor)"
-  timed "$id@fast-pin" "$BIN" "${THREADS_ARGS[@]}" improve "$mesh" -o "$W/out.vtk" -K "$kpin" --boundary pin --method fast -q --report "$W/rows/$id@fast-pin.csv"
+  timed "$id@fast-pin" "$BIN" "${THREADS_ARGS[@]}" improve "$mesh" -o "$W/out.vtk" -K "$kpin" --boundary pin --method fast "${FLIP_ARGS[@]}" -q --report "$W/rows/$id@fast-pin.csv"
   # the size from the pinned run's row (written even when the bound is refused)
   tets=$(python3 -c "import csv,sys; print(list(csv.DictReader(open(sys.argv[1])))[-1]['tets'])" "$W/logs/$id.floor.csv" 2>/dev/null || echo 0)
   if (( tets > 0 && tets <= QP_MAX_TETS )); then
@@ -101,4 +110,4 @@ for c in "${CASES[@]}"; do
   fi
 done
 
-python3 -B benchmarks/scale_summary.py "$W" "$R" "K=$K TIMEOUT=$TIMEOUT QP_MAX_TETS=$QP_MAX_TETS bash benchmarks/scale.sh"
+python3 -B benchmarks/scale_summary.py "$W" "$R" "K=$K TIMEOUT=$TIMEOUT QP_MAX_TETS=$QP_MAX_TETS FLIPS=$FLIPS bash benchmarks/scale.sh" "$NAME"
