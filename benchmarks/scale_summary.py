@@ -63,8 +63,8 @@ def same_connectivity(a_ele, b_ele):
 def main():
     work, out, command = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
     # results file stem, and what the fast runs did besides (FLIPS=1: scale_flips)
-    name = sys.argv[4] if len(sys.argv) > 4 else "scale"
-    variant = ", after 3-2 flips of interior valence-3 edges (--flip-valence3)" if name != "scale" else ""
+    stem = sys.argv[4] if len(sys.argv) > 4 else "scale"
+    variant = ", after 3-2 flips of interior valence-3 edges (--flip-valence3)" if stem != "scale" else ""
     times = {}
     for line in open(work / "times.tsv"):
         name, wall, rss, rc = (line.rstrip("\n").split("\t") + ["", "", ""])[:4]
@@ -105,7 +105,7 @@ def main():
         exponent = sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx if sxx > 0 else None
     head = head_lines(command)
     fmt = lambda v, f: "" if v in (None, "") else (f.format(v) if isinstance(v, float) else (f.format(float(v)) if fl(v) is not None else str(v)))
-    write_csv(out / f"{name}.csv", head, COLS, rows)
+    write_csv(out / f"{stem}.csv", head, COLS, rows)
     md = [f"# Mesh improvement at scale (K = 5, fast method{variant})", ""] + [f"- {h}" for h in head] + [
         "",
         "Wall times end to end (reading and writing included), one run each, niced, on a shared machine. "
@@ -126,8 +126,8 @@ def main():
     md += ["", f"Fitted exponent of free-run time against tets (log-log least squares over the {len(pts)} certified free runs): "
            + (f"{exponent:.2f}" if exponent is not None else "n/a"), "", "Generators:", ""]
     md += [f"- {c}: `{g}`" for c, g in gens.items()]
-    write_lines(out / f"{name}.md", md)
-    print(f"{out}/{name}.csv, {out}/{name}.md: {len(rows)} cases")
+    write_lines(out / f"{stem}.md", md)
+    print(f"{out}/{stem}.csv, {out}/{stem}.md: {len(rows)} cases")
 
 
 if __name__ == "__main__":
