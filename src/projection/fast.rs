@@ -442,7 +442,11 @@ fn finish_locally(problem: &Problem, w: &[Point], source: &[Point], stubborn: &[
     // the QPs are small: every tet gets its row (no screening, so no re-solve rounds); and
     // any certified map will do, as the fast map it starts from minimises no Dist either
     let settings = &Settings { screen: 0.0, dist_tolerance: f64::INFINITY, ..settings.clone() };
-    let parts: Vec<Option<Vec<(u32, Point)>>> = tets_by_cluster(problem.tets, &label, count).par_iter().enumerate().map(|(c, near)| finish_cluster(problem, w, source, &label, c, near, settings)).collect();
+    let groups = tets_by_cluster(problem.tets, &label, count);
+    // the largest clusters first, one per task, so that the last one left running is small
+    let mut by_size: Vec<usize> = (0..count).collect();
+    by_size.sort_by_key(|&c| std::cmp::Reverse(groups[c].len()));
+    let parts: Vec<Option<Vec<(u32, Point)>>> = by_size.par_iter().with_max_len(1).map(|&c| finish_cluster(problem, w, source, &label, c, &groups[c], settings)).collect();
     let mut out = w.to_vec();
     for part in parts {
         for (v, p) in part? {
