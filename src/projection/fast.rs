@@ -549,17 +549,11 @@ fn finish_cluster(problem: &Problem, w: &[Point], source: &[Point], label: &[Opt
     let start: Vec<Point> = vertices.iter().map(|&v| w[v as usize]).collect();
     let slide = problem.slide.map(|s| s.restricted(&vertices));
     let sub = Problem { tets: &tets, reference: &reference, pinned: &fixed, slide: slide.as_ref() };
-    let target: Vec<Point> = vertices.iter().map(|&v| source[v as usize]).collect();
-    let fresh_first = std::env::var_os("TB_FRESH_FIRST").is_some();
-    let t0 = Instant::now();
-    let first = if fresh_first { closest_to(&sub, &start, &target)? } else { start.clone() };
-    let mut out = super::project(&sub, &first, settings, |_| {});
-    if std::env::var_os("TB_DEBUG").is_some() { eprintln!("cluster {} tets {} first run {} QPs {:.3}s {:?}", c, near.len(), out.history.len(), t0.elapsed().as_secs_f64(), out.ending); }
-    if std::env::var_os("TB_HIST").is_some() { for it in &out.history { eprintln!("  c{} n {} dist {:.2e} maxK {:.3} over {} inv {} status {:?} ipm {} rows {} unk {} {:.3}s", c, it.n, it.dist, it.certificate.max_k, it.certificate.over_bound, it.certificate.inverted, it.qp_status, it.qp_iterations, it.qp_rows, it.qp_unknowns, it.seconds); } }
+    let mut out = super::project(&sub, &start, settings, |_| {});
     if out.ending != Ending::Certified {
-        let fresh = if fresh_first { start.clone() } else { closest_to(&sub, &start, &target)? };
+        let target: Vec<Point> = vertices.iter().map(|&v| source[v as usize]).collect();
+        let fresh = closest_to(&sub, &start, &target)?;
         out = super::project(&sub, &fresh, settings, |_| {});
-        if std::env::var_os("TB_DEBUG").is_some() { eprintln!("cluster {} second run {} QPs {:.3}s {:?}", c, out.history.len(), t0.elapsed().as_secs_f64(), out.ending); }
     }
     (out.ending == Ending::Certified).then(|| vertices.iter().zip(&out.vertices).zip(&fixed).filter(|(_, &f)| !f).map(|((&v, &p), _)| (v, p)).collect())
 }
