@@ -33,21 +33,10 @@ impl Cholesky {
         // faer reads the lower triangle: transpose the upper-triangle entries
         let lower: Vec<Triplet<usize, usize, f64>> = upper.iter().map(|&(i, j, v)| Triplet::new(j as usize, i as usize, v)).collect();
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &lower).map_err(|e| format!("{:?}", e))?;
-        let symbolic = |ordering: SymmetricOrdering<'_, usize>| factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ordering, CholeskySymbolicParams::default()).map_err(|e| format!("{:?}", e));
+        let analyse = |ordering: SymmetricOrdering<'_, usize>| factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ordering, CholeskySymbolicParams::default()).map_err(|e| format!("{:?}", e));
         // the two candidates side by side (each sequential: the choice and the bits do
         // not depend on the thread count)
-        let (amd, dissection) = rayon::join(
-            || symbolic(SymmetricOrdering::Amd),
-            || {
-                let order = super::ordering::nested_dissection(points, &upper.iter().filter(|(i, j, _)| i != j).map(|&(i, j, _)| (i, j)).collect::<Vec<_>>());
-                let mut inverse = vec![0usize; n];
-                for (k, &v) in order.iter().enumerate() {
-                    inverse[v] = k;
-                }
-                let perm = Perm::new_checked(order.into_boxed_slice(), inverse.into_boxed_slice(), n);
-                symbolic(SymmetricOrdering::Custom(perm.as_ref()))
-            },
-        );
+        let (amd, dissection) = rayon::join(|| analyse(SymmetricOrdering::Amd), || analyse(SymmetricOrdering::Custom(dissection_order(upper, points).as_ref())));
         let (amd, dissection) = (amd?, dissection?);
         let symbolic = if dissection.len_val() < amd.len_val() { dissection } else { amd };
         let mut values = vec![0.0; symbolic.len_val()];
@@ -64,10 +53,19 @@ impl Cholesky {
         LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut scratch));
     }
 
-    /// Non-zeros of L: the fill, for benchmarks.
-    pub fn factor_len(&self) -> usize {
-        self.symbolic.len_val()
+}
+
+/// The nested-dissection order of the unknowns of the matrix with upper-triangle entries
+/// `upper`, as a permutation.
+fn dissection_order(upper: &[(u32, u32, f64)], points: &[Point]) -> Perm<usize> {
+    let edges: Vec<(u32, u32)> = upper.iter().filter(|(i, j, _)| i != j).map(|&(i, j, _)| (i, j)).collect();
+    let order = super::ordering::nested_dissection(points, &edges);
+    let mut inverse = vec![0usize; order.len()];
+    for (k, &v) in order.iter().enumerate() {
+        inverse[v] = k;
     }
+    let n = order.len();
+    Perm::new_checked(order.into_boxed_slice(), inverse.into_boxed_slice(), n)
 }
 
 #[cfg(test)]
