@@ -1,5 +1,8 @@
 //! The `tetbound` binary: parses arguments (`cli`), calls the library, maps errors to
 //! exit codes. No numerics here.
+//!
+//! Flag checks are written `!(x >= lo)` on purpose, so that a NaN value is refused.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod cli;
 
@@ -123,7 +126,7 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
 fn improve_settings(args: &ImproveArgs) -> Result<ImproveSettings> {
     let boundary = if args.pin_boundary { BoundaryMode::Pin } else { args.boundary };
     let aim = args.aim.unwrap_or(if boundary == BoundaryMode::Slide { 0.95 } else { 0.99 });
-    if !(aim >= 0.5 && aim <= 1.0) {
+    if !(0.5..=1.0).contains(&aim) {
         return Err(Error::Usage(format!("--aim {} must lie in [0.5, 1]", aim)));
     }
     if !(args.margin >= 0.0 && args.margin < 0.5) {

@@ -19,8 +19,8 @@
 //! evaluates u = b - a, v = c - a, w = d - a and
 //! `D = u_x (v_y w_z - v_z w_y) + u_y (v_z w_x - v_x w_z) + u_z (v_x w_y - v_y w_x)`
 //! (last two terms added first). Every one of the six exact
-//! products T_k = u_i v_j w_l travels through at most 3 (differences) + 1 (v w product)
-//! + 1 (minor) + 1 (u times minor) + 2 (sum) = 8 roundings, and a rounding of a sum
+//! products T_k = u_i v_j w_l travels through at most 3 (differences) + 1 (v w
+//! product) + 1 (minor) + 1 (u times minor) + 2 (sum) = 8 roundings, and a rounding of a sum
 //! multiplies each of its summands by the same (1 + delta), so the computed D~ is
 //! sum_k T_k prod(1 + delta) and |D~ - D| <= gamma_8 sum_k |T_k|. The permanent P~ is
 //! evaluated from the computed differences with the same shape (at most 5 roundings),

@@ -78,7 +78,7 @@ fn longest_interior_edge(mesh: &Mesh, t: &[u32; 4], surface: &HashSet<[u32; 2]>)
                 continue;
             }
             let len = crate::surface::dist2(&mesh.vertices[e[0] as usize], &mesh.vertices[e[1] as usize]);
-            if best.map_or(true, |(_, l)| len > l) {
+            if best.is_none_or(|(_, l)| len > l) {
                 best = Some((e, len));
             }
         }

@@ -151,10 +151,13 @@ fn read_face(file: &Path, text: &str, base: i64, mesh: &mut Mesh) -> Result<()> 
     Ok(())
 }
 
+/// One output file and what fills it.
+type Job<'a> = (PathBuf, Box<dyn Fn(&mut dyn Write) -> std::io::Result<()> + 'a>);
+
 /// Writes `.node`, `.ele` and (when the mesh lists triangles) `.face` beside `path`.
 /// All files are filled as temporaries first and renamed into place together.
 pub fn write(path: &Path, mesh: &Mesh) -> Result<()> {
-    let mut jobs: Vec<(PathBuf, Box<dyn Fn(&mut dyn Write) -> std::io::Result<()> + '_>)> = vec![
+    let mut jobs: Vec<Job> = vec![
         (with_ext(path, "node"), Box::new(|w| write_node(w, mesh))),
         (with_ext(path, "ele"), Box::new(|w| write_ele(w, mesh))),
     ];

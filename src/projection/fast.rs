@@ -12,6 +12,7 @@
 //!   few steps), safeguarded by the AP energy E(w) = sum_j |t_j| ||B_j - Pr(B_j)||^2,
 //!   which plain AP never increases: an accelerated step that raises E is rejected, the
 //!   plain step taken instead, and the history cleared.
+//!
 //! Two remedies for the few tets that stay outside the bound: every 10 iterations their
 //! aim shrinks by 3% (a per-tet continuation), and every 50 iterations, when few remain,
 //! Algorithm 1 runs on their neighbourhood alone, one run per connected cluster of it

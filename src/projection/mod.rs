@@ -371,9 +371,9 @@ fn gauge(tets: &[[u32; 4]], pinned: &[bool]) -> Vec<bool> {
     }
     let mut fixed = pinned.to_vec();
     let mut anchored = vec![false; pinned.len()];
-    for v in 0..pinned.len() {
+    for (v, &p) in pinned.iter().enumerate() {
         let r = root(&mut parent, v as u32) as usize;
-        anchored[r] |= pinned[v];
+        anchored[r] |= p;
     }
     let used: Vec<bool> = {
         let mut u = vec![false; pinned.len()];

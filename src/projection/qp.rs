@@ -221,7 +221,7 @@ pub fn constraints(
         })
         .collect();
     let b: Vec<f64> = rows.iter().map(|r| r.1).collect();
-    let owner: Vec<u32> = active.iter().flat_map(|&j| std::iter::repeat(j).take(per)).collect();
+    let owner: Vec<u32> = active.iter().flat_map(|&j| std::iter::repeat_n(j, per)).collect();
     let triplets: Vec<(u32, u32, f64)> = rows.into_iter().flat_map(|r| r.0).collect();
     (csc_from_triplets(b.len(), 3 * u.count, triplets), b, owner)
 }
