@@ -120,3 +120,30 @@ fn unit_cube_grid_is_positive_and_fills_the_cube() {
         assert_eq!(topo.boundary.len(), 12 * n * n);
     }
 }
+
+/// The fast method on the Table-2 map at 20K tets: its last tets over the bound are
+/// finished by Algorithm 1 on several clusters at once (two at this size), so the
+/// result must not depend on which thread ran which cluster.
+#[test]
+fn fast_method_on_the_table2_map_is_certified_and_the_same_with_one_and_two_threads() {
+    use tetbound::projection::fast::{project_fast, FastSettings};
+    let mesh = tetbound::Mesh::unit_cube(15);
+    let rest = mesh.vertices.clone();
+    let source: Vec<Point> = rest.iter().map(f).collect();
+    let reference = Reference::rest(&rest, &mesh.tets).expect("rest tets are positive");
+    let pinned = vec![false; rest.len()];
+    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned, slide: None };
+    let settings = Settings { k: 5.0, ..Default::default() };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| project_fast(&problem, &source, &settings, &FastSettings::default(), |_| {}))
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.ending, Ending::Certified, "{:?}", one.ending);
+    let (k, inverted) = distortion(&one.vertices, &rest, &mesh.tets);
+    assert_eq!(inverted, 0);
+    assert!(k <= 5.0 * (1.0 + 1e-12), "independent K {}", k);
+    let bits = |w: &[Point]| w.iter().flat_map(|p| p.map(f64::to_bits)).collect::<Vec<u64>>();
+    assert!(bits(&one.vertices) == bits(&two.vertices), "1 and 2 threads gave different vertices");
+    assert_eq!(one.history.len(), two.history.len());
+}
