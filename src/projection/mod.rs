@@ -14,6 +14,7 @@
 
 pub mod certificate;
 pub mod fast;
+pub mod ipm;
 pub mod qp;
 pub mod reference;
 pub mod solver;

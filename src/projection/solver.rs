@@ -1,6 +1,8 @@
 //! The QP solver behind one small interface: min 1/2 x^T P x + q^T x  s.t.  A x <= b
 //! (the last rows optionally equalities), solved by
-//! clarabel's interior-point method with its faer sparse factorisation.
+//! clarabel's interior-point method with its faer sparse factorisation, or, for the
+//! local finish of the fast method, by the normal-equations method of [`super::ipm`]
+//! with clarabel as its fallback.
 //!
 //! Settings that matter here (measured): tolerances near 1e-12 (the default 1e-8 leaves
 //! Dist stuck, 1e-14 stalls), banner off, one solver thread so the result is the same
@@ -17,11 +19,23 @@ pub struct QpSettings {
     pub tolerance: f64,
     /// Interior-point iteration limit.
     pub max_iterations: u32,
+    /// Which interior-point method solves the QP.
+    pub method: QpMethod,
+}
+
+/// The interior-point method behind `solve`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QpMethod {
+    /// clarabel on the KKT system (any QP of the projection).
+    Clarabel,
+    /// The normal-equations method of [`super::ipm`] (inequalities only, P positive
+    /// definite: the local finish), with clarabel as the fallback when it fails.
+    NormalEquations,
 }
 
 impl Default for QpSettings {
     fn default() -> Self {
-        QpSettings { tolerance: 1e-12, max_iterations: 200 }
+        QpSettings { tolerance: 1e-12, max_iterations: 200, method: QpMethod::Clarabel }
     }
 }
 
@@ -59,6 +73,17 @@ pub struct QpSolution {
 /// Solves min 1/2 x^T P x + q^T x subject to A x <= b, with the last `equalities` rows
 /// of A x = b instead (P upper triangular CSC; q empty for zero).
 pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], equalities: usize, s: &QpSettings) -> QpSolution {
+    if s.method == QpMethod::NormalEquations && equalities == 0 {
+        let sol = super::ipm::solve(p, q, a, b, s.tolerance, s.max_iterations);
+        if sol.status.usable() {
+            return sol;
+        }
+    }
+    clarabel_solve(p, q, a, b, equalities, s)
+}
+
+/// `solve` by clarabel.
+fn clarabel_solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], equalities: usize, s: &QpSettings) -> QpSolution {
     let start = Instant::now();
     let n = p.n;
     let settings = DefaultSettingsBuilder::default()

@@ -1,0 +1,357 @@
+//! A small primal-dual interior-point method for the QPs of the local finish:
+//! min 1/2 x^T P x + q^T x  s.t.  A x <= b, with P positive definite (every cluster of
+//! the finish holds its surroundings, so no gauge is left free).
+//!
+//! Why not clarabel there: clarabel factors the quasi-definite KKT matrix, and on the
+//! finish's small 3D problems its faer backend picks the simplicial LDL, which was 29%
+//! of all CPU time of the 83K-tet Table-2 run. Here each Newton system is reduced to the
+//! normal equations (P + A^T W A) dx = r, W = diag(z / s): positive definite, with the
+//! sparsity of the mesh's vertex graph (3 unknowns per vertex), one symbolic analysis per
+//! QP and faer's supernodal Cholesky at every iteration. Mehrotra's predictor-corrector
+//! chooses the centring. The reduction squares the conditioning near the end: where
+//! rounding stops the residual from shrinking, the best iterate is returned as
+//! AlmostSolved if its relative residual is below 1e-9 (on random QPs its minimiser then
+//! agrees with clarabel's to 3e-6 at worst, usually to 1e-10), and as failed otherwise,
+//! for clarabel to take over. That is enough for the finish, whose maps are judged by
+//! the independent certificate.
+
+use clarabel::algebra::CscMatrix;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, MatMut, Par, Side};
+use std::time::Instant;
+
+use super::solver::{QpSolution, QpStatus};
+
+/// The matrix P + A^T W A: its lower-triangle pattern (CSC) and, for every entry of P
+/// and every pair of entries in a row of A, where it adds into the values.
+struct Normal {
+    colptr: Vec<usize>,
+    rowind: Vec<usize>,
+    /// Per entry of P (in P's CSC order), its value slot.
+    p_slot: Vec<usize>,
+    /// Per row of A: its entries (column, value) and the slots of their pairs (k <= l).
+    rows: Vec<Vec<(usize, f64)>>,
+    pair_slot: Vec<Vec<usize>>,
+    /// The value slots of the diagonal.
+    diagonal: Vec<usize>,
+}
+
+impl Normal {
+    /// The pattern of P + A^T A (P upper triangular CSC, A m x n CSC).
+    fn new(p: &CscMatrix<f64>, a: &CscMatrix<f64>) -> Normal {
+        let n = p.n;
+        let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); a.m];
+        for c in 0..a.n {
+            for k in a.colptr[c]..a.colptr[c + 1] {
+                rows[a.rowval[k]].push((c, a.nzval[k]));
+            }
+        }
+        // lower-triangle entries (row >= column), as (column, row)
+        let mut entries: Vec<(usize, usize)> = Vec::new();
+        for c in 0..p.n {
+            for k in p.colptr[c]..p.colptr[c + 1] {
+                let r = p.rowval[k];
+                entries.push((r.min(c), r.max(c)));
+            }
+        }
+        for row in &rows {
+            for (k, &(ck, _)) in row.iter().enumerate() {
+                for &(cl, _) in &row[k..] {
+                    entries.push((ck.min(cl), ck.max(cl)));
+                }
+            }
+        }
+        entries.sort_unstable();
+        entries.dedup();
+        let mut colptr = vec![0usize; n + 1];
+        for &(c, _) in &entries {
+            colptr[c + 1] += 1;
+        }
+        for c in 0..n {
+            colptr[c + 1] += colptr[c];
+        }
+        let rowind: Vec<usize> = entries.iter().map(|&(_, r)| r).collect();
+        let slot = |c: usize, r: usize| colptr[c] + rowind[colptr[c]..colptr[c + 1]].binary_search(&r).expect("entry in the pattern");
+        let mut p_slot = Vec::with_capacity(p.nzval.len());
+        for c in 0..p.n {
+            for k in p.colptr[c]..p.colptr[c + 1] {
+                let r = p.rowval[k];
+                p_slot.push(slot(r.min(c), r.max(c)));
+            }
+        }
+        let pair_slot = rows
+            .iter()
+            .map(|row| {
+                let mut s = Vec::with_capacity(row.len() * (row.len() + 1) / 2);
+                for (k, &(ck, _)) in row.iter().enumerate() {
+                    for &(cl, _) in &row[k..] {
+                        s.push(slot(ck.min(cl), ck.max(cl)));
+                    }
+                }
+                s
+            })
+            .collect();
+        let diagonal = (0..n).map(|c| slot(c, c)).collect();
+        Normal { colptr, rowind, p_slot, rows, pair_slot, diagonal }
+    }
+
+    /// The values of P + A^T diag(w) A in the pattern's order.
+    fn values(&self, p: &CscMatrix<f64>, w: &[f64]) -> Vec<f64> {
+        let mut v = vec![0.0; self.rowind.len()];
+        for (&s, &x) in self.p_slot.iter().zip(&p.nzval) {
+            v[s] += x;
+        }
+        for ((row, slots), &wi) in self.rows.iter().zip(&self.pair_slot).zip(w) {
+            let mut s = slots.iter();
+            for (k, &(ck, vk)) in row.iter().enumerate() {
+                for &(cl, vl) in &row[k..] {
+                    let _ = (ck, cl);
+                    v[*s.next().expect("one slot per pair")] += wi * vk * vl;
+                }
+            }
+        }
+        v
+    }
+}
+
+/// A x.
+fn a_times(a: &CscMatrix<f64>, x: &[f64]) -> Vec<f64> {
+    let mut y = vec![0.0; a.m];
+    for c in 0..a.n {
+        for k in a.colptr[c]..a.colptr[c + 1] {
+            y[a.rowval[k]] += a.nzval[k] * x[c];
+        }
+    }
+    y
+}
+
+/// A^T y.
+fn at_times(a: &CscMatrix<f64>, y: &[f64]) -> Vec<f64> {
+    (0..a.n).map(|c| (a.colptr[c]..a.colptr[c + 1]).map(|k| a.nzval[k] * y[a.rowval[k]]).sum()).collect()
+}
+
+/// P x with P given by its upper triangle.
+fn p_times(p: &CscMatrix<f64>, x: &[f64]) -> Vec<f64> {
+    let mut y = vec![0.0; p.n];
+    for c in 0..p.n {
+        for k in p.colptr[c]..p.colptr[c + 1] {
+            let r = p.rowval[k];
+            y[r] += p.nzval[k] * x[c];
+            if r != c {
+                y[c] += p.nzval[k] * x[r];
+            }
+        }
+    }
+    y
+}
+
+fn norm_inf(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// The largest step in (0, 1] keeping v + step dv positive, times 0.99 when it binds.
+fn step_to_boundary(v: &[f64], dv: &[f64]) -> f64 {
+    let mut alpha: f64 = 1.0;
+    for (&x, &d) in v.iter().zip(dv) {
+        if d < 0.0 {
+            alpha = alpha.min(-0.99 * x / d);
+        }
+    }
+    alpha
+}
+
+/// Iterations without a smaller residual after which the method stops.
+const STALL: u32 = 4;
+
+/// A stalled run whose best residual is below this counts as AlmostSolved (clarabel's
+/// reduced tolerances are looser still: 5e-5 on the gap).
+const ALMOST: f64 = 1e-9;
+
+/// Solves min 1/2 x^T P x + q^T x subject to A x <= b (P upper triangular CSC, positive
+/// definite; q empty for zero) to `tolerance`, in at most `max_iterations` Newton steps.
+pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], tolerance: f64, max_iterations: u32) -> QpSolution {
+    let start = Instant::now();
+    let (n, m) = (p.n, b.len());
+    let fail = |why: String, iterations: u32| QpSolution { x: vec![0.0; n], status: QpStatus::Failed(why), iterations, seconds: start.elapsed().as_secs_f64() };
+    let q: Vec<f64> = if q.is_empty() { vec![0.0; n] } else { q.to_vec() };
+    let normal = Normal::new(p, a);
+    let symbolic_matrix = SymbolicSparseColMat::new_checked(n, n, normal.colptr.clone(), None, normal.rowind.clone());
+    let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL, ..Default::default() };
+    let symbolic: SymbolicCholesky<usize> = match factorize_symbolic_cholesky(symbolic_matrix.as_ref(), Side::Lower, SymmetricOrdering::Amd, params) {
+        Ok(s) => s,
+        Err(e) => return fail(format!("symbolic analysis failed: {:?}", e), 0),
+    };
+    let mut factor = vec![0.0; symbolic.len_val()];
+    let mut scratch = MemBuffer::new(faer::dyn_stack::StackReq::any_of(&[
+        symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+        symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+    ]));
+    let (b_scale, q_scale) = (1.0 + norm_inf(b), 1.0 + norm_inf(&q));
+    let mut x = vec![0.0; n];
+    let mut s: Vec<f64> = b.iter().map(|&bi| bi.max(1.0)).collect();
+    let mut z = vec![1.0; m];
+    let mut best = (f64::INFINITY, 0, x.clone());
+    for it in 0..max_iterations {
+        let px = p_times(p, &x);
+        let atz = at_times(a, &z);
+        let r_d: Vec<f64> = (0..n).map(|i| px[i] + q[i] + atz[i]).collect();
+        let ax = a_times(a, &x);
+        let r_p: Vec<f64> = (0..m).map(|i| ax[i] + s[i] - b[i]).collect();
+        let mu = s.iter().zip(&z).map(|(a, b)| a * b).sum::<f64>() / m.max(1) as f64;
+        let d_scale = q_scale.max(1.0 + norm_inf(&px)).max(1.0 + norm_inf(&atz));
+        let residual = (norm_inf(&r_p) / b_scale).max(norm_inf(&r_d) / d_scale).max(mu);
+        if residual <= tolerance {
+            return QpSolution { x, status: QpStatus::Solved, iterations: it, seconds: start.elapsed().as_secs_f64() };
+        }
+        if residual < best.0 {
+            best = (residual, it, x.clone());
+        } else if it >= best.1 + STALL {
+            // the normal equations have lost the accuracy to go further
+            let status = if best.0 <= ALMOST { QpStatus::AlmostSolved } else { QpStatus::Failed(format!("stalled at residual {:.1e}", best.0)) };
+            return QpSolution { x: best.2, status, iterations: it, seconds: start.elapsed().as_secs_f64() };
+        }
+        let w: Vec<f64> = s.iter().zip(&z).map(|(s, z)| z / s).collect();
+        let mut values = normal.values(p, &w);
+        // near the end W spans many orders of magnitude and rounding can cost the matrix
+        // its definiteness: shift the diagonal slightly (an inexact Newton step) and retry
+        let largest = normal.diagonal.iter().map(|&d| values[d]).fold(0.0, f64::max);
+        let mut factored = false;
+        for shift in [0.0, 1e-14, 1e-12, 1e-10] {
+            for &d in &normal.diagonal {
+                values[d] += shift * largest;
+            }
+            let matrix = SparseColMatRef::new(symbolic_matrix.as_ref(), &values);
+            if symbolic.factorize_numeric_llt(&mut factor, matrix, Side::Lower, LltRegularization::default(), Par::Seq, MemStack::new(&mut scratch), Default::default()).is_ok() {
+                factored = true;
+                break;
+            }
+        }
+        if !factored {
+            return fail("the normal equations are not positive definite".into(), it);
+        }
+        // one Newton direction for the complementarity target r_c (s o z - target)
+        let direction = |r_c: &[f64], scratch: &mut MemBuffer| {
+            // W (r_p - Z^-1 r_c)
+            let t: Vec<f64> = (0..m).map(|i| w[i] * (r_p[i] - r_c[i] / z[i])).collect();
+            let att = at_times(a, &t);
+            let mut dx: Vec<f64> = (0..n).map(|i| -r_d[i] - att[i]).collect();
+            LltRef::new(&symbolic, &factor).solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut dx, n, 1), Par::Seq, MemStack::new(scratch));
+            let adx = a_times(a, &dx);
+            let dz: Vec<f64> = (0..m).map(|i| w[i] * (adx[i] + r_p[i] - r_c[i] / z[i])).collect();
+            let ds: Vec<f64> = (0..m).map(|i| -(r_c[i] + s[i] * dz[i]) / z[i]).collect();
+            (dx, ds, dz)
+        };
+        // predictor: the affine-scaling direction
+        let r_aff: Vec<f64> = (0..m).map(|i| s[i] * z[i]).collect();
+        let (_, ds_a, dz_a) = direction(&r_aff, &mut scratch);
+        let alpha_a = step_to_boundary(&s, &ds_a).min(step_to_boundary(&z, &dz_a));
+        let mu_a = (0..m).map(|i| (s[i] + alpha_a * ds_a[i]) * (z[i] + alpha_a * dz_a[i])).sum::<f64>() / m.max(1) as f64;
+        let sigma = (mu_a / mu).powi(3).min(1.0);
+        // corrector: centring plus Mehrotra's second-order term
+        let r_c: Vec<f64> = (0..m).map(|i| s[i] * z[i] + ds_a[i] * dz_a[i] - sigma * mu).collect();
+        let (dx, ds, dz) = direction(&r_c, &mut scratch);
+        let alpha = step_to_boundary(&s, &ds).min(step_to_boundary(&z, &dz));
+        for i in 0..n {
+            x[i] += alpha * dx[i];
+        }
+        for i in 0..m {
+            s[i] += alpha * ds[i];
+            z[i] += alpha * dz[i];
+        }
+        if !x.iter().all(|v| v.is_finite()) {
+            return fail("the iterates are not finite".into(), it + 1);
+        }
+    }
+    fail(format!("{} interior-point iterations without convergence", max_iterations), max_iterations)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::solve;
+    use crate::linalg::test_util::Rng;
+    use crate::projection::solver::{self, QpMethod, QpSettings, QpStatus};
+    use clarabel::algebra::CscMatrix;
+
+    /// Column-compressed form of a dense matrix (only the upper triangle when `upper`).
+    fn csc(dense: &[Vec<f64>], upper: bool) -> CscMatrix<f64> {
+        let (m, n) = (dense.len(), dense[0].len());
+        let (mut colptr, mut rowval, mut nzval) = (vec![0], vec![], vec![]);
+        for c in 0..n {
+            for (r, row) in dense.iter().enumerate() {
+                if row[c] != 0.0 && (!upper || r <= c) {
+                    rowval.push(r);
+                    nzval.push(row[c]);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        CscMatrix::new(m, n, colptr, rowval, nzval)
+    }
+
+    /// A QP like the finish's: P = M^T M + I with M sparse, A with 4 entries per row, b
+    /// such that a random point satisfies every row with slack and the unconstrained
+    /// minimiser violates some rows (so some are active at the solution).
+    fn random_qp(rng: &mut Rng, n: usize, m: usize) -> (Vec<Vec<f64>>, Vec<f64>, Vec<Vec<f64>>, Vec<f64>) {
+        let mut mm = vec![vec![0.0; n]; n];
+        for (i, row) in mm.iter_mut().enumerate() {
+            row[i] = rng.range(0.5, 2.0);
+            row[(i + 1) % n] = rng.range(-1.0, 1.0);
+        }
+        let p: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| (0..n).map(|k| mm[k][i] * mm[k][j]).sum::<f64>() + if i == j { 1.0 } else { 0.0 }).collect()).collect();
+        let q: Vec<f64> = (0..n).map(|_| rng.range(-5.0, 5.0)).collect();
+        let x0: Vec<f64> = (0..n).map(|_| rng.range(-0.1, 0.1)).collect();
+        let mut a = vec![vec![0.0; n]; m];
+        for row in a.iter_mut() {
+            for _ in 0..4 {
+                row[(rng.uniform() * n as f64) as usize] = rng.range(-1.0, 1.0);
+            }
+        }
+        let b: Vec<f64> = a.iter().map(|row| row.iter().zip(&x0).map(|(a, x)| a * x).sum::<f64>() + rng.range(0.01, 0.5)).collect();
+        (p, q, a, b)
+    }
+
+    fn objective(p: &[Vec<f64>], q: &[f64], x: &[f64]) -> f64 {
+        let n = x.len();
+        (0..n).map(|i| 0.5 * x[i] * (0..n).map(|j| p[i][j] * x[j]).sum::<f64>() + q[i] * x[i]).sum()
+    }
+
+    /// Against clarabel (an independent solver) on random QPs: the same minimiser and
+    /// objective, every row satisfied, and some rows active.
+    #[test]
+    fn agrees_with_clarabel_on_random_qps() {
+        let mut rng = Rng::new(11);
+        for _ in 0..20 {
+            let (n, m) = (30, 60);
+            let (p, q, a, b) = random_qp(&mut rng, n, m);
+            let (pc, ac) = (csc(&p, true), csc(&a, false));
+            let ours = solve(&pc, &q, &ac, &b, 1e-12, 200);
+            assert!(ours.status.usable(), "{:?}", ours.status);
+            let theirs = solver::solve(&pc, &q, &ac, &b, 0, &QpSettings { method: QpMethod::Clarabel, ..Default::default() });
+            assert!(theirs.status.usable());
+            let gap = ours.x.iter().zip(&theirs.x).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
+            // a run that stalls near the end (AlmostSolved) is less exact: 3e-6 measured at worst
+            assert!(gap < 1e-5, "minimisers differ by {:e}", gap);
+            let (fo, ft) = (objective(&p, &q, &ours.x), objective(&p, &q, &theirs.x));
+            assert!((fo - ft).abs() <= 1e-9 * (1.0 + ft.abs()), "objectives {} vs {}", fo, ft);
+            let rows: Vec<f64> = a.iter().zip(&b).map(|(row, bi)| row.iter().zip(&ours.x).map(|(a, x)| a * x).sum::<f64>() - bi).collect();
+            assert!(rows.iter().all(|&r| r <= 1e-9), "a row is violated by {:e}", rows.iter().cloned().fold(f64::MIN, f64::max));
+            assert!(rows.iter().any(|&r| r > -1e-7), "no row is active: the test QP is too easy");
+        }
+    }
+
+    /// Rows that cannot all hold (x_0 <= -1 and -x_0 <= -1): not solved, so the caller
+    /// falls back to clarabel, which reports the infeasibility.
+    #[test]
+    fn infeasible_rows_are_not_reported_solved() {
+        let p = csc(&[vec![1.0, 0.0], vec![0.0, 1.0]], true);
+        let a = csc(&[vec![1.0, 0.0], vec![-1.0, 0.0]], false);
+        let b = [-1.0, -1.0];
+        assert!(!solve(&p, &[], &a, &b, 1e-12, 200).status.usable());
+        let fallback = solver::solve(&p, &[], &a, &b, 0, &QpSettings { method: QpMethod::NormalEquations, ..Default::default() });
+        assert_eq!(fallback.status, QpStatus::Infeasible);
+    }
+}
