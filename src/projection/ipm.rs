@@ -107,9 +107,8 @@ impl Normal {
         }
         for ((row, slots), &wi) in self.rows.iter().zip(&self.pair_slot).zip(w) {
             let mut s = slots.iter();
-            for (k, &(ck, vk)) in row.iter().enumerate() {
-                for &(cl, vl) in &row[k..] {
-                    let _ = (ck, cl);
+            for (k, &(_, vk)) in row.iter().enumerate() {
+                for &(_, vl) in &row[k..] {
                     v[*s.next().expect("one slot per pair")] += wi * vk * vl;
                 }
             }
@@ -164,6 +163,24 @@ fn step_to_boundary(v: &[f64], dv: &[f64]) -> f64 {
     alpha
 }
 
+/// Factors the matrix with `values` (in `normal`'s pattern) into `factor`. Near the end W
+/// spans many orders of magnitude and rounding can cost the matrix its definiteness:
+/// then the diagonal is shifted by a growing fraction of its largest entry (an inexact
+/// Newton step) and the factorisation tried again. False if every try fails.
+fn factor_shifted(normal: &Normal, pattern: &SymbolicSparseColMat<usize>, symbolic: &SymbolicCholesky<usize>, mut values: Vec<f64>, factor: &mut [f64], scratch: &mut MemBuffer) -> bool {
+    let largest = normal.diagonal.iter().map(|&d| values[d]).fold(0.0, f64::max);
+    for shift in [0.0, 1e-14, 1e-12, 1e-10] {
+        for &d in &normal.diagonal {
+            values[d] += shift * largest;
+        }
+        let matrix = SparseColMatRef::new(pattern.as_ref(), &values);
+        if symbolic.factorize_numeric_llt(factor, matrix, Side::Lower, LltRegularization::default(), Par::Seq, MemStack::new(scratch), Default::default()).is_ok() {
+            return true;
+        }
+    }
+    false
+}
+
 /// Iterations without a smaller residual after which the method stops.
 const STALL: u32 = 4;
 
@@ -215,22 +232,8 @@ pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], toler
             return QpSolution { x: best.2, status, iterations: it, seconds: start.elapsed().as_secs_f64() };
         }
         let w: Vec<f64> = s.iter().zip(&z).map(|(s, z)| z / s).collect();
-        let mut values = normal.values(p, &w);
-        // near the end W spans many orders of magnitude and rounding can cost the matrix
-        // its definiteness: shift the diagonal slightly (an inexact Newton step) and retry
-        let largest = normal.diagonal.iter().map(|&d| values[d]).fold(0.0, f64::max);
-        let mut factored = false;
-        for shift in [0.0, 1e-14, 1e-12, 1e-10] {
-            for &d in &normal.diagonal {
-                values[d] += shift * largest;
-            }
-            let matrix = SparseColMatRef::new(symbolic_matrix.as_ref(), &values);
-            if symbolic.factorize_numeric_llt(&mut factor, matrix, Side::Lower, LltRegularization::default(), Par::Seq, MemStack::new(&mut scratch), Default::default()).is_ok() {
-                factored = true;
-                break;
-            }
-        }
-        if !factored {
+        let values = normal.values(p, &w);
+        if !factor_shifted(&normal, &symbolic_matrix, &symbolic, values, &mut factor, &mut scratch) {
             return fail("the normal equations are not positive definite".into(), it);
         }
         // one Newton direction for the complementarity target r_c (s o z - target)
