@@ -30,7 +30,7 @@ use std::time::Instant;
 
 use super::certificate::{certify, Certificate};
 use super::qp::Unknowns;
-use super::solver::{QpMethod, QpSettings, QpStatus};
+use super::solver::QpStatus;
 use super::{dist, Ending, Iteration, LoopState, Outcome, Problem, Settings};
 use crate::linalg::bounded::project_ssvd;
 use crate::linalg::cholesky::Cholesky;
@@ -440,12 +440,9 @@ fn finish_limit(tets: usize) -> usize {
 /// then the whole map is (the certificate covers every tet).
 fn finish_locally(problem: &Problem, w: &[Point], source: &[Point], stubborn: &[bool], settings: &Settings) -> Option<Vec<Point>> {
     let (label, count) = clusters(problem.tets, &moving_vertices(problem, stubborn));
-    // the QPs are small: every tet gets its row (no screening, so no re-solve rounds); any
-    // certified map will do, as the fast map it starts from minimises no Dist either; and
-    // their P is definite (each cluster holds its surroundings), which suits the
-    // normal-equations interior-point method (clarabel takes over where it fails)
-    let qp = QpSettings { method: QpMethod::NormalEquations, ..settings.qp.clone() };
-    let settings = &Settings { screen: 0.0, dist_tolerance: f64::INFINITY, qp, ..settings.clone() };
+    // the QPs are small: every tet gets its row (no screening, so no re-solve rounds); and
+    // any certified map will do, as the fast map it starts from minimises no Dist either
+    let settings = &Settings { screen: 0.0, dist_tolerance: f64::INFINITY, ..settings.clone() };
     let groups = tets_by_cluster(problem.tets, &label, count);
     // the largest clusters first, one per task, so that the last one left running is small
     let mut by_size: Vec<usize> = (0..count).collect();

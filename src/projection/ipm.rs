@@ -1,19 +1,17 @@
-//! A small primal-dual interior-point method for the QPs of the local finish:
-//! min 1/2 x^T P x + q^T x  s.t.  A x <= b, with P positive definite (every cluster of
-//! the finish holds its surroundings, so no gauge is left free).
+//! A small primal-dual interior-point method for the QPs of Algorithm 1 and of the
+//! fast method's local finish: min 1/2 x^T P x + q^T x  s.t.  A x <= b, with P positive
+//! definite (pinned and gauge vertices are eliminated from the unknowns).
 //!
-//! Why not clarabel there: clarabel factors the quasi-definite KKT matrix, and on the
-//! finish's small 3D problems its faer backend picks the simplicial LDL, which was 29%
-//! of all CPU time of the 83K-tet Table-2 run. Here each Newton system is reduced to the
-//! normal equations (P + A^T W A) dx = r, W = diag(z / s): positive definite, with the
-//! sparsity of the mesh's vertex graph (3 unknowns per vertex), one symbolic analysis per
-//! QP and faer's supernodal Cholesky at every iteration. Mehrotra's predictor-corrector
-//! chooses the centring. The reduction squares the conditioning near the end: where
-//! rounding stops the residual from shrinking, the best iterate is returned as
-//! AlmostSolved if its relative residual is below 1e-9 (on random QPs its minimiser then
-//! agrees with clarabel's to 3e-6 at worst, usually to 1e-10), and as failed otherwise,
-//! for clarabel to take over. That is enough for the finish, whose maps are judged by
-//! the independent certificate.
+//! Why not clarabel alone: clarabel factors the quasi-definite KKT matrix, and on these
+//! 3D problems its faer backend picks the simplicial LDL, which was 29% of all CPU time
+//! of the 83K-tet Table-2 run. Here each Newton system is reduced to the normal
+//! equations (P + A^T W A) dx = r, W = diag(z / s): positive definite, with the sparsity
+//! of the mesh's vertex graph (3 unknowns per vertex), one symbolic analysis per QP and
+//! faer's supernodal Cholesky at every iteration. Mehrotra's predictor-corrector chooses
+//! the centring. The reduction squares the conditioning near the end: where rounding
+//! stops the residual from shrinking, the best iterate is returned as AlmostSolved if
+//! its relative residual is below 1e-9, and as failed otherwise, for clarabel to take
+//! over (`solver::solve`).
 
 use clarabel::algebra::CscMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -181,6 +179,13 @@ fn factor_shifted(normal: &Normal, pattern: &SymbolicSparseColMat<usize>, symbol
     false
 }
 
+/// The complementarity mu must fall below tolerance x GAP_FACTOR. A row active with a
+/// tiny multiplier z keeps a slack of about mu / z, and over the QPs of Algorithm 1 such
+/// slacks add up to a drift: with mu below the tolerance only, Dist crept down linearly
+/// (1.5e-5, 9.2e-6, 6.8e-6, ...) on the TetGen hand where clarabel's run converges
+/// quadratically, and screening changed the result by 1e-4 instead of 1e-6.
+const GAP_FACTOR: f64 = 1e-8;
+
 /// Iterations without a smaller residual after which the method stops.
 const STALL: u32 = 4;
 
@@ -220,7 +225,7 @@ pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], toler
         let r_p: Vec<f64> = (0..m).map(|i| ax[i] + s[i] - b[i]).collect();
         let mu = s.iter().zip(&z).map(|(a, b)| a * b).sum::<f64>() / m.max(1) as f64;
         let d_scale = q_scale.max(1.0 + norm_inf(&px)).max(1.0 + norm_inf(&atz));
-        let residual = (norm_inf(&r_p) / b_scale).max(norm_inf(&r_d) / d_scale).max(mu);
+        let residual = (norm_inf(&r_p) / b_scale).max(norm_inf(&r_d) / d_scale).max(mu / GAP_FACTOR);
         if residual <= tolerance {
             return QpSolution { x, status: QpStatus::Solved, iterations: it, seconds: start.elapsed().as_secs_f64() };
         }
@@ -323,20 +328,22 @@ mod tests {
     }
 
     /// Against clarabel (an independent solver) on random QPs: the same minimiser and
-    /// objective, every row satisfied, and some rows active.
+    /// objective, every row satisfied, and some rows active; and the method solves most of
+    /// them itself, without clarabel's fallback.
     #[test]
     fn agrees_with_clarabel_on_random_qps() {
         let mut rng = Rng::new(11);
+        let mut own = 0;
         for _ in 0..20 {
             let (n, m) = (30, 60);
             let (p, q, a, b) = random_qp(&mut rng, n, m);
             let (pc, ac) = (csc(&p, true), csc(&a, false));
-            let ours = solve(&pc, &q, &ac, &b, 1e-12, 200);
+            own += solve(&pc, &q, &ac, &b, 1e-12, 200).status.usable() as usize;
+            let ours = solver::solve(&pc, &q, &ac, &b, 0, &QpSettings { method: QpMethod::NormalEquations, ..Default::default() });
             assert!(ours.status.usable(), "{:?}", ours.status);
             let theirs = solver::solve(&pc, &q, &ac, &b, 0, &QpSettings { method: QpMethod::Clarabel, ..Default::default() });
             assert!(theirs.status.usable());
             let gap = ours.x.iter().zip(&theirs.x).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
-            // a run that stalls near the end (AlmostSolved) is less exact: 3e-6 measured at worst
             assert!(gap < 1e-5, "minimisers differ by {:e}", gap);
             let (fo, ft) = (objective(&p, &q, &ours.x), objective(&p, &q, &theirs.x));
             assert!((fo - ft).abs() <= 1e-9 * (1.0 + ft.abs()), "objectives {} vs {}", fo, ft);
@@ -344,6 +351,8 @@ mod tests {
             assert!(rows.iter().all(|&r| r <= 1e-9), "a row is violated by {:e}", rows.iter().cloned().fold(f64::MIN, f64::max));
             assert!(rows.iter().any(|&r| r > -1e-7), "no row is active: the test QP is too easy");
         }
+        // 16 of 20 measured; the other 4 stall short of the gap tolerance and fall back
+        assert!(own >= 14, "only {} of 20 solved without the fallback", own);
     }
 
     /// Rows that cannot all hold (x_0 <= -1 and -x_0 <= -1): not solved, so the caller

@@ -1,8 +1,8 @@
 //! The QP solver behind one small interface: min 1/2 x^T P x + q^T x  s.t.  A x <= b
 //! (the last rows optionally equalities), solved by
-//! clarabel's interior-point method with its faer sparse factorisation, or, for the
-//! local finish of the fast method, by the normal-equations method of [`super::ipm`]
-//! with clarabel as its fallback.
+//! the normal-equations interior-point method of [`super::ipm`], with clarabel's
+//! interior-point method (faer sparse factorisation) as the fallback where it fails and
+//! for QPs with equality rows (a sliding boundary).
 //!
 //! Settings that matter here (measured): tolerances near 1e-12 (the default 1e-8 leaves
 //! Dist stuck, 1e-14 stalls), banner off, one solver thread so the result is the same
@@ -26,16 +26,17 @@ pub struct QpSettings {
 /// The interior-point method behind `solve`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum QpMethod {
-    /// clarabel on the KKT system (any QP of the projection).
+    /// clarabel on the KKT system.
     Clarabel,
-    /// The normal-equations method of [`super::ipm`] (inequalities only, P positive
-    /// definite: the local finish), with clarabel as the fallback when it fails.
+    /// The normal-equations method of [`super::ipm`] for QPs with inequality rows only,
+    /// with clarabel as the fallback where it fails or there are equality rows (the
+    /// default: P is positive definite, as pinned and gauge vertices are eliminated).
     NormalEquations,
 }
 
 impl Default for QpSettings {
     fn default() -> Self {
-        QpSettings { tolerance: 1e-12, max_iterations: 200, method: QpMethod::Clarabel }
+        QpSettings { tolerance: 1e-12, max_iterations: 200, method: QpMethod::NormalEquations }
     }
 }
 
