@@ -30,7 +30,7 @@ use std::time::Instant;
 
 use super::certificate::{certify, Certificate};
 use super::qp::Unknowns;
-use super::solver::QpStatus;
+use super::solver::{QpSettings, QpStatus};
 use super::{dist, Ending, Iteration, LoopState, Outcome, Problem, Settings};
 use crate::linalg::bounded::project_ssvd;
 use crate::linalg::cholesky::Cholesky;
@@ -441,8 +441,10 @@ fn finish_limit(tets: usize) -> usize {
 fn finish_locally(problem: &Problem, w: &[Point], source: &[Point], stubborn: &[bool], settings: &Settings) -> Option<Vec<Point>> {
     let (label, count) = clusters(problem.tets, &moving_vertices(problem, stubborn));
     // the QPs are small: every tet gets its row (no screening, so no re-solve rounds); and
-    // any certified map will do, as the fast map it starts from minimises no Dist either
-    let settings = &Settings { screen: 0.0, dist_tolerance: f64::INFINITY, ..settings.clone() };
+    // any certified map will do, as the fast map it starts from minimises no Dist either,
+    // so neither a tight Dist nor a tight interior-point gap is needed
+    let qp = QpSettings { gap_tolerance: settings.qp.tolerance, ..settings.qp.clone() };
+    let settings = &Settings { screen: 0.0, dist_tolerance: f64::INFINITY, qp, ..settings.clone() };
     let groups = tets_by_cluster(problem.tets, &label, count);
     // the largest clusters first, one per task, so that the last one left running is small
     let mut by_size: Vec<usize> = (0..count).collect();

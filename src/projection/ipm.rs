@@ -179,13 +179,6 @@ fn factor_shifted(normal: &Normal, pattern: &SymbolicSparseColMat<usize>, symbol
     false
 }
 
-/// The complementarity mu must fall below tolerance x GAP_FACTOR. A row active with a
-/// tiny multiplier z keeps a slack of about mu / z, and over the QPs of Algorithm 1 such
-/// slacks add up to a drift: with mu below the tolerance only, Dist crept down linearly
-/// (1.5e-5, 9.2e-6, 6.8e-6, ...) on the TetGen hand where clarabel's run converges
-/// quadratically, and screening changed the result by 1e-4 instead of 1e-6.
-const GAP_FACTOR: f64 = 1e-8;
-
 /// Iterations without a smaller residual after which the method stops.
 const STALL: u32 = 4;
 
@@ -194,8 +187,9 @@ const STALL: u32 = 4;
 const ALMOST: f64 = 1e-9;
 
 /// Solves min 1/2 x^T P x + q^T x subject to A x <= b (P upper triangular CSC, positive
-/// definite; q empty for zero) to `tolerance`, in at most `max_iterations` Newton steps.
-pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], tolerance: f64, max_iterations: u32) -> QpSolution {
+/// definite; q empty for zero): relative feasibility residuals below `tolerance` and the
+/// complementarity mu below `gap`, in at most `max_iterations` Newton steps.
+pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], tolerance: f64, gap: f64, max_iterations: u32) -> QpSolution {
     let start = Instant::now();
     let (n, m) = (p.n, b.len());
     let fail = |why: String, iterations: u32| QpSolution { x: vec![0.0; n], status: QpStatus::Failed(why), iterations, seconds: start.elapsed().as_secs_f64() };
@@ -225,7 +219,7 @@ pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], toler
         let r_p: Vec<f64> = (0..m).map(|i| ax[i] + s[i] - b[i]).collect();
         let mu = s.iter().zip(&z).map(|(a, b)| a * b).sum::<f64>() / m.max(1) as f64;
         let d_scale = q_scale.max(1.0 + norm_inf(&px)).max(1.0 + norm_inf(&atz));
-        let residual = (norm_inf(&r_p) / b_scale).max(norm_inf(&r_d) / d_scale).max(mu / GAP_FACTOR);
+        let residual = (norm_inf(&r_p) / b_scale).max(norm_inf(&r_d) / d_scale).max(mu * tolerance / gap);
         if residual <= tolerance {
             return QpSolution { x, status: QpStatus::Solved, iterations: it, seconds: start.elapsed().as_secs_f64() };
         }
@@ -338,7 +332,7 @@ mod tests {
             let (n, m) = (30, 60);
             let (p, q, a, b) = random_qp(&mut rng, n, m);
             let (pc, ac) = (csc(&p, true), csc(&a, false));
-            own += solve(&pc, &q, &ac, &b, 1e-12, 200).status.usable() as usize;
+            own += solve(&pc, &q, &ac, &b, 1e-12, 1e-20, 200).status.usable() as usize;
             let ours = solver::solve(&pc, &q, &ac, &b, 0, &QpSettings { method: QpMethod::NormalEquations, ..Default::default() });
             assert!(ours.status.usable(), "{:?}", ours.status);
             let theirs = solver::solve(&pc, &q, &ac, &b, 0, &QpSettings { method: QpMethod::Clarabel, ..Default::default() });
@@ -362,7 +356,7 @@ mod tests {
         let p = csc(&[vec![1.0, 0.0], vec![0.0, 1.0]], true);
         let a = csc(&[vec![1.0, 0.0], vec![-1.0, 0.0]], false);
         let b = [-1.0, -1.0];
-        assert!(!solve(&p, &[], &a, &b, 1e-12, 200).status.usable());
+        assert!(!solve(&p, &[], &a, &b, 1e-12, 1e-20, 200).status.usable());
         let fallback = solver::solve(&p, &[], &a, &b, 0, &QpSettings { method: QpMethod::NormalEquations, ..Default::default() });
         assert_eq!(fallback.status, QpStatus::Infeasible);
     }

@@ -17,6 +17,14 @@ use std::time::Instant;
 pub struct QpSettings {
     /// Gap and feasibility tolerance.
     pub tolerance: f64,
+    /// The normal-equations method's bound on the complementarity mu (clarabel uses
+    /// `tolerance` for its gap). A row active with a tiny multiplier z keeps a slack of
+    /// about mu / z, and over the QPs of Algorithm 1 such slacks add up to a drift: with
+    /// mu below 1e-12 only, Dist crept down linearly (1.5e-5, 9.2e-6, 6.8e-6, ...) on the
+    /// TetGen hand, where clarabel's run converges quadratically, and screening changed
+    /// the result by 1e-4 instead of 1e-6. The local finish, which needs any certified
+    /// map, sets it to `tolerance`.
+    pub gap_tolerance: f64,
     /// Interior-point iteration limit.
     pub max_iterations: u32,
     /// Which interior-point method solves the QP.
@@ -36,7 +44,7 @@ pub enum QpMethod {
 
 impl Default for QpSettings {
     fn default() -> Self {
-        QpSettings { tolerance: 1e-12, max_iterations: 200, method: QpMethod::NormalEquations }
+        QpSettings { tolerance: 1e-12, gap_tolerance: 1e-20, max_iterations: 200, method: QpMethod::NormalEquations }
     }
 }
 
@@ -75,7 +83,7 @@ pub struct QpSolution {
 /// of A x = b instead (P upper triangular CSC; q empty for zero).
 pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], equalities: usize, s: &QpSettings) -> QpSolution {
     if s.method == QpMethod::NormalEquations && equalities == 0 {
-        let sol = super::ipm::solve(p, q, a, b, s.tolerance, s.max_iterations);
+        let sol = super::ipm::solve(p, q, a, b, s.tolerance, s.gap_tolerance, s.max_iterations);
         if sol.status.usable() {
             return sol;
         }
