@@ -48,8 +48,10 @@ impl Normal {
                 rows[a.rowval[k]].push((c, a.nzval[k]));
             }
         }
-        // lower-triangle entries (row >= column), as (column, row)
-        let mut entries: Vec<(usize, usize)> = Vec::new();
+        // lower-triangle entries (row >= column), as (column, row); the whole diagonal is in
+        // the pattern even where P and A leave it empty (an unknown no tet uses), so that
+        // such a matrix fails to factor instead of missing a slot
+        let mut entries: Vec<(usize, usize)> = (0..n).map(|c| (c, c)).collect();
         for c in 0..p.n {
             for k in p.colptr[c]..p.colptr[c + 1] {
                 let r = p.rowval[k];
