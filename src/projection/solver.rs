@@ -82,13 +82,18 @@ pub struct QpSolution {
 /// Solves min 1/2 x^T P x + q^T x subject to A x <= b, with the last `equalities` rows
 /// of A x = b instead (P upper triangular CSC; q empty for zero).
 pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], equalities: usize, s: &QpSettings) -> QpSolution {
+    let mut spent = 0.0;
     if s.method == QpMethod::NormalEquations && equalities == 0 {
         let sol = super::ipm::solve(p, q, a, b, s.tolerance, s.gap_tolerance, s.max_iterations);
         if sol.status.usable() {
             return sol;
         }
+        spent = sol.seconds;
     }
-    clarabel_solve(p, q, a, b, equalities, s)
+    // the time of a failed first attempt counts, so the phase timings stay whole
+    let mut sol = clarabel_solve(p, q, a, b, equalities, s);
+    sol.seconds += spent;
+    sol
 }
 
 /// `solve` by clarabel.
