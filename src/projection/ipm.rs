@@ -163,22 +163,147 @@ fn step_to_boundary(v: &[f64], dv: &[f64]) -> f64 {
     alpha
 }
 
-/// Factors the matrix with `values` (in `normal`'s pattern) into `factor`. Near the end W
-/// spans many orders of magnitude and rounding can cost the matrix its definiteness:
-/// then the diagonal is shifted by a growing fraction of its largest entry (an inexact
-/// Newton step) and the factorisation tried again. False if every try fails.
-fn factor_shifted(normal: &Normal, pattern: &SymbolicSparseColMat<usize>, symbolic: &SymbolicCholesky<usize>, mut values: Vec<f64>, factor: &mut [f64], scratch: &mut MemBuffer) -> bool {
-    let largest = normal.diagonal.iter().map(|&d| values[d]).fold(0.0, f64::max);
-    for shift in [0.0, 1e-14, 1e-12, 1e-10] {
-        for &d in &normal.diagonal {
-            values[d] += shift * largest;
-        }
-        let matrix = SparseColMatRef::new(pattern.as_ref(), &values);
-        if symbolic.factorize_numeric_llt(factor, matrix, Side::Lower, LltRegularization::default(), Par::Seq, MemStack::new(scratch), Default::default()).is_ok() {
-            return true;
-        }
+/// The QP min 1/2 x^T P x + q^T x s.t. A x <= b, with the scales its residuals are
+/// measured against.
+struct Qp<'a> {
+    p: &'a CscMatrix<f64>,
+    q: Vec<f64>,
+    a: &'a CscMatrix<f64>,
+    b: &'a [f64],
+    b_scale: f64,
+    q_scale: f64,
+}
+
+/// A primal-dual point: x, the slacks s of A x + s = b and the multipliers z (s, z > 0).
+struct Point {
+    x: Vec<f64>,
+    s: Vec<f64>,
+    z: Vec<f64>,
+}
+
+/// How far a point is from optimal: the dual residual r_d = P x + q + A^T z, the primal
+/// residual r_p = A x + s - b, the complementarity mu = s^T z / m, and one relative
+/// figure that reaches `tolerance` when all three are small enough.
+struct Residuals {
+    r_d: Vec<f64>,
+    r_p: Vec<f64>,
+    mu: f64,
+    residual: f64,
+}
+
+impl<'a> Qp<'a> {
+    fn new(p: &'a CscMatrix<f64>, q: &[f64], a: &'a CscMatrix<f64>, b: &'a [f64]) -> Qp<'a> {
+        let q: Vec<f64> = if q.is_empty() { vec![0.0; p.n] } else { q.to_vec() };
+        let (b_scale, q_scale) = (1.0 + norm_inf(b), 1.0 + norm_inf(&q));
+        Qp { p, q, a, b, b_scale, q_scale }
     }
-    false
+
+    /// The starting point: x = 0, s = max(b, 1), z = 1.
+    fn start(&self) -> Point {
+        Point { x: vec![0.0; self.p.n], s: self.b.iter().map(|&bi| bi.max(1.0)).collect(), z: vec![1.0; self.b.len()] }
+    }
+
+    /// The residuals at `pt`; mu counts against `gap`, the others against `tolerance`.
+    fn residuals(&self, pt: &Point, tolerance: f64, gap: f64) -> Residuals {
+        let (n, m) = (self.p.n, self.b.len());
+        let px = p_times(self.p, &pt.x);
+        let atz = at_times(self.a, &pt.z);
+        let r_d: Vec<f64> = (0..n).map(|i| px[i] + self.q[i] + atz[i]).collect();
+        let ax = a_times(self.a, &pt.x);
+        let r_p: Vec<f64> = (0..m).map(|i| ax[i] + pt.s[i] - self.b[i]).collect();
+        let mu = pt.s.iter().zip(&pt.z).map(|(a, b)| a * b).sum::<f64>() / m.max(1) as f64;
+        let d_scale = self.q_scale.max(1.0 + norm_inf(&px)).max(1.0 + norm_inf(&atz));
+        let residual = (norm_inf(&r_p) / self.b_scale).max(norm_inf(&r_d) / d_scale).max(mu * tolerance / gap);
+        Residuals { r_d, r_p, mu, residual }
+    }
+}
+
+/// The Newton systems' matrix P + A^T W A (W = diag(z / s)): its pattern and symbolic
+/// Cholesky, analysed once per QP, and the numeric factor at the current point.
+struct NewtonMatrix {
+    normal: Normal,
+    pattern: SymbolicSparseColMat<usize>,
+    symbolic: SymbolicCholesky<usize>,
+    factor: Vec<f64>,
+    scratch: MemBuffer,
+    w: Vec<f64>,
+}
+
+impl NewtonMatrix {
+    /// The symbolic analysis (AMD ordering, supernodal) of P + A^T A's pattern.
+    fn analyse(p: &CscMatrix<f64>, a: &CscMatrix<f64>) -> Result<NewtonMatrix, String> {
+        let n = p.n;
+        let normal = Normal::new(p, a);
+        let pattern = SymbolicSparseColMat::new_checked(n, n, normal.colptr.clone(), None, normal.rowind.clone());
+        let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL, ..Default::default() };
+        let symbolic = factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, SymmetricOrdering::Amd, params).map_err(|e| format!("symbolic analysis failed: {:?}", e))?;
+        let factor = vec![0.0; symbolic.len_val()];
+        let scratch = MemBuffer::new(faer::dyn_stack::StackReq::any_of(&[
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]));
+        Ok(NewtonMatrix { normal, pattern, symbolic, factor, scratch, w: Vec::new() })
+    }
+
+    /// Factors the matrix at `pt`. Near the end W spans many orders of magnitude and
+    /// rounding can cost the matrix its definiteness: then the diagonal is shifted by a
+    /// growing fraction of its largest entry (an inexact Newton step) and the
+    /// factorisation tried again. False if every try fails.
+    fn factor(&mut self, p: &CscMatrix<f64>, pt: &Point) -> bool {
+        self.w = pt.s.iter().zip(&pt.z).map(|(s, z)| z / s).collect();
+        let mut values = self.normal.values(p, &self.w);
+        let largest = self.normal.diagonal.iter().map(|&d| values[d]).fold(0.0, f64::max);
+        for shift in [0.0, 1e-14, 1e-12, 1e-10] {
+            for &d in &self.normal.diagonal {
+                values[d] += shift * largest;
+            }
+            let matrix = SparseColMatRef::new(self.pattern.as_ref(), &values);
+            let stack = MemStack::new(&mut self.scratch);
+            if self.symbolic.factorize_numeric_llt(&mut self.factor, matrix, Side::Lower, LltRegularization::default(), Par::Seq, stack, Default::default()).is_ok() {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// The Newton direction (dx, ds, dz) at `pt` towards the complementarity target
+    /// s o z = s o z - r_c, with the matrix factored at `pt`.
+    fn direction(&mut self, qp: &Qp, pt: &Point, res: &Residuals, r_c: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let (n, m, w) = (qp.p.n, qp.b.len(), &self.w);
+        // W (r_p - Z^-1 r_c)
+        let t: Vec<f64> = (0..m).map(|i| w[i] * (res.r_p[i] - r_c[i] / pt.z[i])).collect();
+        let att = at_times(qp.a, &t);
+        let mut dx: Vec<f64> = (0..n).map(|i| -res.r_d[i] - att[i]).collect();
+        let stack = MemStack::new(&mut self.scratch);
+        LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut dx, n, 1), Par::Seq, stack);
+        let adx = a_times(qp.a, &dx);
+        let dz: Vec<f64> = (0..m).map(|i| w[i] * (adx[i] + res.r_p[i] - r_c[i] / pt.z[i])).collect();
+        let ds: Vec<f64> = (0..m).map(|i| -(r_c[i] + pt.s[i] * dz[i]) / pt.z[i]).collect();
+        (dx, ds, dz)
+    }
+}
+
+/// One step of Mehrotra's predictor-corrector from `pt`, with the Newton matrix factored
+/// there: the affine-scaling direction predicts how far mu can fall, which sets the
+/// centring; the corrector adds the predictor's second-order term.
+fn mehrotra_step(qp: &Qp, pt: &mut Point, res: &Residuals, newton: &mut NewtonMatrix) {
+    let m = qp.b.len();
+    let (s, z) = (&pt.s, &pt.z);
+    let r_aff: Vec<f64> = (0..m).map(|i| s[i] * z[i]).collect();
+    let (_, ds_a, dz_a) = newton.direction(qp, pt, res, &r_aff);
+    let alpha_a = step_to_boundary(s, &ds_a).min(step_to_boundary(z, &dz_a));
+    let mu_a = (0..m).map(|i| (s[i] + alpha_a * ds_a[i]) * (z[i] + alpha_a * dz_a[i])).sum::<f64>() / m.max(1) as f64;
+    let sigma = (mu_a / res.mu).powi(3).min(1.0);
+    let r_c: Vec<f64> = (0..m).map(|i| s[i] * z[i] + ds_a[i] * dz_a[i] - sigma * res.mu).collect();
+    let (dx, ds, dz) = newton.direction(qp, pt, res, &r_c);
+    let alpha = step_to_boundary(&pt.s, &ds).min(step_to_boundary(&pt.z, &dz));
+    for (x, d) in pt.x.iter_mut().zip(&dx) {
+        *x += alpha * d;
+    }
+    for i in 0..m {
+        pt.s[i] += alpha * ds[i];
+        pt.z[i] += alpha * dz[i];
+    }
 }
 
 /// Iterations without a smaller residual after which the method stops.
@@ -193,80 +318,32 @@ const ALMOST: f64 = 1e-9;
 /// complementarity mu below `gap`, in at most `max_iterations` Newton steps.
 pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], tolerance: f64, gap: f64, max_iterations: u32) -> QpSolution {
     let start = Instant::now();
-    let (n, m) = (p.n, b.len());
-    let fail = |why: String, iterations: u32| QpSolution { x: vec![0.0; n], status: QpStatus::Failed(why), iterations, seconds: start.elapsed().as_secs_f64() };
-    let q: Vec<f64> = if q.is_empty() { vec![0.0; n] } else { q.to_vec() };
-    let normal = Normal::new(p, a);
-    let symbolic_matrix = SymbolicSparseColMat::new_checked(n, n, normal.colptr.clone(), None, normal.rowind.clone());
-    let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL, ..Default::default() };
-    let symbolic: SymbolicCholesky<usize> = match factorize_symbolic_cholesky(symbolic_matrix.as_ref(), Side::Lower, SymmetricOrdering::Amd, params) {
-        Ok(s) => s,
-        Err(e) => return fail(format!("symbolic analysis failed: {:?}", e), 0),
+    let done = |x: Vec<f64>, status: QpStatus, iterations: u32| QpSolution { x, status, iterations, seconds: start.elapsed().as_secs_f64() };
+    let fail = |why: String, iterations: u32| done(vec![0.0; p.n], QpStatus::Failed(why), iterations);
+    let qp = Qp::new(p, q, a, b);
+    let mut newton = match NewtonMatrix::analyse(p, a) {
+        Ok(newton) => newton,
+        Err(why) => return fail(why, 0),
     };
-    let mut factor = vec![0.0; symbolic.len_val()];
-    let mut scratch = MemBuffer::new(faer::dyn_stack::StackReq::any_of(&[
-        symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-        symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
-    ]));
-    let (b_scale, q_scale) = (1.0 + norm_inf(b), 1.0 + norm_inf(&q));
-    let mut x = vec![0.0; n];
-    let mut s: Vec<f64> = b.iter().map(|&bi| bi.max(1.0)).collect();
-    let mut z = vec![1.0; m];
-    let mut best = (f64::INFINITY, 0, x.clone());
+    let mut pt = qp.start();
+    let mut best = (f64::INFINITY, 0, pt.x.clone());
     for it in 0..max_iterations {
-        let px = p_times(p, &x);
-        let atz = at_times(a, &z);
-        let r_d: Vec<f64> = (0..n).map(|i| px[i] + q[i] + atz[i]).collect();
-        let ax = a_times(a, &x);
-        let r_p: Vec<f64> = (0..m).map(|i| ax[i] + s[i] - b[i]).collect();
-        let mu = s.iter().zip(&z).map(|(a, b)| a * b).sum::<f64>() / m.max(1) as f64;
-        let d_scale = q_scale.max(1.0 + norm_inf(&px)).max(1.0 + norm_inf(&atz));
-        let residual = (norm_inf(&r_p) / b_scale).max(norm_inf(&r_d) / d_scale).max(mu * tolerance / gap);
-        if residual <= tolerance {
-            return QpSolution { x, status: QpStatus::Solved, iterations: it, seconds: start.elapsed().as_secs_f64() };
+        let res = qp.residuals(&pt, tolerance, gap);
+        if res.residual <= tolerance {
+            return done(pt.x, QpStatus::Solved, it);
         }
-        if residual < best.0 {
-            best = (residual, it, x.clone());
+        if res.residual < best.0 {
+            best = (res.residual, it, pt.x.clone());
         } else if it >= best.1 + STALL {
             // the normal equations have lost the accuracy to go further
             let status = if best.0 <= ALMOST { QpStatus::AlmostSolved } else { QpStatus::Failed(format!("stalled at residual {:.1e}", best.0)) };
-            return QpSolution { x: best.2, status, iterations: it, seconds: start.elapsed().as_secs_f64() };
+            return done(best.2, status, it);
         }
-        let w: Vec<f64> = s.iter().zip(&z).map(|(s, z)| z / s).collect();
-        let values = normal.values(p, &w);
-        if !factor_shifted(&normal, &symbolic_matrix, &symbolic, values, &mut factor, &mut scratch) {
+        if !newton.factor(p, &pt) {
             return fail("the normal equations are not positive definite".into(), it);
         }
-        // one Newton direction for the complementarity target r_c (s o z - target)
-        let direction = |r_c: &[f64], scratch: &mut MemBuffer| {
-            // W (r_p - Z^-1 r_c)
-            let t: Vec<f64> = (0..m).map(|i| w[i] * (r_p[i] - r_c[i] / z[i])).collect();
-            let att = at_times(a, &t);
-            let mut dx: Vec<f64> = (0..n).map(|i| -r_d[i] - att[i]).collect();
-            LltRef::new(&symbolic, &factor).solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut dx, n, 1), Par::Seq, MemStack::new(scratch));
-            let adx = a_times(a, &dx);
-            let dz: Vec<f64> = (0..m).map(|i| w[i] * (adx[i] + r_p[i] - r_c[i] / z[i])).collect();
-            let ds: Vec<f64> = (0..m).map(|i| -(r_c[i] + s[i] * dz[i]) / z[i]).collect();
-            (dx, ds, dz)
-        };
-        // predictor: the affine-scaling direction
-        let r_aff: Vec<f64> = (0..m).map(|i| s[i] * z[i]).collect();
-        let (_, ds_a, dz_a) = direction(&r_aff, &mut scratch);
-        let alpha_a = step_to_boundary(&s, &ds_a).min(step_to_boundary(&z, &dz_a));
-        let mu_a = (0..m).map(|i| (s[i] + alpha_a * ds_a[i]) * (z[i] + alpha_a * dz_a[i])).sum::<f64>() / m.max(1) as f64;
-        let sigma = (mu_a / mu).powi(3).min(1.0);
-        // corrector: centring plus Mehrotra's second-order term
-        let r_c: Vec<f64> = (0..m).map(|i| s[i] * z[i] + ds_a[i] * dz_a[i] - sigma * mu).collect();
-        let (dx, ds, dz) = direction(&r_c, &mut scratch);
-        let alpha = step_to_boundary(&s, &ds).min(step_to_boundary(&z, &dz));
-        for i in 0..n {
-            x[i] += alpha * dx[i];
-        }
-        for i in 0..m {
-            s[i] += alpha * ds[i];
-            z[i] += alpha * dz[i];
-        }
-        if !x.iter().all(|v| v.is_finite()) {
+        mehrotra_step(&qp, &mut pt, &res, &mut newton);
+        if !pt.x.iter().all(|v| v.is_finite()) {
             return fail("the iterates are not finite".into(), it + 1);
         }
     }
