@@ -9,9 +9,11 @@
 //! of the mesh's vertex graph (3 unknowns per vertex), one symbolic analysis per QP and
 //! faer's supernodal Cholesky at every iteration. Mehrotra's predictor-corrector chooses
 //! the centring. The reduction squares the conditioning near the end: where rounding
-//! stops the residual from shrinking, the best iterate is returned as AlmostSolved if
-//! its relative residual is below 1e-9, and as failed otherwise, for clarabel to take
-//! over (`solver::solve`).
+//! stops the residual from shrinking (the dual residual grows as W spans more orders of
+//! magnitude), the best iterate is polished by its active set (the equality-constrained
+//! minimiser, by the method of multipliers, which makes complementarity exact). If the
+//! polish fails, the best iterate is returned as AlmostSolved if its relative residual
+//! is below 1e-9, and as failed otherwise, for clarabel to take over (`solver::solve`).
 
 use clarabel::algebra::CscMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -245,12 +247,12 @@ impl NewtonMatrix {
         Ok(NewtonMatrix { normal, pattern, symbolic, factor, scratch, w: Vec::new() })
     }
 
-    /// Factors the matrix at `pt`. Near the end W spans many orders of magnitude and
-    /// rounding can cost the matrix its definiteness: then the diagonal is shifted by a
-    /// growing fraction of its largest entry (an inexact Newton step) and the
-    /// factorisation tried again. False if every try fails.
-    fn factor(&mut self, p: &CscMatrix<f64>, pt: &Point) -> bool {
-        self.w = pt.s.iter().zip(&pt.z).map(|(s, z)| z / s).collect();
+    /// Factors P + A^T diag(w) A. Near the end of the interior-point method W spans many
+    /// orders of magnitude and rounding can cost the matrix its definiteness: then the
+    /// diagonal is shifted by a growing fraction of its largest entry (an inexact Newton
+    /// step) and the factorisation tried again. False if every try fails.
+    fn factor(&mut self, p: &CscMatrix<f64>, w: Vec<f64>) -> bool {
+        self.w = w;
         let mut values = self.normal.values(p, &self.w);
         let largest = self.normal.diagonal.iter().map(|&d| values[d]).fold(0.0, f64::max);
         for shift in [0.0, 1e-14, 1e-12, 1e-10] {
@@ -266,18 +268,24 @@ impl NewtonMatrix {
         false
     }
 
+    /// Overwrites `v` with the factored matrix's inverse times `v`.
+    fn solve_in_place(&mut self, v: &mut [f64]) {
+        let n = v.len();
+        let stack = MemStack::new(&mut self.scratch);
+        LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(v, n, 1), Par::Seq, stack);
+    }
+
     /// The Newton direction (dx, ds, dz) at `pt` towards the complementarity target
     /// s o z = s o z - r_c, with the matrix factored at `pt`.
     fn direction(&mut self, qp: &Qp, pt: &Point, res: &Residuals, r_c: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-        let (n, m, w) = (qp.p.n, qp.b.len(), &self.w);
+        let (n, m) = (qp.p.n, qp.b.len());
         // W (r_p - Z^-1 r_c)
-        let t: Vec<f64> = (0..m).map(|i| w[i] * (res.r_p[i] - r_c[i] / pt.z[i])).collect();
+        let t: Vec<f64> = (0..m).map(|i| self.w[i] * (res.r_p[i] - r_c[i] / pt.z[i])).collect();
         let att = at_times(qp.a, &t);
         let mut dx: Vec<f64> = (0..n).map(|i| -res.r_d[i] - att[i]).collect();
-        let stack = MemStack::new(&mut self.scratch);
-        LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut dx, n, 1), Par::Seq, stack);
+        self.solve_in_place(&mut dx);
         let adx = a_times(qp.a, &dx);
-        let dz: Vec<f64> = (0..m).map(|i| w[i] * (adx[i] + res.r_p[i] - r_c[i] / pt.z[i])).collect();
+        let dz: Vec<f64> = (0..m).map(|i| self.w[i] * (adx[i] + res.r_p[i] - r_c[i] / pt.z[i])).collect();
         let ds: Vec<f64> = (0..m).map(|i| -(r_c[i] + pt.s[i] * dz[i]) / pt.z[i]).collect();
         (dx, ds, dz)
     }
@@ -306,6 +314,98 @@ fn mehrotra_step(qp: &Qp, pt: &mut Point, res: &Residuals, newton: &mut NewtonMa
     }
 }
 
+/// Rounds of the method of multipliers in `polish`, per guess of the active set.
+const POLISH_ROUNDS: u32 = 10;
+
+/// Guesses of the active set in `polish`.
+const ACTIVE_GUESSES: u32 = 4;
+
+/// The penalty on an active row in `polish`, relative to P's largest diagonal entry
+/// (per unit squared row norm).
+const PENALTY: f64 = 1e4;
+
+/// Polishes a stalled interior-point point by its active set: the minimiser with the
+/// active rows held as equalities, by the method of multipliers (P + A^T R A, R a large
+/// penalty on the active rows, factored once per guess), started from the point's
+/// multipliers. Where the interior-point method can only approach complementarity (a
+/// slack of about mu / z stays on rows with tiny z), this makes it exact. The first
+/// guess is the rows whose multiplier exceeds their slack; rows the result violates join
+/// it and rows whose multiplier turns negative leave it. None unless a result passes the
+/// residual test with every row satisfied and every multiplier non-negative.
+fn polish(qp: &Qp, pt: &Point, newton: &mut NewtonMatrix, tolerance: f64) -> Option<Vec<f64>> {
+    let m = qp.b.len();
+    let mut active: Vec<bool> = (0..m).map(|i| pt.z[i] > pt.s[i]).collect();
+    let mut y: Vec<f64> = (0..m).map(|i| if active[i] { pt.z[i] } else { 0.0 }).collect();
+    for _ in 0..ACTIVE_GUESSES {
+        let polished = multiplier_rounds(qp, &active, &mut y, newton, tolerance)?;
+        let feasible = polished.s.iter().all(|&si| si >= -tolerance * qp.b_scale) && y.iter().all(|&yi| yi >= 0.0);
+        if feasible && qp.residuals(&polished, tolerance, tolerance).residual <= tolerance {
+            return Some(polished.x);
+        }
+        let mut changed = false;
+        for i in 0..m {
+            let flip = if active[i] { y[i] < 0.0 } else { polished.s[i] < -tolerance * qp.b_scale };
+            if flip {
+                active[i] = !active[i];
+                y[i] = 0.0;
+                changed = true;
+            }
+        }
+        if !changed {
+            return None;
+        }
+    }
+    None
+}
+
+/// The method of multipliers for the QP with the `active` rows as equalities, from and
+/// into the multipliers `y`: the last iterate as a point with the active rows tight
+/// (s = 0) and the others at their own slack with no multiplier. None if the penalised
+/// matrix does not factor.
+fn multiplier_rounds(qp: &Qp, active: &[bool], y: &mut [f64], newton: &mut NewtonMatrix, tolerance: f64) -> Option<Point> {
+    let (n, m) = (qp.p.n, qp.b.len());
+    let p_diag = (0..n).map(|c| (qp.p.colptr[c]..qp.p.colptr[c + 1]).filter(|&k| qp.p.rowval[k] == c).map(|k| qp.p.nzval[k]).sum::<f64>()).fold(0.0, f64::max);
+    let r: Vec<f64> = (0..m)
+        .map(|i| {
+            let norm2: f64 = newton.normal.rows[i].iter().map(|&(_, v)| v * v).sum();
+            if active[i] && norm2 > 0.0 { PENALTY * p_diag / norm2 } else { 0.0 }
+        })
+        .collect();
+    if !newton.factor(qp.p, r.clone()) {
+        return None;
+    }
+    let mut pt = Point { x: vec![0.0; n], s: vec![0.0; m], z: vec![0.0; m] };
+    for _ in 0..POLISH_ROUNDS {
+        // the minimiser of the augmented Lagrangian: (P + A^T R A) x = -q - A^T (y - R b)
+        let t: Vec<f64> = (0..m).map(|i| y[i] - r[i] * qp.b[i]).collect();
+        let att = at_times(qp.a, &t);
+        let rhs: Vec<f64> = (0..n).map(|i| -qp.q[i] - att[i]).collect();
+        let x = refined_solve(qp, &r, newton, &rhs);
+        let ax = a_times(qp.a, &x);
+        for i in 0..m {
+            y[i] += r[i] * (ax[i] - qp.b[i]);
+        }
+        pt = Point { x, s: (0..m).map(|i| if active[i] { 0.0 } else { qp.b[i] - ax[i] }).collect(), z: y.to_vec() };
+        if qp.residuals(&pt, tolerance, tolerance).residual <= tolerance {
+            break;
+        }
+    }
+    Some(pt)
+}
+
+/// (P + A^T R A)^-1 rhs with the factor `newton` holds, and one step of iterative
+/// refinement against the matrix applied from P and A directly.
+fn refined_solve(qp: &Qp, r: &[f64], newton: &mut NewtonMatrix, rhs: &[f64]) -> Vec<f64> {
+    let mut x = rhs.to_vec();
+    newton.solve_in_place(&mut x);
+    let ax = a_times(qp.a, &x);
+    let rax: Vec<f64> = ax.iter().zip(r).map(|(a, r)| a * r).collect();
+    let (px, atrax) = (p_times(qp.p, &x), at_times(qp.a, &rax));
+    let mut d: Vec<f64> = (0..x.len()).map(|i| rhs[i] - px[i] - atrax[i]).collect();
+    newton.solve_in_place(&mut d);
+    x.iter().zip(&d).map(|(x, d)| x + d).collect()
+}
+
 /// Iterations without a smaller residual after which the method stops.
 const STALL: u32 = 4;
 
@@ -326,20 +426,23 @@ pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], toler
         Err(why) => return fail(why, 0),
     };
     let mut pt = qp.start();
-    let mut best = (f64::INFINITY, 0, pt.x.clone());
+    let mut best = (f64::INFINITY, 0, Point { x: pt.x.clone(), s: pt.s.clone(), z: pt.z.clone() });
     for it in 0..max_iterations {
         let res = qp.residuals(&pt, tolerance, gap);
         if res.residual <= tolerance {
             return done(pt.x, QpStatus::Solved, it);
         }
         if res.residual < best.0 {
-            best = (res.residual, it, pt.x.clone());
+            best = (res.residual, it, Point { x: pt.x.clone(), s: pt.s.clone(), z: pt.z.clone() });
         } else if it >= best.1 + STALL {
             // the normal equations have lost the accuracy to go further
+            if let Some(x) = polish(&qp, &best.2, &mut newton, tolerance) {
+                return done(x, QpStatus::Solved, it);
+            }
             let status = if best.0 <= ALMOST { QpStatus::AlmostSolved } else { QpStatus::Failed(format!("stalled at residual {:.1e}", best.0)) };
-            return done(best.2, status, it);
+            return done(best.2.x, status, it);
         }
-        if !newton.factor(p, &pt) {
+        if !newton.factor(p, pt.s.iter().zip(&pt.z).map(|(s, z)| z / s).collect()) {
             return fail("the normal equations are not positive definite".into(), it);
         }
         mehrotra_step(&qp, &mut pt, &res, &mut newton);
@@ -424,8 +527,33 @@ mod tests {
             assert!(rows.iter().all(|&r| r <= 1e-9), "a row is violated by {:e}", rows.iter().cloned().fold(f64::MIN, f64::max));
             assert!(rows.iter().any(|&r| r > -1e-7), "no row is active: the test QP is too easy");
         }
-        // 16 of 20 measured; the other 4 stall short of the gap tolerance and fall back
-        assert!(own >= 14, "only {} of 20 solved without the fallback", own);
+        // 19 of 20 measured (16 before the polish): the others stall short of the gap
+        // tolerance, their polish fails, and they fall back
+        assert!(own >= 18, "only {} of 20 solved without the fallback", own);
+    }
+
+    /// The polish against the closed form of min 1/2 |x - c|^2 s.t. x <= 0, which is
+    /// min(c, 0), from a point that misjudges two rows as a stalled run can: one whose
+    /// bound binds (c > 0) looks inactive (z < s) and one that does not (c < 0) looks
+    /// active. The active set must be corrected, and the result exact.
+    #[test]
+    fn polish_finds_the_active_set_and_the_exact_minimiser() {
+        let c: [f64; 6] = [1.5, -0.7, 0.3, -2.0, 0.9, -0.1];
+        let n = c.len();
+        let eye: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| (i == j) as u8 as f64).collect()).collect();
+        let (p, a) = (csc(&eye, true), csc(&eye, false));
+        let (q, b): (Vec<f64>, Vec<f64>) = (c.iter().map(|v| -v).collect(), vec![0.0; n]);
+        let qp = super::Qp::new(&p, &q, &a, &b);
+        let exact: Vec<f64> = c.iter().map(|&v| v.min(0.0)).collect();
+        // near the optimum: slack -x, multiplier max(c, 0); rows 2 and 5 misjudged
+        let mut pt = super::Point { x: exact.iter().map(|v| v - 1e-7).collect(), s: exact.iter().map(|v| 1e-7 - v).collect(), z: c.iter().map(|&v| v.max(1e-9)).collect() };
+        pt.s[2] = 1e-3;
+        pt.z[2] = 1e-6;
+        pt.z[5] = 1.0;
+        let mut newton = super::NewtonMatrix::analyse(&p, &a).expect("analysed");
+        let x = super::polish(&qp, &pt, &mut newton, 1e-12).expect("polished");
+        let gap = x.iter().zip(&exact).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
+        assert!(gap < 1e-12, "polished minimiser off by {:e}: {:?}", gap, x);
     }
 
     /// Rows that cannot all hold (x_0 <= -1 and -x_0 <= -1): not solved, so the caller
