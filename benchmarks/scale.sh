@@ -71,6 +71,7 @@ CASES=(
   "elephant_cgal_100k|mesh3|elephant --facet-size 0.009 --cell-size 0.009 --seed 0"
   "elephant_tg_100k|tetgen|elephant -pq1.4a8e-6"
   "elephant_tg_1m|tetgen|elephant -pq1.2a2.2e-7"
+  "elephant_cgal_1m|mesh3|elephant --facet-size 0.0042 --cell-size 0.0042 --seed 0"
 )
 : > "$W/generators.tsv"
 for c in "${CASES[@]}"; do
