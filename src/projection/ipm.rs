@@ -177,6 +177,7 @@ struct Qp<'a> {
 }
 
 /// A primal-dual point: x, the slacks s of A x + s = b and the multipliers z (s, z > 0).
+#[derive(Clone)]
 struct Point {
     x: Vec<f64>,
     s: Vec<f64>,
@@ -333,13 +334,24 @@ const PENALTY: f64 = 1e4;
 /// it and rows whose multiplier turns negative leave it. None unless a result passes the
 /// residual test with every row satisfied and every multiplier non-negative.
 fn polish(qp: &Qp, pt: &Point, newton: &mut NewtonMatrix, tolerance: f64) -> Option<Vec<f64>> {
-    let m = qp.b.len();
+    let (n, m) = (qp.p.n, qp.b.len());
+    let p_diag = (0..n).map(|c| (qp.p.colptr[c]..qp.p.colptr[c + 1]).filter(|&k| qp.p.rowval[k] == c).map(|k| qp.p.nzval[k]).sum::<f64>()).fold(0.0, f64::max);
+    let penalty: Vec<f64> = newton
+        .normal
+        .rows
+        .iter()
+        .map(|row| {
+            let norm2: f64 = row.iter().map(|&(_, v)| v * v).sum();
+            if norm2 > 0.0 { PENALTY * p_diag / norm2 } else { 0.0 }
+        })
+        .collect();
     let mut active: Vec<bool> = (0..m).map(|i| pt.z[i] > pt.s[i]).collect();
     let mut y: Vec<f64> = (0..m).map(|i| if active[i] { pt.z[i] } else { 0.0 }).collect();
     for _ in 0..ACTIVE_GUESSES {
-        let polished = multiplier_rounds(qp, &active, &mut y, newton, tolerance)?;
+        let r = (0..m).map(|i| if active[i] { penalty[i] } else { 0.0 }).collect();
+        let (polished, residual) = multiplier_rounds(qp, &active, r, &mut y, newton, tolerance)?;
         let feasible = polished.s.iter().all(|&si| si >= -tolerance * qp.b_scale) && y.iter().all(|&yi| yi >= 0.0);
-        if feasible && qp.residuals(&polished, tolerance, tolerance).residual <= tolerance {
+        if feasible && residual <= tolerance {
             return Some(polished.x);
         }
         let mut changed = false;
@@ -358,23 +370,16 @@ fn polish(qp: &Qp, pt: &Point, newton: &mut NewtonMatrix, tolerance: f64) -> Opt
     None
 }
 
-/// The method of multipliers for the QP with the `active` rows as equalities, from and
-/// into the multipliers `y`: the last iterate as a point with the active rows tight
-/// (s = 0) and the others at their own slack with no multiplier. None if the penalised
-/// matrix does not factor.
-fn multiplier_rounds(qp: &Qp, active: &[bool], y: &mut [f64], newton: &mut NewtonMatrix, tolerance: f64) -> Option<Point> {
+/// The method of multipliers for the QP with the `active` rows as equalities (penalty
+/// `r`, zero on the other rows), from and into the multipliers `y`: the last iterate as a
+/// point with the active rows tight (s = 0) and the others at their own slack with no
+/// multiplier, and its residual. None if the penalised matrix does not factor.
+fn multiplier_rounds(qp: &Qp, active: &[bool], r: Vec<f64>, y: &mut [f64], newton: &mut NewtonMatrix, tolerance: f64) -> Option<(Point, f64)> {
     let (n, m) = (qp.p.n, qp.b.len());
-    let p_diag = (0..n).map(|c| (qp.p.colptr[c]..qp.p.colptr[c + 1]).filter(|&k| qp.p.rowval[k] == c).map(|k| qp.p.nzval[k]).sum::<f64>()).fold(0.0, f64::max);
-    let r: Vec<f64> = (0..m)
-        .map(|i| {
-            let norm2: f64 = newton.normal.rows[i].iter().map(|&(_, v)| v * v).sum();
-            if active[i] && norm2 > 0.0 { PENALTY * p_diag / norm2 } else { 0.0 }
-        })
-        .collect();
     if !newton.factor(qp.p, r.clone()) {
         return None;
     }
-    let mut pt = Point { x: vec![0.0; n], s: vec![0.0; m], z: vec![0.0; m] };
+    let mut last = (Point { x: vec![0.0; n], s: vec![0.0; m], z: vec![0.0; m] }, f64::INFINITY);
     for _ in 0..POLISH_ROUNDS {
         // the minimiser of the augmented Lagrangian: (P + A^T R A) x = -q - A^T (y - R b)
         let t: Vec<f64> = (0..m).map(|i| y[i] - r[i] * qp.b[i]).collect();
@@ -385,16 +390,18 @@ fn multiplier_rounds(qp: &Qp, active: &[bool], y: &mut [f64], newton: &mut Newto
         for i in 0..m {
             y[i] += r[i] * (ax[i] - qp.b[i]);
         }
-        pt = Point { x, s: (0..m).map(|i| if active[i] { 0.0 } else { qp.b[i] - ax[i] }).collect(), z: y.to_vec() };
-        if qp.residuals(&pt, tolerance, tolerance).residual <= tolerance {
+        let pt = Point { x, s: (0..m).map(|i| if active[i] { 0.0 } else { qp.b[i] - ax[i] }).collect(), z: y.to_vec() };
+        let residual = qp.residuals(&pt, tolerance, tolerance).residual;
+        last = (pt, residual);
+        if residual <= tolerance {
             break;
         }
     }
-    Some(pt)
+    Some(last)
 }
 
-/// (P + A^T R A)^-1 rhs with the factor `newton` holds, and one step of iterative
-/// refinement against the matrix applied from P and A directly.
+/// (P + A^T R A)^-1 rhs by the factor in `newton`, with one step of iterative refinement
+/// against the matrix applied from P and A directly.
 fn refined_solve(qp: &Qp, r: &[f64], newton: &mut NewtonMatrix, rhs: &[f64]) -> Vec<f64> {
     let mut x = rhs.to_vec();
     newton.solve_in_place(&mut x);
@@ -426,14 +433,14 @@ pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], toler
         Err(why) => return fail(why, 0),
     };
     let mut pt = qp.start();
-    let mut best = (f64::INFINITY, 0, Point { x: pt.x.clone(), s: pt.s.clone(), z: pt.z.clone() });
+    let mut best = (f64::INFINITY, 0, pt.clone());
     for it in 0..max_iterations {
         let res = qp.residuals(&pt, tolerance, gap);
         if res.residual <= tolerance {
             return done(pt.x, QpStatus::Solved, it);
         }
         if res.residual < best.0 {
-            best = (res.residual, it, Point { x: pt.x.clone(), s: pt.s.clone(), z: pt.z.clone() });
+            best = (res.residual, it, pt.clone());
         } else if it >= best.1 + STALL {
             // the normal equations have lost the accuracy to go further
             if let Some(x) = polish(&qp, &best.2, &mut newton, tolerance) {
