@@ -150,6 +150,7 @@ fn p_times(p: &CscMatrix<f64>, x: &[f64]) -> Vec<f64> {
     y
 }
 
+/// The largest absolute entry of v (0 for none).
 fn norm_inf(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
@@ -422,7 +423,9 @@ const ALMOST: f64 = 1e-9;
 
 /// Solves min 1/2 x^T P x + q^T x subject to A x <= b (P upper triangular CSC, positive
 /// definite; q empty for zero): relative feasibility residuals below `tolerance` and the
-/// complementarity mu below `gap`, in at most `max_iterations` Newton steps.
+/// complementarity mu below `gap`, in at most `max_iterations` Newton steps. A run that
+/// stalls first is polished by its active set (exact complementarity, `polish`) and is
+/// then Solved if the polished point passes the same residual test.
 pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], tolerance: f64, gap: f64, max_iterations: u32) -> QpSolution {
     let start = Instant::now();
     let done = |x: Vec<f64>, status: QpStatus, iterations: u32| QpSolution { x, status, iterations, seconds: start.elapsed().as_secs_f64() };
