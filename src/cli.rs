@@ -138,6 +138,15 @@ pub struct ImproveArgs {
     /// unchanged. CHANGES THE CONNECTIVITY: the output has fewer tets than the input.
     #[arg(long)]
     pub flip_valence3: bool,
+    /// --flip-valence3, then undo as many of the flips as the bound allows: once the
+    /// flipped mesh is certified, flips are undone a batch at a time (the fast method
+    /// re-certifies each batch from the current map; a batch that fails is halved, a
+    /// single flip that fails is kept). The output is certified and differs from the
+    /// input's connectivity only around the kept flips; when none is kept it has the
+    /// input's tets in the input's order. Slower than --flip-valence3 (tens of seconds at
+    /// 50K tets). Free or pinned boundary.
+    #[arg(long, conflicts_with = "split_boundary_tets")]
+    pub fewest_flips: bool,
     /// Count a run as failed (exit code 3, no output) when every tet is within the bound
     /// but the output boundary intersects itself, so the mesh overlaps itself in space
     /// (it is locally injective, not injective: Theorem 3). Without it such a mesh is

@@ -24,8 +24,17 @@ use crate::mesh::{Mesh, Point};
 use crate::predicates::orient3d;
 use crate::quality::{aspect_ratio_distortion, regular_edges_inverse};
 
+/// One 3-2 flip, kept so that it can be undone (`unflip`): the three tets around the
+/// removed edge, the two that replaced them, and their region.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Flip {
+    pub old: [[u32; 4]; 3],
+    pub new: [[u32; 4]; 2],
+    pub region: i32,
+}
+
 /// What `flip_valence3_edges` did.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Flips {
     /// Interior edges of valence 3 in the input.
     pub candidates: usize,
@@ -36,6 +45,9 @@ pub struct Flips {
     /// Worst K over all tets before and after the flips.
     pub k_before: f64,
     pub k_after: f64,
+    /// The flips in the order they were made (undoing them in reverse order gives the
+    /// input's tets back).
+    pub made: Vec<Flip>,
 }
 
 /// Passes over the mesh at most (flips can create new valence-3 edges).
@@ -54,9 +66,11 @@ pub fn flip_valence3_edges(mesh: &Mesh) -> (Mesh, Flips) {
         if pass == 0 {
             summary.candidates = count;
         }
-        let made = if pass < MAX_PASSES { flip_pass(&mesh.vertices, edges, &mut tets, &mut regions) } else { 0 };
-        summary.flips += made;
-        if made == 0 {
+        let made = if pass < MAX_PASSES { flip_pass(&mesh.vertices, edges, &mut tets, &mut regions) } else { Vec::new() };
+        summary.flips += made.len();
+        let none = made.is_empty();
+        summary.made.extend(made);
+        if none {
             summary.remaining = count;
             break;
         }
@@ -86,11 +100,12 @@ pub fn over_bound_around_valence3(mesh: &Mesh, k: f64) -> (usize, usize) {
 }
 
 /// One pass over the valence-3 `edges` of `tets`: every valid, improving flip whose
-/// three tets no earlier flip of this pass touched. Returns the number of flips.
-fn flip_pass(vertices: &[Point], edges: Vec<([u32; 2], [usize; 3])>, tets: &mut Vec<[u32; 4]>, regions: &mut Vec<i32>) -> usize {
+/// three tets no earlier flip of this pass touched. Returns the flips made.
+fn flip_pass(vertices: &[Point], edges: Vec<([u32; 2], [usize; 3])>, tets: &mut Vec<[u32; 4]>, regions: &mut Vec<i32>) -> Vec<Flip> {
     let mut touched = vec![false; tets.len()];
     let mut removed: Vec<usize> = Vec::new();
     let mut added: Vec<([u32; 4], i32)> = Vec::new();
+    let mut made = Vec::new();
     for (_, around) in edges {
         if around.iter().any(|&j| touched[j]) || around.iter().any(|&j| regions[j] != regions[around[0]]) {
             continue;
@@ -99,10 +114,10 @@ fn flip_pass(vertices: &[Point], edges: Vec<([u32; 2], [usize; 3])>, tets: &mut 
         around.iter().for_each(|&j| touched[j] = true);
         removed.extend(around);
         added.extend(new.map(|t| (t, regions[around[0]])));
+        made.push(Flip { old: around.map(|j| tets[j]), new, region: regions[around[0]] });
     }
-    let flips = removed.len() / 3;
     rebuild(tets, regions, &removed, &added);
-    flips
+    made
 }
 
 /// The tets without those in `removed`, followed by `added` (with their regions).

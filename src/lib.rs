@@ -31,6 +31,7 @@ pub mod report;
 pub mod slide;
 pub mod split;
 pub mod surface;
+pub mod unflip;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

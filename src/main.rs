@@ -104,13 +104,21 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     let settings = improve_settings(args)?;
     let (mesh, topo) = load(&args.input, args.from)?;
     // the input's quality, reported as "before" even when flips or splits change the mesh
-    let input_quality = (args.flip_valence3 || args.split_boundary_tets).then(|| quality::summarize(&quality::mesh_quality(&mesh)));
-    let (mesh, topo) = reconnect(args, mesh, topo);
+    let input_quality = (args.flip_valence3 || args.fewest_flips || args.split_boundary_tets).then(|| quality::summarize(&quality::mesh_quality(&mesh)));
+    let input = args.fewest_flips.then(|| (mesh.clone(), topo.clone()));
+    let (mesh, topo, flips) = reconnect(args, mesh, topo);
     let plan = improve::plan(&mesh, &topo, &settings)?;
     if !args.quiet {
         announce(&plan);
     }
     let mut run = improve::run(plan, &settings, progress_printer(args.quiet, settings.method));
+    let topo = match (input, flips) {
+        (Some((input, input_topo)), Some(flips)) => {
+            restore(args, &mut run, &input, &input_topo, &flips, &settings);
+            input_topo
+        }
+        _ => topo,
+    };
     if let Some(q) = input_quality {
         run.before = q;
     }
@@ -162,10 +170,47 @@ fn improve_settings(args: &ImproveArgs) -> Result<ImproveSettings> {
     Ok(settings)
 }
 
-/// The opt-in connectivity changes (`--flip-valence3`, then `--split-boundary-tets`),
-/// each announced on stderr.
-fn reconnect(args: &ImproveArgs, mut mesh: tetbound::Mesh, mut topo: tetbound::mesh::Topology) -> (tetbound::Mesh, tetbound::mesh::Topology) {
-    if args.flip_valence3 {
+/// `--fewest-flips`: undoes the flips of a certified run as far as the bound allows,
+/// one line per round and a summary on stderr.
+fn restore(args: &ImproveArgs, run: &mut improve::Improvement, input: &tetbound::Mesh, topo: &tetbound::mesh::Topology, flips: &tetbound::flip::Flips, settings: &ImproveSettings) {
+    let quiet = args.quiet;
+    let line = |r: &tetbound::unflip::Round| {
+        if !quiet {
+            eprintln!(
+                "tetbound: undo round {}: {} free{}, {} flips left ({} iterations, {:.2} s)",
+                r.n,
+                r.free,
+                if r.tried == 0 { String::new() } else { format!(", {} tried {}", r.tried, if r.accepted { "and kept certified" } else { "and refused" }) },
+                r.left,
+                r.iterations,
+                r.seconds
+            );
+        }
+    };
+    let Some(r) = improve::restore_connectivity(run, input, topo, flips, settings, line) else { return };
+    if quiet {
+        return;
+    }
+    match (r.used, r.kept) {
+        (false, _) => eprintln!("tetbound: the map with {} flips undone failed its final check; the flipped mesh is kept", r.undone),
+        (true, 0) => eprintln!("tetbound: all {} flips undone: the output has the input's connectivity", r.undone),
+        (true, n) => eprintln!(
+            "tetbound: {} of {} flips undone; {} kept: the output differs from the input's connectivity around {} interior edges ({} tets instead of {})",
+            r.undone,
+            r.undone + n,
+            n,
+            n,
+            run.mesh.tets.len(),
+            input.tets.len()
+        ),
+    }
+}
+
+/// The opt-in connectivity changes (`--flip-valence3` or `--fewest-flips`, then
+/// `--split-boundary-tets`), each announced on stderr; the flips made, if any.
+fn reconnect(args: &ImproveArgs, mut mesh: tetbound::Mesh, mut topo: tetbound::mesh::Topology) -> (tetbound::Mesh, tetbound::mesh::Topology, Option<tetbound::flip::Flips>) {
+    let mut made = None;
+    if args.flip_valence3 || args.fewest_flips {
         let (flipped, f) = tetbound::flip::flip_valence3_edges(&mesh);
         if !args.quiet {
             eprintln!(
@@ -175,6 +220,7 @@ fn reconnect(args: &ImproveArgs, mut mesh: tetbound::Mesh, mut topo: tetbound::m
         }
         topo = flipped.topology();
         mesh = flipped;
+        made = Some(f);
     }
     if args.split_boundary_tets {
         let (split, s) = tetbound::split::split_boundary_tets(&mesh, &topo);
@@ -187,7 +233,7 @@ fn reconnect(args: &ImproveArgs, mut mesh: tetbound::Mesh, mut topo: tetbound::m
         topo = split.topology();
         mesh = split;
     }
-    (mesh, topo)
+    (mesh, topo, made)
 }
 
 /// One progress line per iteration on stderr (the fast method runs hundreds of cheap
@@ -250,7 +296,7 @@ fn conclude(args: &ImproveArgs, run: &improve::Improvement) -> Result<()> {
     }
     // (a run refused up front, e.g. below a pinned floor, has other causes)
     let iterated = !run.outcome.history.is_empty();
-    let hint = if args.flip_valence3 || !iterated { None } else { flip_hint(&run.mesh, args.k) };
+    let hint = if args.flip_valence3 || args.fewest_flips || !iterated { None } else { flip_hint(&run.mesh, args.k) };
     Err(Error::NotReached(format!("{}; no output written to {}{}", why, args.output.display(), hint.unwrap_or_default())))
 }
 

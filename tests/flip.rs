@@ -173,3 +173,65 @@ fn flipped_and_improved_output_is_the_same_with_one_and_two_threads() {
     };
     assert!(run("1") == run("2"), "1 and 2 threads wrote different meshes");
 }
+
+#[test]
+fn undoing_the_flips_of_a_bipyramid_gives_back_its_three_tets_in_their_order() {
+    // the three old tets have K < 5 where they are, so the undo needs no projection
+    let m = bipyramid(0.0);
+    let (out, f) = flip_valence3_edges(&m);
+    assert_eq!(f.made.len(), 1);
+    let settings = tetbound::projection::Settings { k: 5.0, ..Default::default() };
+    let fast = tetbound::projection::fast::FastSettings::default();
+    let u = tetbound::unflip::undo_flips(&m, (&out.tets, &out.regions), &f.made, &out.vertices, &[false; 5], &settings, &fast, |_| {});
+    assert_eq!((u.undone, u.kept.len()), (1, 0));
+    assert_eq!(u.tets, m.tets);
+    assert_eq!(u.vertices, m.vertices, "a free undo moves no vertex");
+}
+
+/// `tetbound improve PREFIX -K 5 --method fast --fewest-flips` with `threads`; the output
+/// mesh read back, and stderr.
+fn fewest_flips(prefix: &std::path::Path, threads: &str) -> (Mesh, String, Vec<u8>) {
+    let out = prefix.with_file_name(format!("fewest-{}.node", threads));
+    let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+        .args(["--threads", threads, "improve"])
+        .arg(prefix)
+        .args(["-K", "5", "--method", "fast", "--fewest-flips", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr).to_string();
+    assert!(run.status.success(), "tetbound improve --fewest-flips failed: {}", stderr);
+    let bytes = [std::fs::read(&out).unwrap(), std::fs::read(out.with_extension("ele")).unwrap()].concat();
+    (io::read(&out, None).unwrap().mesh, stderr, bytes)
+}
+
+#[test]
+fn fewest_flips_gives_tetgen_hand_back_its_own_connectivity_certified_and_thread_independent() {
+    let prefix = common::tetgen_mesh("hand", "pq1.2Y", "fewest_flips_hand");
+    let input = io::read(&prefix, None).unwrap().mesh;
+    assert!(flip_valence3_edges(&input).1.flips > 100, "the test needs a mesh with many flips to undo");
+    let (m, stderr, bytes) = fewest_flips(&prefix, "2");
+    assert_eq!(m.tets, input.tets, "every tet the input's, in the input's order: {}", stderr);
+    assert_eq!(m.regions, input.regions);
+    let (k, inverted) = common::independent_k(&m);
+    assert!(k <= 5.0 && inverted == 0, "K {} with {} inverted", k, inverted);
+    assert!(bytes == fewest_flips(&prefix, "1").2, "1 and 2 threads wrote different meshes");
+}
+
+#[test]
+fn fewest_flips_certifies_tetgen_fandisk_pq12y_changing_only_a_few_edges() {
+    // keeping its connectivity this mesh stalls over K = 5 (benchmarks/results/flip.md);
+    // --flip-valence3 makes some 2500 flips
+    let prefix = common::tetgen_mesh("fandisk", "pq1.2Y", "fewest_flips_fandisk");
+    let input = io::read(&prefix, None).unwrap().mesh;
+    let (m, stderr, _) = fewest_flips(&prefix, "2");
+    let (k, inverted) = common::independent_k(&m);
+    assert!(k <= 5.0 && inverted == 0, "K {} with {} inverted", k, inverted);
+    let before: HashSet<[u32; 4]> = input.tets.iter().map(|&t| sorted(t)).collect();
+    let after: HashSet<[u32; 4]> = m.tets.iter().map(|&t| sorted(t)).collect();
+    let (gone, new) = (before.difference(&after).count(), after.difference(&before).count());
+    // each kept flip replaces three input tets by two
+    assert!(gone <= 15 && gone == 3 * (gone / 3) && new == 2 * gone / 3, "{} input tets gone, {} new: {}", gone, new, stderr);
+    assert_eq!(m.tets.len(), input.tets.len() - gone / 3);
+    assert!(m.tets[..input.tets.len() - gone].iter().zip(input.tets.iter().filter(|t| after.contains(&sorted(**t)))).all(|(a, b)| a == b), "the input's tets keep their order");
+}

@@ -1,0 +1,205 @@
+//! Undoing 3-2 flips (`tetbound improve --fewest-flips`): a homotopy in connectivity
+//! from the flipped mesh back to the input's.
+//!
+//! On TetGen meshes a free-boundary run can stall above the bound while the same
+//! vertices with the valence-3 edges flipped away reach it (`flip`). Starting from that
+//! certified flipped map, the flips are undone a batch at a time: an undo whose three
+//! restored tets are already within the bound at the current positions costs nothing;
+//! a batch of the others (lowest restored K first) is accepted only when the fast
+//! method, started from the current certified map, certifies the mesh with those tets
+//! back. A rejected batch is halved; a single flip that cannot be undone is kept. Every
+//! accepted state is certified, so the result is too, and it differs from the input's
+//! connectivity only around the kept flips (none when every flip came undone).
+//!
+//! Measured on TetGen fandisk -pq1.2Y (49K tets; a free boundary stalls near K = 6
+//! keeping the connectivity): 2558 flips certify at K = 5, and all but one of them can be
+//! undone again with the map staying certified (scratch experiment, same rule).
+
+use std::collections::HashSet;
+use std::time::Instant;
+
+use crate::flip::Flip;
+use crate::mesh::{Mesh, Point};
+use crate::predicates::orient3d;
+use crate::projection::{self, fast::FastSettings, reference::Reference, Ending, Iteration, Problem, Settings};
+use crate::quality::{aspect_ratio_distortion, regular_edges_inverse};
+
+/// Most flips with restored K over the bound tried in one round.
+pub const BATCH: usize = 200;
+
+/// Fast-method iterations allowed per round: accepted rounds took 7 to 50 on fandisk
+/// and femur, while a batch that cannot be undone would use all of them.
+pub const ROUND_ITERATIONS: usize = 300;
+
+/// One round of undoing: what was tried and whether it stayed certified.
+#[derive(Clone, Debug)]
+pub struct Round {
+    /// 1-based round number.
+    pub n: usize,
+    /// Undos whose restored tets were already within the bound (no projection needed).
+    pub free: usize,
+    /// Undos tried with a projection (restored tets over the bound or inverted).
+    pub tried: usize,
+    /// Whether the tried undos were kept (the projection certified the mesh).
+    pub accepted: bool,
+    /// Flips not undone yet after this round.
+    pub left: usize,
+    /// Fast-method iterations of this round.
+    pub iterations: usize,
+    pub seconds: f64,
+}
+
+/// The result of `undo_flips`: a certified map on the input's connectivity except around
+/// the kept flips.
+pub struct Unflipped {
+    pub tets: Vec<[u32; 4]>,
+    pub regions: Vec<i32>,
+    pub vertices: Vec<Point>,
+    /// Flips undone, and the flips kept (each leaves two tets where the input had three).
+    pub undone: usize,
+    pub kept: Vec<Flip>,
+    /// Every fast-method iteration run, accepted or not.
+    pub history: Vec<Iteration>,
+    pub rounds: Vec<Round>,
+}
+
+/// Undoes the `made` flips of a certified map (`tets`, `regions`, `vertices`) of the
+/// flipped `input`, keeping it certified at `settings.k`, as far as it can (see the
+/// module doc). Tets that are the input's come first, in the input's order.
+pub fn undo_flips(
+    input: &Mesh,
+    flipped: (&[[u32; 4]], &[i32]),
+    made: &[Flip],
+    vertices: &[Point],
+    pinned: &[bool],
+    settings: &Settings,
+    fast: &FastSettings,
+    mut progress: impl FnMut(&Round),
+) -> Unflipped {
+    let round_fast = FastSettings { max_iterations: fast.max_iterations.min(ROUND_ITERATIONS), ..*fast };
+    let mut state = State { tets: flipped.0.to_vec(), regions: flipped.1.to_vec(), vertices: vertices.to_vec() };
+    let (mut undone, mut hard) = (vec![false; made.len()], vec![false; made.len()]);
+    let (mut history, mut rounds, mut batch) = (Vec::new(), Vec::new(), BATCH);
+    loop {
+        let start = Instant::now();
+        let ready = ready_flips(made, &undone, &hard, &state.tets);
+        let (free, costly) = split_by_restored_k(made, &ready, &state.vertices, settings.k, batch);
+        if free.is_empty() && costly.is_empty() {
+            break;
+        }
+        state.apply(made, &free);
+        free.iter().for_each(|&i| undone[i] = true);
+        let mut round = Round { n: rounds.len() + 1, free: free.len(), tried: costly.len(), accepted: true, left: 0, iterations: 0, seconds: 0.0 };
+        if !costly.is_empty() {
+            let mut next = state.clone();
+            next.apply(made, &costly);
+            let o = next.project(input, pinned, settings, &round_fast);
+            round.iterations = o.history.len();
+            history.extend(o.history);
+            round.accepted = o.ending == Ending::Certified;
+            if round.accepted {
+                state = State { vertices: o.vertices, ..next };
+                costly.iter().for_each(|&i| undone[i] = true);
+                batch = (2 * batch).min(BATCH);
+            } else if costly.len() > 1 {
+                batch = costly.len() / 2;
+            } else {
+                hard[costly[0]] = true;
+            }
+        }
+        round.left = undone.iter().filter(|&&u| !u).count();
+        round.seconds = start.elapsed().as_secs_f64();
+        progress(&round);
+        rounds.push(round);
+    }
+    let (tets, regions) = input_order(input, state.tets, state.regions);
+    let kept = made.iter().zip(&undone).filter(|(_, &u)| !u).map(|(f, _)| *f).collect();
+    Unflipped { tets, regions, vertices: state.vertices, undone: undone.iter().filter(|&&u| u).count(), kept, history, rounds }
+}
+
+/// A connectivity and a map on it.
+#[derive(Clone)]
+struct State {
+    tets: Vec<[u32; 4]>,
+    regions: Vec<i32>,
+    vertices: Vec<Point>,
+}
+
+impl State {
+    /// Undoes the flips `which`: their two new tets are replaced by their three old ones.
+    fn apply(&mut self, made: &[Flip], which: &[usize]) {
+        let gone: HashSet<[u32; 4]> = which.iter().flat_map(|&i| made[i].new.map(sorted4)).collect();
+        let keep: Vec<usize> = (0..self.tets.len()).filter(|&j| !gone.contains(&sorted4(self.tets[j]))).collect();
+        let mut tets: Vec<[u32; 4]> = keep.iter().map(|&j| self.tets[j]).collect();
+        let mut regions: Vec<i32> = keep.iter().map(|&j| self.regions[j]).collect();
+        for &i in which {
+            tets.extend(made[i].old);
+            regions.extend([made[i].region; 3]);
+        }
+        self.tets = tets;
+        self.regions = regions;
+    }
+
+    /// The fast method on this connectivity, from this map, with reference tets of the
+    /// input's volumes (as `Reference::regular` gives for the input itself).
+    fn project(&self, input: &Mesh, pinned: &[bool], settings: &Settings, fast: &FastSettings) -> projection::Outcome {
+        let reference = reference(input, &self.tets, &self.regions);
+        let problem = Problem { tets: &self.tets, reference: &reference, pinned, slide: None };
+        projection::fast::project_fast(&problem, &self.vertices, settings, fast, |_| {})
+    }
+}
+
+/// Regular reference tets for `tets` over the input's vertex positions.
+pub fn reference(input: &Mesh, tets: &[[u32; 4]], regions: &[i32]) -> Reference {
+    Reference::regular(&Mesh { tets: tets.to_vec(), regions: regions.to_vec(), ..input.clone() })
+}
+
+/// The flips not undone and not given up whose two new tets are both present, in the
+/// order they were made, no two needing the same tet.
+fn ready_flips(made: &[Flip], undone: &[bool], hard: &[bool], tets: &[[u32; 4]]) -> Vec<usize> {
+    let present: HashSet<[u32; 4]> = tets.iter().map(|&t| sorted4(t)).collect();
+    let mut used: HashSet<[u32; 4]> = HashSet::new();
+    (0..made.len())
+        .filter(|&i| !undone[i] && !hard[i])
+        .filter(|&i| {
+            let new = made[i].new.map(sorted4);
+            let ok = new.iter().all(|t| present.contains(t) && !used.contains(t));
+            if ok {
+                used.extend(new);
+            }
+            ok
+        })
+        .collect()
+}
+
+/// Splits the ready flips into those whose restored tets are positive and within `k` at
+/// `vertices` (all of them) and at most `batch` of the others, lowest restored K first.
+fn split_by_restored_k(made: &[Flip], ready: &[usize], vertices: &[Point], k: f64, batch: usize) -> (Vec<usize>, Vec<usize>) {
+    let r = regular_edges_inverse();
+    let restored_k = |f: &Flip| {
+        let p = |t: &[u32; 4]| t.map(|v| vertices[v as usize]);
+        let positive = f.old.iter().all(|t| {
+            let q = p(t);
+            orient3d(q[0], q[1], q[2], q[3]) > 0.0
+        });
+        if positive { f.old.iter().map(|t| aspect_ratio_distortion(&p(t), &r)).fold(0.0, f64::max) } else { f64::INFINITY }
+    };
+    let mut scored: Vec<(f64, usize)> = ready.iter().map(|&i| (restored_k(&made[i]), i)).collect();
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let free = scored.iter().filter(|s| s.0 <= k).map(|s| s.1).collect();
+    let costly = scored.iter().filter(|s| !(s.0 <= k)).take(batch).map(|s| s.1).collect();
+    (free, costly)
+}
+
+/// The tets that are the input's first, in the input's order, then the others.
+fn input_order(input: &Mesh, tets: Vec<[u32; 4]>, regions: Vec<i32>) -> (Vec<[u32; 4]>, Vec<i32>) {
+    let index: std::collections::HashMap<[u32; 4], usize> = input.tets.iter().enumerate().map(|(j, &t)| (sorted4(t), j)).collect();
+    let mut order: Vec<(usize, usize)> = tets.iter().enumerate().map(|(j, &t)| (index.get(&sorted4(t)).copied().unwrap_or(usize::MAX), j)).collect();
+    order.sort_unstable();
+    (order.iter().map(|&(_, j)| tets[j]).collect(), order.iter().map(|&(_, j)| regions[j]).collect())
+}
+
+fn sorted4(mut t: [u32; 4]) -> [u32; 4] {
+    t.sort_unstable();
+    t
+}
