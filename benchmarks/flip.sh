@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
-# 3-2 flips of interior valence-3 edges (tetbound improve --flip-valence3) on the TetGen
-# meshes that the fast method alone leaves over K = 5 (free boundary). Run from the
-# repository root:
+# 3-2 flips of interior valence-3 edges (tetbound improve --flip-valence3, and
+# --fewest-flips, which undoes all the flips it can once the flipped mesh is certified) on
+# the TetGen meshes that the fast method alone leaves over K = 5 (free boundary). Run from
+# the repository root:
 #
 #   bash benchmarks/flip.sh
 #
 # Each mesh is made here by Debian's tetgen from a libcgal-demo surface, then improved
-# to K = 5 twice: without flips (capped at NOFLIP_ITERATIONS fast iterations, since it
-# does not converge) and with --flip-valence3. Every row comes from tetbound's own
+# to K = 5 three times: without flips (capped at NOFLIP_ITERATIONS fast iterations, since
+# it does not converge), with --flip-valence3 and with --fewest-flips (not on the 1M mesh). Every row comes from tetbound's own
 # --report; wall time and peak RSS from GNU time. Results: benchmarks/results/flip.{csv,md}.
 #
 # Knobs (environment): K (5), TIMEOUT (900 s per run), NOFLIP_ITERATIONS (300),
@@ -31,7 +32,8 @@ mkdir -p "$W" "$R"
 BIN=$W/tetbound
 cp target/release/tetbound "$BIN"
 
-# id|surface|tetgen switches|run without flips (1) or not (0: too slow to be worth it)
+# id|surface|tetgen switches|run without flips and with --fewest-flips (1) or not (0: too
+# slow to be worth it)
 ALL=(
   "hand_pq12Y|hand|-pq1.2Y|1"
   "elephant_pq12Y|elephant|-pq1.2Y|1"
@@ -52,7 +54,7 @@ for c in "${ALL[@]}"; do
   t1=$(date +%s%N)
   gen=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", (b - a) / 1e9 }')
   variants=("flips|--flip-valence3")
-  [[ $noflip == 1 ]] && variants=("noflip|--max-iterations $NOFLIP_ITERATIONS" "${variants[@]}")
+  [[ $noflip == 1 ]] && variants=("noflip|--max-iterations $NOFLIP_ITERATIONS" "${variants[@]}" "fewest|--fewest-flips")
   for v in "${variants[@]}"; do
     IFS='|' read -r name extra <<< "$v"
     echo "[flip $(date +%H:%M:%S)] $id ($switches) $name" >&2
@@ -66,7 +68,9 @@ for c in "${ALL[@]}"; do
     set -e
     read -r wall rss < <(tail -n 1 "$W/$id.$name.time" 2>/dev/null || echo " ")
     flips=$(grep -o '^tetbound: [0-9]* 3-2 flips of the [0-9]*' "$W/$id.$name.err" | awk '{print $2 "/" $7}' || true)
-    printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$id" "tetgen $switches $surface.off" "$gen" "$name" "$rc" "$wall" "$rss" "${flips:-}" >> "$times"
+    kept=$(grep -o -E '^tetbound: (all [0-9]+ flips undone|[0-9]+ of [0-9]+ flips undone; [0-9]+ kept)' "$W/$id.$name.err" \
+      | awk '{print ($2 == "all") ? 0 : $NF}' || true)
+    printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$id" "tetgen $switches $surface.off" "$gen" "$name" "$rc" "$wall" "$rss" "${flips:-}" "${kept:-}" >> "$times"
   done
 done
 python3 benchmarks/flip_summary.py "$times" "$W" "$R/flip.csv" "$R/flip.md" "bash benchmarks/flip.sh (K=$K NOFLIP_ITERATIONS=$NOFLIP_ITERATIONS TIMEOUT=$TIMEOUT${CASES:+ CASES=\"$CASES\"})"

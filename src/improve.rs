@@ -195,7 +195,7 @@ pub fn restore_connectivity(run: &mut Improvement, input: &Mesh, topo: &Topology
     }
     let start = Instant::now();
     let pinned = boundary::pinned(input, topo, settings.boundary, None);
-    let u = unflip::undo_flips(input, (&run.mesh.tets, &run.mesh.regions), &flips.made, &run.mesh.vertices, &pinned, &settings.projection, &settings.fast, progress);
+    let u = unflip::undo_flips(input, &run.mesh, &flips.made, &pinned, &settings.projection, &settings.fast, progress);
     let reference = unflip::reference(input, &u.tets, &u.regions);
     let out = Mesh { vertices: u.vertices, tets: u.tets, regions: u.regions, ..input.clone() };
     let certified = projection::certificate::certify(&out.vertices, &out.tets, &reference, settings.projection.k).holds();

@@ -306,7 +306,7 @@ fn flip_hint(mesh: &tetbound::Mesh, k: f64) -> Option<String> {
     let (n, over) = tetbound::flip::over_bound_around_valence3(mesh, k);
     (n > 0).then(|| {
         format!(
-            "\ntetbound: {} of the {} tets still over the bound lie around interior edges shared by three tets; --flip-valence3 flips such edges away first (it changes the connectivity), which let TetGen meshes that stall here reach K = 5",
+            "\ntetbound: {} of the {} tets still over the bound lie around interior edges shared by three tets; --flip-valence3 flips such edges away first (it changes the connectivity), which let TetGen meshes that stall here reach K = 5, and --fewest-flips then undoes every flip it can (on TetGen meshes all but a few)",
             n, over
         )
     })

@@ -11,9 +11,9 @@
 //! accepted state is certified, so the result is too, and it differs from the input's
 //! connectivity only around the kept flips (none when every flip came undone).
 //!
-//! Measured on TetGen fandisk -pq1.2Y (49K tets; a free boundary stalls near K = 6
-//! keeping the connectivity): 2558 flips certify at K = 5, and all but one of them can be
-//! undone again with the map staying certified (scratch experiment, same rule).
+//! Measured on TetGen -pq1.2Y meshes, which a free boundary cannot bring to K = 5 keeping
+//! their connectivity: fandisk (49K tets) keeps 1 of its 2559 flips, femur (52K) 3 of
+//! 3342; the TetGen hand gets all 555 undone (benchmarks/results/flip.md).
 
 use std::collections::HashSet;
 use std::time::Instant;
@@ -27,9 +27,11 @@ use crate::quality::{aspect_ratio_distortion, regular_edges_inverse};
 /// Most flips with restored K over the bound tried in one round.
 pub const BATCH: usize = 200;
 
-/// Fast-method iterations allowed per round: accepted rounds took 7 to 50 on fandisk
-/// and femur, while a batch that cannot be undone would use all of them.
-pub const ROUND_ITERATIONS: usize = 300;
+/// Fast-method iterations allowed per round. Accepted rounds mostly end by iteration 49
+/// or 99 (the fast method's cluster finishes), while a batch that cannot be undone uses
+/// them all. With 300 / 150 / 100, fandisk -pq1.2Y took 20.3 / 12.6 / 10.4 s and femur
+/// -pq1.2Y 239 / 160 / 143 s, keeping the same 1 and 3 flips.
+pub const ROUND_ITERATIONS: usize = 100;
 
 /// One round of undoing: what was tried and whether it stayed certified.
 #[derive(Clone, Debug)]
@@ -63,32 +65,31 @@ pub struct Unflipped {
     pub rounds: Vec<Round>,
 }
 
-/// Undoes the `made` flips of a certified map (`tets`, `regions`, `vertices`) of the
-/// flipped `input`, keeping it certified at `settings.k`, as far as it can (see the
+/// Undoes the `made` flips that turned `input` into `flipped` (whose vertices are a
+/// certified map at `settings.k`), keeping the map certified, as far as it can (see the
 /// module doc). Tets that are the input's come first, in the input's order.
-pub fn undo_flips(
-    input: &Mesh,
-    flipped: (&[[u32; 4]], &[i32]),
-    made: &[Flip],
-    vertices: &[Point],
-    pinned: &[bool],
-    settings: &Settings,
-    fast: &FastSettings,
-    mut progress: impl FnMut(&Round),
-) -> Unflipped {
+pub fn undo_flips(input: &Mesh, flipped: &Mesh, made: &[Flip], pinned: &[bool], settings: &Settings, fast: &FastSettings, mut progress: impl FnMut(&Round)) -> Unflipped {
     let round_fast = FastSettings { max_iterations: fast.max_iterations.min(ROUND_ITERATIONS), ..*fast };
-    let mut state = State { tets: flipped.0.to_vec(), regions: flipped.1.to_vec(), vertices: vertices.to_vec() };
-    let (mut undone, mut hard) = (vec![false; made.len()], vec![false; made.len()]);
-    let (mut history, mut rounds, mut batch) = (Vec::new(), Vec::new(), BATCH);
+    let mut state = State { tets: flipped.tets.clone(), regions: flipped.regions.clone(), vertices: flipped.vertices.clone() };
+    let (mut undone, mut aside) = (vec![false; made.len()], vec![false; made.len()]);
+    // whether a flip was undone since the flips set aside were last given another try
+    let (mut history, mut rounds, mut batch, mut moved) = (Vec::new(), Vec::new(), BATCH, false);
     loop {
         let start = Instant::now();
-        let ready = ready_flips(made, &undone, &hard, &state.tets);
+        let ready = ready_flips(made, &undone, &aside, &state.tets);
         let (free, costly) = split_by_restored_k(made, &ready, &state.vertices, settings.k, batch);
         if free.is_empty() && costly.is_empty() {
-            break;
+            if !moved || !aside.iter().any(|&a| a) {
+                break;
+            }
+            // the others are undone or wait on those set aside: try these again, one by one
+            (moved, batch) = (false, 1);
+            aside.iter_mut().for_each(|a| *a = false);
+            continue;
         }
         state.apply(made, &free);
         free.iter().for_each(|&i| undone[i] = true);
+        moved |= !free.is_empty();
         let mut round = Round { n: rounds.len() + 1, free: free.len(), tried: costly.len(), accepted: true, left: 0, iterations: 0, seconds: 0.0 };
         if !costly.is_empty() {
             let mut next = state.clone();
@@ -100,11 +101,16 @@ pub fn undo_flips(
             if round.accepted {
                 state = State { vertices: o.vertices, ..next };
                 costly.iter().for_each(|&i| undone[i] = true);
-                batch = (2 * batch).min(BATCH);
-            } else if costly.len() > 1 {
-                batch = costly.len() / 2;
+                (batch, moved) = ((2 * batch).min(BATCH), true);
             } else {
-                hard[costly[0]] = true;
+                let suspects = suspects(made, &costly, &next.tets, &o.best, settings.k);
+                if !suspects.is_empty() && suspects.len() < costly.len() {
+                    suspects.iter().for_each(|&i| aside[i] = true);
+                } else if costly.len() > 1 {
+                    batch = costly.len() / 2;
+                } else {
+                    aside[costly[0]] = true;
+                }
             }
         }
         round.left = undone.iter().filter(|&&u| !u).count();
@@ -115,6 +121,15 @@ pub fn undo_flips(
     let (tets, regions) = input_order(input, state.tets, state.regions);
     let kept = made.iter().zip(&undone).filter(|(_, &u)| !u).map(|(f, _)| *f).collect();
     Unflipped { tets, regions, vertices: state.vertices, undone: undone.iter().filter(|&&u| u).count(), kept, history, rounds }
+}
+
+/// The flips of a refused batch (`tried`) whose restored tets touch a tet that the best
+/// iterate of the round left over the bound or inverted: set aside, they let the rest of
+/// the batch be tried again at once instead of halving it.
+fn suspects(made: &[Flip], tried: &[usize], tets: &[[u32; 4]], vertices: &[Point], k: f64) -> Vec<usize> {
+    let r = regular_edges_inverse();
+    let bad: HashSet<u32> = tets.iter().filter(|t| !(tet_k(t, vertices, &r) <= k)).flatten().copied().collect();
+    tried.iter().copied().filter(|&i| made[i].old.iter().flatten().any(|v| bad.contains(v))).collect()
 }
 
 /// A connectivity and a map on it.
@@ -154,13 +169,13 @@ pub fn reference(input: &Mesh, tets: &[[u32; 4]], regions: &[i32]) -> Reference 
     Reference::regular(&Mesh { tets: tets.to_vec(), regions: regions.to_vec(), ..input.clone() })
 }
 
-/// The flips not undone and not given up whose two new tets are both present, in the
+/// The flips neither undone nor set aside whose two new tets are both present, in the
 /// order they were made, no two needing the same tet.
-fn ready_flips(made: &[Flip], undone: &[bool], hard: &[bool], tets: &[[u32; 4]]) -> Vec<usize> {
+fn ready_flips(made: &[Flip], undone: &[bool], aside: &[bool], tets: &[[u32; 4]]) -> Vec<usize> {
     let present: HashSet<[u32; 4]> = tets.iter().map(|&t| sorted4(t)).collect();
     let mut used: HashSet<[u32; 4]> = HashSet::new();
     (0..made.len())
-        .filter(|&i| !undone[i] && !hard[i])
+        .filter(|&i| !undone[i] && !aside[i])
         .filter(|&i| {
             let new = made[i].new.map(sorted4);
             let ok = new.iter().all(|t| present.contains(t) && !used.contains(t));
@@ -176,19 +191,22 @@ fn ready_flips(made: &[Flip], undone: &[bool], hard: &[bool], tets: &[[u32; 4]])
 /// `vertices` (all of them) and at most `batch` of the others, lowest restored K first.
 fn split_by_restored_k(made: &[Flip], ready: &[usize], vertices: &[Point], k: f64, batch: usize) -> (Vec<usize>, Vec<usize>) {
     let r = regular_edges_inverse();
-    let restored_k = |f: &Flip| {
-        let p = |t: &[u32; 4]| t.map(|v| vertices[v as usize]);
-        let positive = f.old.iter().all(|t| {
-            let q = p(t);
-            orient3d(q[0], q[1], q[2], q[3]) > 0.0
-        });
-        if positive { f.old.iter().map(|t| aspect_ratio_distortion(&p(t), &r)).fold(0.0, f64::max) } else { f64::INFINITY }
-    };
+    let restored_k = |f: &Flip| f.old.iter().map(|t| tet_k(t, vertices, &r)).fold(0.0, f64::max);
     let mut scored: Vec<(f64, usize)> = ready.iter().map(|&i| (restored_k(&made[i]), i)).collect();
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let free = scored.iter().filter(|s| s.0 <= k).map(|s| s.1).collect();
     let costly = scored.iter().filter(|s| !(s.0 <= k)).take(batch).map(|s| s.1).collect();
     (free, costly)
+}
+
+/// K of tet `t` at `vertices`, infinite unless it is positively oriented (exact).
+fn tet_k(t: &[u32; 4], vertices: &[Point], r: &nalgebra::Matrix3<f64>) -> f64 {
+    let p = t.map(|v| vertices[v as usize]);
+    if orient3d(p[0], p[1], p[2], p[3]) > 0.0 {
+        aspect_ratio_distortion(&p, r)
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// The tets that are the input's first, in the input's order, then the others.

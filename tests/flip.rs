@@ -182,7 +182,7 @@ fn undoing_the_flips_of_a_bipyramid_gives_back_its_three_tets_in_their_order() {
     assert_eq!(f.made.len(), 1);
     let settings = tetbound::projection::Settings { k: 5.0, ..Default::default() };
     let fast = tetbound::projection::fast::FastSettings::default();
-    let u = tetbound::unflip::undo_flips(&m, (&out.tets, &out.regions), &f.made, &out.vertices, &[false; 5], &settings, &fast, |_| {});
+    let u = tetbound::unflip::undo_flips(&m, &out, &f.made, &[false; 5], &settings, &fast, |_| {});
     assert_eq!((u.undone, u.kept.len()), (1, 0));
     assert_eq!(u.tets, m.tets);
     assert_eq!(u.vertices, m.vertices, "a free undo moves no vertex");
