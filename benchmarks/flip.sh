@@ -69,7 +69,7 @@ for c in "${ALL[@]}"; do
     read -r wall rss < <(tail -n 1 "$W/$id.$name.time" 2>/dev/null || echo " ")
     flips=$(grep -o '^tetbound: [0-9]* 3-2 flips of the [0-9]*' "$W/$id.$name.err" | awk '{print $2 "/" $7}' || true)
     kept=$(grep -o -E '^tetbound: (all [0-9]+ flips undone|[0-9]+ of [0-9]+ flips undone; [0-9]+ kept)' "$W/$id.$name.err" \
-      | awk '{print ($2 == "all") ? 0 : $NF}' || true)
+      | awk '{print ($2 == "all") ? 0 : $(NF - 1)}' || true)
     printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$id" "tetgen $switches $surface.off" "$gen" "$name" "$rc" "$wall" "$rss" "${flips:-}" "${kept:-}" >> "$times"
   done
 done

@@ -143,8 +143,8 @@ pub struct ImproveArgs {
     /// re-certifies each batch from the current map; a batch that fails is halved, a
     /// single flip that fails is kept). The output is certified and differs from the
     /// input's connectivity only around the kept flips; when none is kept it has the
-    /// input's tets in the input's order. Slower than --flip-valence3 (tens of seconds at
-    /// 50K tets). Free or pinned boundary.
+    /// input's tets in the input's order. Slower than --flip-valence3: 10 s to a few
+    /// minutes on 50K-tet TetGen meshes. Free or pinned boundary.
     #[arg(long, conflicts_with = "split_boundary_tets")]
     pub fewest_flips: bool,
     /// Count a run as failed (exit code 3, no output) when every tet is within the bound

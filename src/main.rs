@@ -102,6 +102,9 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&Some(args.output.clone()), &args.best])?;
     refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&args.report, &args.log])?;
     let settings = improve_settings(args)?;
+    if args.fewest_flips && settings.boundary == BoundaryMode::Slide {
+        return Err(Error::Usage("--fewest-flips works with a free or pinned boundary, not --boundary slide".into()));
+    }
     let (mesh, topo) = load(&args.input, args.from)?;
     // the input's quality, reported as "before" even when flips or splits change the mesh
     let input_quality = (args.flip_valence3 || args.fewest_flips || args.split_boundary_tets).then(|| quality::summarize(&quality::mesh_quality(&mesh)));
@@ -195,11 +198,12 @@ fn restore(args: &ImproveArgs, run: &mut improve::Improvement, input: &tetbound:
         (false, _) => eprintln!("tetbound: the map with {} flips undone failed its final check; the flipped mesh is kept", r.undone),
         (true, 0) => eprintln!("tetbound: all {} flips undone: the output has the input's connectivity", r.undone),
         (true, n) => eprintln!(
-            "tetbound: {} of {} flips undone; {} kept: the output differs from the input's connectivity around {} interior edges ({} tets instead of {})",
+            "tetbound: {} of {} flips undone; {} kept: the output's connectivity differs from the input's only around {} interior edge{} ({} tets instead of {})",
             r.undone,
             r.undone + n,
             n,
             n,
+            if n == 1 { "" } else { "s" },
             run.mesh.tets.len(),
             input.tets.len()
         ),

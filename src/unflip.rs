@@ -7,13 +7,17 @@
 //! restored tets are already within the bound at the current positions costs nothing;
 //! a batch of the others (lowest restored K first) is accepted only when the fast
 //! method, started from the current certified map, certifies the mesh with those tets
-//! back. A rejected batch is halved; a single flip that cannot be undone is kept. Every
-//! accepted state is certified, so the result is too, and it differs from the input's
-//! connectivity only around the kept flips (none when every flip came undone).
+//! back. When a batch is refused, its flips next to the tets left over the bound are set
+//! aside and the rest is tried again (or, when that does not split it, the batch is
+//! halved). The flips set aside are tried again, one at a time, whenever nothing else is
+//! left and some flip was undone since their last try; those still refused are kept.
+//! Every accepted state is certified, so the result is too, and it differs from the
+//! input's connectivity only around the kept flips (none when every flip came undone).
 //!
-//! Measured on TetGen -pq1.2Y meshes, which a free boundary cannot bring to K = 5 keeping
-//! their connectivity: fandisk (49K tets) keeps 1 of its 2559 flips, femur (52K) 3 of
-//! 3342; the TetGen hand gets all 555 undone (benchmarks/results/flip.md).
+//! Measured on TetGen meshes that a free boundary cannot bring to K = 5 keeping their
+//! connectivity: fandisk -pq1.2Y (49K tets) keeps 1 of its 2559 flips, femur -pq1.2Y
+//! (52K) 3 of 3342, elephant -pq1.4a8e-6 (96K) 2 of 5741; the TetGen -pq1.2Y hand and
+//! elephant get all their flips undone (benchmarks/results/flip.md).
 
 use std::collections::HashSet;
 use std::time::Instant;
@@ -69,63 +73,118 @@ pub struct Unflipped {
 /// certified map at `settings.k`), keeping the map certified, as far as it can (see the
 /// module doc). Tets that are the input's come first, in the input's order.
 pub fn undo_flips(input: &Mesh, flipped: &Mesh, made: &[Flip], pinned: &[bool], settings: &Settings, fast: &FastSettings, mut progress: impl FnMut(&Round)) -> Unflipped {
-    let round_fast = FastSettings { max_iterations: fast.max_iterations.min(ROUND_ITERATIONS), ..*fast };
+    let fast = FastSettings { max_iterations: fast.max_iterations.min(ROUND_ITERATIONS), ..*fast };
+    let job = Job { input, made, pinned, settings, fast };
     let mut state = State { tets: flipped.tets.clone(), regions: flipped.regions.clone(), vertices: flipped.vertices.clone() };
-    let (mut undone, mut aside) = (vec![false; made.len()], vec![false; made.len()]);
-    // whether a flip was undone since the flips set aside were last given another try
-    let (mut history, mut rounds, mut batch, mut moved) = (Vec::new(), Vec::new(), BATCH, false);
+    let mut queue = Queue::new(made.len());
+    let (mut history, mut rounds) = (Vec::new(), Vec::new());
     loop {
         let start = Instant::now();
-        let ready = ready_flips(made, &undone, &aside, &state.tets);
-        let (free, costly) = split_by_restored_k(made, &ready, &state.vertices, settings.k, batch);
+        let ready = ready_flips(made, &queue, &state.tets);
+        let (free, costly) = split_by_restored_k(made, &ready, &state.vertices, settings.k, queue.batch);
         if free.is_empty() && costly.is_empty() {
-            if !moved || !aside.iter().any(|&a| a) {
-                break;
+            if queue.retry_aside() {
+                continue;
             }
-            // the others are undone or wait on those set aside: try these again, one by one
-            (moved, batch) = (false, 1);
-            aside.iter_mut().for_each(|a| *a = false);
-            continue;
+            break;
         }
         state.apply(made, &free);
-        free.iter().for_each(|&i| undone[i] = true);
-        moved |= !free.is_empty();
-        let mut round = Round { n: rounds.len() + 1, free: free.len(), tried: costly.len(), accepted: true, left: 0, iterations: 0, seconds: 0.0 };
-        if !costly.is_empty() {
-            let mut next = state.clone();
-            next.apply(made, &costly);
-            let o = next.project(input, pinned, settings, &round_fast);
-            round.iterations = o.history.len();
-            history.extend(o.history);
-            round.accepted = o.ending == Ending::Certified;
-            if round.accepted {
-                state = State { vertices: o.vertices, ..next };
-                costly.iter().for_each(|&i| undone[i] = true);
-                (batch, moved) = ((2 * batch).min(BATCH), true);
-            } else {
-                let suspects = suspects(made, &costly, &next.tets, &o.best, settings.k);
-                if !suspects.is_empty() && suspects.len() < costly.len() {
-                    suspects.iter().for_each(|&i| aside[i] = true);
-                } else if costly.len() > 1 {
-                    batch = costly.len() / 2;
-                } else {
-                    aside[costly[0]] = true;
-                }
-            }
-        }
-        round.left = undone.iter().filter(|&&u| !u).count();
-        round.seconds = start.elapsed().as_secs_f64();
+        queue.undo(&free);
+        let (accepted, iterations) = if costly.is_empty() { (true, 0) } else { job.try_batch(&mut state, &mut queue, &costly, &mut history) };
+        let round = Round { n: rounds.len() + 1, free: free.len(), tried: costly.len(), accepted, left: queue.left(), iterations, seconds: start.elapsed().as_secs_f64() };
         progress(&round);
         rounds.push(round);
     }
     let (tets, regions) = input_order(input, state.tets, state.regions);
-    let kept = made.iter().zip(&undone).filter(|(_, &u)| !u).map(|(f, _)| *f).collect();
-    Unflipped { tets, regions, vertices: state.vertices, undone: undone.iter().filter(|&&u| u).count(), kept, history, rounds }
+    let kept: Vec<Flip> = made.iter().zip(&queue.undone).filter(|(_, &u)| !u).map(|(f, _)| *f).collect();
+    Unflipped { tets, regions, vertices: state.vertices, undone: made.len() - kept.len(), kept, history, rounds }
+}
+
+/// What every round needs: the input, the flips, and how to project.
+struct Job<'a> {
+    input: &'a Mesh,
+    made: &'a [Flip],
+    pinned: &'a [bool],
+    settings: &'a Settings,
+    fast: FastSettings,
+}
+
+impl Job<'_> {
+    /// Undoes the flips `costly` on a copy of `state` and projects; keeps the result if
+    /// it is certified. Returns whether it was, and the iterations run (added to `history`).
+    fn try_batch(&self, state: &mut State, queue: &mut Queue, costly: &[usize], history: &mut Vec<Iteration>) -> (bool, usize) {
+        let mut next = state.clone();
+        next.apply(self.made, costly);
+        let o = next.project(self.input, self.pinned, self.settings, &self.fast);
+        let iterations = o.history.len();
+        history.extend(o.history);
+        let accepted = o.ending == Ending::Certified;
+        if accepted {
+            *state = State { vertices: o.vertices, ..next };
+            queue.accepted(costly);
+        } else {
+            queue.refused(costly, suspects(self.made, costly, &next.tets, &o.best, self.settings.k));
+        }
+        (accepted, iterations)
+    }
+}
+
+/// Which flips are undone or set aside, and how many to try in the next round.
+struct Queue {
+    undone: Vec<bool>,
+    aside: Vec<bool>,
+    batch: usize,
+    /// Whether a flip was undone since the flips set aside were last given another try.
+    moved: bool,
+}
+
+impl Queue {
+    fn new(flips: usize) -> Queue {
+        Queue { undone: vec![false; flips], aside: vec![false; flips], batch: BATCH, moved: false }
+    }
+
+    fn undo(&mut self, which: &[usize]) {
+        which.iter().for_each(|&i| self.undone[i] = true);
+        self.moved |= !which.is_empty();
+    }
+
+    /// A certified batch: undone, and the next batch may be twice as large.
+    fn accepted(&mut self, which: &[usize]) {
+        self.undo(which);
+        self.batch = (2 * self.batch).min(BATCH);
+    }
+
+    /// A refused batch: its `suspects` are set aside when that splits it, else it is
+    /// halved; a single refused flip is set aside.
+    fn refused(&mut self, tried: &[usize], suspects: Vec<usize>) {
+        if !suspects.is_empty() && suspects.len() < tried.len() {
+            suspects.iter().for_each(|&i| self.aside[i] = true);
+        } else if tried.len() > 1 {
+            self.batch = tried.len() / 2;
+        } else {
+            self.aside[tried[0]] = true;
+        }
+    }
+
+    /// When nothing else is ready: gives the flips set aside another try, one at a time,
+    /// if some flip was undone since their last. False when there is nothing left to try.
+    fn retry_aside(&mut self) -> bool {
+        if !self.moved || !self.aside.iter().any(|&a| a) {
+            return false;
+        }
+        (self.moved, self.batch) = (false, 1);
+        self.aside.iter_mut().for_each(|a| *a = false);
+        true
+    }
+
+    fn left(&self) -> usize {
+        self.undone.iter().filter(|&&u| !u).count()
+    }
 }
 
 /// The flips of a refused batch (`tried`) whose restored tets touch a tet that the best
-/// iterate of the round left over the bound or inverted: set aside, they let the rest of
-/// the batch be tried again at once instead of halving it.
+/// iterate of the round left over the bound or inverted: setting them aside lets the rest
+/// of the batch be tried again at once instead of halving it.
 fn suspects(made: &[Flip], tried: &[usize], tets: &[[u32; 4]], vertices: &[Point], k: f64) -> Vec<usize> {
     let r = regular_edges_inverse();
     let bad: HashSet<u32> = tets.iter().filter(|t| !(tet_k(t, vertices, &r) <= k)).flatten().copied().collect();
@@ -171,11 +230,11 @@ pub fn reference(input: &Mesh, tets: &[[u32; 4]], regions: &[i32]) -> Reference 
 
 /// The flips neither undone nor set aside whose two new tets are both present, in the
 /// order they were made, no two needing the same tet.
-fn ready_flips(made: &[Flip], undone: &[bool], aside: &[bool], tets: &[[u32; 4]]) -> Vec<usize> {
+fn ready_flips(made: &[Flip], queue: &Queue, tets: &[[u32; 4]]) -> Vec<usize> {
     let present: HashSet<[u32; 4]> = tets.iter().map(|&t| sorted4(t)).collect();
     let mut used: HashSet<[u32; 4]> = HashSet::new();
     (0..made.len())
-        .filter(|&i| !undone[i] && !aside[i])
+        .filter(|&i| !queue.undone[i] && !queue.aside[i])
         .filter(|&i| {
             let new = made[i].new.map(sorted4);
             let ok = new.iter().all(|t| present.contains(t) && !used.contains(t));

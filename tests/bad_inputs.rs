@@ -120,3 +120,20 @@ fn refuses_to_overwrite_its_input() {
     assert_eq!(std::fs::read_to_string(&p).unwrap(), MEDIT, "input changed");
     let _ = Path::new(&p);
 }
+
+#[test]
+fn fewest_flips_with_a_sliding_boundary_is_a_usage_error_and_writes_nothing() {
+    let dir = common::scratch("bad_inputs_fewest_slide");
+    std::fs::write(dir.join("m.mesh"), MEDIT).unwrap();
+    let out = dir.join("out.vtk");
+    let r = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+        .arg("improve")
+        .arg(dir.join("m.mesh"))
+        .args(["--fewest-flips", "--boundary", "slide", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--fewest-flips"));
+    assert!(!out.exists());
+}
