@@ -81,8 +81,12 @@ def main():
             rc = "cannot-run"
     os.replace(logtmp, a.log)
     secs = time.monotonic() - t0
-    # only these two options change the connectivity (flips remove tets, splits add some)
+    # these two options change the connectivity (flips remove tets, splits add some);
+    # --fewest-flips keeps it only when tetbound says it undid every flip (tests/flip.rs
+    # checks that such an output has the input's tets, in order)
     changes = any(x in cmd for x in ("--flip-valence3", "--split-boundary-tets"))
+    if "--fewest-flips" in cmd:
+        changes = not any(" flips undone: the output has the input's connectivity" in l for l in open(a.log))
     row = {"case": a.case, "generator": a.generator, "generator_cmd": gen_cmd,
            "keeps_connectivity": "no" if changes else "yes", "exit_code": rc}
     # tool column: the flags only (drop the binary, subcommand, input and output)
