@@ -188,7 +188,8 @@ pub struct Restoration {
 /// `flip::flip_valence3_edges`), undoes as many of the flips as it can while staying
 /// certified (`unflip::undo_flips`, with the fast method whatever `settings.method` is),
 /// and makes the result the run's output. A sliding boundary is not supported (the run
-/// is left as it is). `topo` is the input's.
+/// is left as it is). `topo` is the input's. The rounds' iterations join the run's
+/// history whether or not their result is used.
 pub fn restore_connectivity(run: &mut Improvement, input: &Mesh, topo: &Topology, flips: &crate::flip::Flips, settings: &ImproveSettings, progress: impl FnMut(&Round)) -> Option<Restoration> {
     if !run.certified() || settings.boundary == BoundaryMode::Slide {
         return None;
@@ -198,25 +199,31 @@ pub fn restore_connectivity(run: &mut Improvement, input: &Mesh, topo: &Topology
     let u = unflip::undo_flips(input, &run.mesh, &flips.made, &pinned, &settings.projection, &settings.fast, progress);
     let reference = unflip::reference(input, &u.tets, &u.regions);
     let out = Mesh { vertices: u.vertices, tets: u.tets, regions: u.regions, ..input.clone() };
-    let certified = projection::certificate::certify(&out.vertices, &out.tets, &reference, settings.projection.k).holds();
+    let certificate = projection::certificate::certify(&out.vertices, &out.tets, &reference, settings.projection.k);
     let bijectivity = bijectivity::check(&out, &topo.boundary);
-    let used = certified && (bijectivity.bijective || !settings.require_bijective);
+    let used = certificate.holds() && (bijectivity.bijective || !settings.require_bijective);
     if used {
         let problem = Problem { tets: &out.tets, reference: &reference, pinned: &pinned, slide: None };
         run.outcome.dist_to_source = projection::map_dist(&problem, &input.vertices, &out.vertices);
-        run.outcome.vertices = out.vertices.clone();
-        run.outcome.best = out.vertices.clone();
-        run.outcome.best_certificate = projection::certificate::certify(&out.vertices, &out.tets, &reference, settings.projection.k);
-        run.boundary_displacement = max_displacement(input, &out, topo);
-        run.fidelity = fidelity::fidelity(&input.vertices, &out.vertices, &topo.boundary, input.bbox_diagonal());
-        run.volume_change = total_volume(&out) / total_volume(input) - 1.0;
-        run.after = quality::summarize(&quality::mesh_quality(&out));
-        run.bijectivity = bijectivity;
-        run.mesh = out;
+        run.outcome.best_certificate = certificate;
+        remeasure(run, input, topo, out, bijectivity);
     }
     run.outcome.history.extend(u.history);
     run.seconds += start.elapsed().as_secs_f64();
     Some(Restoration { undone: u.undone, kept: u.kept.len(), rounds: u.rounds, used })
+}
+
+/// Makes `out` (a certified map of `input`'s vertices) the output of `run`, with the
+/// measurements that depend on it.
+fn remeasure(run: &mut Improvement, input: &Mesh, topo: &Topology, out: Mesh, bijectivity: Bijectivity) {
+    run.outcome.vertices = out.vertices.clone();
+    run.outcome.best = out.vertices.clone();
+    run.boundary_displacement = max_displacement(input, &out, topo);
+    run.fidelity = fidelity::fidelity(&input.vertices, &out.vertices, &topo.boundary, input.bbox_diagonal());
+    run.volume_change = total_volume(&out) / total_volume(input) - 1.0;
+    run.after = quality::summarize(&quality::mesh_quality(&out));
+    run.bijectivity = bijectivity;
+    run.mesh = out;
 }
 
 /// Pulls a certified fast result back towards the input: one pull-back QP, then
