@@ -9,8 +9,8 @@
 //! method, started from the current certified map, certifies the mesh with those tets
 //! back. When a batch is refused, its flips next to the tets left over the bound are set
 //! aside and the rest is tried again (or, when that does not split it, the batch is
-//! halved). The flips set aside are tried again, one at a time, whenever nothing else is
-//! left and some flip was undone since their last try; those still refused are kept.
+//! halved). The flips set aside are tried again whenever nothing else is left and some
+//! flip was undone since their last try; a flip refused on its own twice is kept.
 //! Every accepted state is certified, so the result is too, and it differs from the
 //! input's connectivity only around the kept flips (none when every flip came undone).
 //!
@@ -30,6 +30,11 @@ use crate::quality::{aspect_ratio_distortion, regular_edges_inverse};
 
 /// Most flips with restored K over the bound tried in one round.
 pub const BATCH: usize = 200;
+
+/// How many times a flip may be refused on its own before it is kept: bounds the
+/// retries, which otherwise followed every accepted round (TetGen -p femur: 668 rounds,
+/// 198 flips left, retried one at a time).
+pub const MAX_ALONE: u32 = 2;
 
 /// Fast-method iterations allowed per round. Accepted rounds mostly end by iteration 49
 /// or 99 (the fast method's cluster finishes), while a batch that cannot be undone uses
@@ -133,6 +138,8 @@ impl Job<'_> {
 struct Queue {
     undone: Vec<bool>,
     aside: Vec<bool>,
+    /// How often each flip was refused on its own: at MAX_ALONE it is kept for good.
+    refused_alone: Vec<u32>,
     batch: usize,
     /// Whether a flip was undone since the flips set aside were last given another try.
     moved: bool,
@@ -140,7 +147,7 @@ struct Queue {
 
 impl Queue {
     fn new(flips: usize) -> Queue {
-        Queue { undone: vec![false; flips], aside: vec![false; flips], batch: BATCH, moved: false }
+        Queue { undone: vec![false; flips], aside: vec![false; flips], refused_alone: vec![0; flips], batch: BATCH, moved: false }
     }
 
     fn undo(&mut self, which: &[usize]) {
@@ -163,17 +170,20 @@ impl Queue {
             self.batch = tried.len() / 2;
         } else {
             self.aside[tried[0]] = true;
+            self.refused_alone[tried[0]] += 1;
         }
     }
 
-    /// When nothing else is ready: gives the flips set aside another try, one at a time,
-    /// if some flip was undone since their last. False when there is nothing left to try.
+    /// When nothing else is ready: gives the flips set aside (and refused on their own
+    /// fewer than MAX_ALONE times) another try, in full batches again, if some flip was
+    /// undone since their last. False when there is nothing left to try.
     fn retry_aside(&mut self) -> bool {
-        if !self.moved || !self.aside.iter().any(|&a| a) {
+        let retry: Vec<usize> = (0..self.aside.len()).filter(|&i| self.aside[i] && self.refused_alone[i] < MAX_ALONE).collect();
+        if !self.moved || retry.is_empty() {
             return false;
         }
-        (self.moved, self.batch) = (false, 1);
-        self.aside.iter_mut().for_each(|a| *a = false);
+        (self.moved, self.batch) = (false, BATCH);
+        retry.iter().for_each(|&i| self.aside[i] = false);
         true
     }
 
