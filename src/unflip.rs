@@ -39,7 +39,8 @@ pub const MAX_ALONE: u32 = 2;
 /// Fast-method iterations allowed per round. Accepted rounds mostly end by iteration 49
 /// or 99 (the fast method's cluster finishes), while a batch that cannot be undone uses
 /// them all. With 300 / 150 / 100, fandisk -pq1.2Y took 20.3 / 12.6 / 10.4 s and femur
-/// -pq1.2Y 239 / 160 / 143 s, keeping the same 1 and 3 flips.
+/// -pq1.2Y 239 / 160 / 143 s, keeping the same 1 and 3 flips (with one-at-a-time retries,
+/// before MAX_ALONE).
 pub const ROUND_ITERATIONS: usize = 100;
 
 /// One round of undoing: what was tried and whether it stayed certified.
