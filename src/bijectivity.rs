@@ -135,8 +135,8 @@ impl RTreeObject for TriangleBox {
 fn cross(ti: [u32; 3], tj: [u32; 3], p: &[Point; 3], q: &[Point; 3]) -> bool {
     let mut shared = [(0, 0); 3];
     let mut n = 0;
-    for a in 0..3 {
-        if let Some(b) = tj.iter().position(|&v| v == ti[a]) {
+    for (a, &v) in ti.iter().enumerate() {
+        if let Some(b) = tj.iter().position(|&w| w == v) {
             shared[n] = (a, b);
             n += 1;
         }

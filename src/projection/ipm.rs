@@ -122,9 +122,9 @@ impl Normal {
 /// A x.
 fn a_times(a: &CscMatrix<f64>, x: &[f64]) -> Vec<f64> {
     let mut y = vec![0.0; a.m];
-    for c in 0..a.n {
+    for (c, &xc) in x.iter().enumerate().take(a.n) {
         for k in a.colptr[c]..a.colptr[c + 1] {
-            y[a.rowval[k]] += a.nzval[k] * x[c];
+            y[a.rowval[k]] += a.nzval[k] * xc;
         }
     }
     y

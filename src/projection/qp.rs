@@ -21,6 +21,9 @@ use crate::slide::{Linearised, Slide};
 
 use crate::linalg::ssvd::Ssvd;
 
+/// (row, column, value) entries of a sparse matrix.
+pub type Triplets = Vec<(u32, u32, f64)>;
+
 /// Which inequalities of Algorithm 1 each tet contributes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 pub enum Constraints {
@@ -62,7 +65,7 @@ impl Unknowns {
 
 /// Triplets (row, col, value) summed into a CSC matrix of the given shape. Sorting by
 /// (col, row) and then summing in input order keeps the result independent of threads.
-pub fn csc_from_triplets(rows: usize, cols: usize, mut t: Vec<(u32, u32, f64)>) -> CscMatrix<f64> {
+pub fn csc_from_triplets(rows: usize, cols: usize, mut t: Triplets) -> CscMatrix<f64> {
     t.sort_by_key(|&(r, c, _)| (c, r));
     let mut colptr = vec![0usize; cols + 1];
     let mut rowval = Vec::with_capacity(t.len());
@@ -86,7 +89,7 @@ pub fn csc_from_triplets(rows: usize, cols: usize, mut t: Vec<(u32, u32, f64)>) 
 
 /// The upper triangle (row <= col) of L_ff = sum_j c_j G_j G_j^T over the unknowns of
 /// one coordinate, as triplets in tet order (duplicates are summed by the consumer).
-pub fn laplacian_upper(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], c: &[f64], u: &Unknowns) -> Vec<(u32, u32, f64)> {
+pub fn laplacian_upper(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], c: &[f64], u: &Unknowns) -> Triplets {
     tets.par_iter()
         .enumerate()
         .flat_map_iter(|(j, tet)| {
@@ -188,6 +191,7 @@ pub fn violated(w: &[[f64; 3]], tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], svd
 
 /// The constraint rows A d/s <= b, one block per tet in `active`. Returns A, b and, per
 /// row, the tet it belongs to.
+#[allow(clippy::too_many_arguments)] // the problem (four), the cone (three) and the rows wanted
 pub fn constraints(
     tets: &[[u32; 4]],
     grads: &[Matrix4x3<f64>],
@@ -200,7 +204,7 @@ pub fn constraints(
 ) -> (CscMatrix<f64>, Vec<f64>, Vec<u32>) {
     let n = u.count as u32;
     let per = pairs(which).len();
-    let rows: Vec<(Vec<(u32, u32, f64)>, f64)> = active
+    let rows: Vec<(Triplets, f64)> = active
         .par_iter()
         .enumerate()
         .flat_map_iter(|(r, &j)| {
@@ -211,8 +215,8 @@ pub fn constraints(
                 let mut t = Vec::with_capacity(12);
                 for (corner, &v) in tet.iter().enumerate() {
                     if let Some(i) = u.index[v as usize] {
-                        for c in 0..3 {
-                            t.push((row, i + c as u32 * n, s * coeff[corner][c]));
+                        for (c, &x) in coeff[corner].iter().enumerate() {
+                            t.push((row, i + c as u32 * n, s * x));
                         }
                     }
                 }
@@ -222,7 +226,7 @@ pub fn constraints(
         .collect();
     let b: Vec<f64> = rows.iter().map(|r| r.1).collect();
     let owner: Vec<u32> = active.iter().flat_map(|&j| std::iter::repeat_n(j, per)).collect();
-    let triplets: Vec<(u32, u32, f64)> = rows.into_iter().flat_map(|r| r.0).collect();
+    let triplets: Triplets = rows.into_iter().flat_map(|r| r.0).collect();
     (csc_from_triplets(b.len(), 3 * u.count, triplets), b, owner)
 }
 
@@ -280,6 +284,6 @@ pub fn with_slide_rows(a: CscMatrix<f64>, b: Vec<f64>, slide: &Slide, current: &
 }
 
 /// The entries of a CSC matrix as (row, col, value).
-fn csc_triplets(a: &CscMatrix<f64>) -> Vec<(u32, u32, f64)> {
+fn csc_triplets(a: &CscMatrix<f64>) -> Triplets {
     (0..a.n).flat_map(|c| (a.colptr[c]..a.colptr[c + 1]).map(move |k| (a.rowval[k] as u32, c as u32, a.nzval[k]))).collect()
 }
