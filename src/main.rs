@@ -180,9 +180,10 @@ fn restore(args: &ImproveArgs, run: &mut improve::Improvement, input: &tetbound:
     let line = |r: &tetbound::unflip::Round| {
         if !quiet {
             eprintln!(
-                "tetbound: undo round {}: {} free{}, {} flips left ({} iterations, {:.2} s)",
+                "tetbound: undo round {}: {} free, {} by local projection{}, {} flips left ({} iterations, {:.2} s)",
                 r.n,
                 r.free,
+                r.local,
                 if r.tried == 0 { String::new() } else { format!(", {} tried {}", r.tried, if r.accepted { "and kept certified" } else { "and refused" }) },
                 r.left,
                 r.iterations,

@@ -3,14 +3,21 @@
 //!
 //! On TetGen meshes a free-boundary run can stall above the bound while the same
 //! vertices with the valence-3 edges flipped away reach it (`flip`). Starting from that
-//! certified flipped map, the flips are undone a batch at a time: an undo whose three
-//! restored tets are already within the bound at the current positions costs nothing;
-//! a batch of the others (lowest restored K first) is accepted only when the fast
-//! method, started from the current certified map, certifies the mesh with those tets
-//! back. When a batch is refused, its flips next to the tets left over the bound are set
-//! aside and the rest is tried again (or, when that does not split it, the batch is
-//! halved). The flips set aside are tried again whenever nothing else is left and some
-//! flip was undone since their last try; a flip refused on its own twice is kept.
+//! certified flipped map, the flips are undone round by round:
+//! - an undo whose three restored tets are already within the bound at the current
+//!   positions costs nothing;
+//! - the others, lowest restored K first, are first tried locally: a set of them far
+//!   enough apart that each has its own neighbourhood (its five vertices and one ring),
+//!   undone at once, and Algorithm 1 run on each neighbourhood with the rest of the mesh
+//!   held; each flip whose neighbourhood is certified stays undone;
+//! - a batch of those the local projection did not certify is accepted only when the
+//!   fast method, started from the current certified map, certifies the whole mesh with
+//!   those tets back. When a batch is refused, its flips next to the tets left over the
+//!   bound are set aside and the rest is tried again (or, when that does not split it,
+//!   the batch is halved). The flips set aside are tried again whenever nothing else is
+//!   left and some flip was undone since their last try; a flip refused on its own twice
+//!   is kept.
+//!
 //! Every accepted state is certified, so the result is too, and it differs from the
 //! input's connectivity only around the kept flips (none when every flip came undone).
 //!
@@ -28,7 +35,7 @@ use crate::predicates::orient3d;
 use crate::projection::{self, fast::FastSettings, reference::Reference, Ending, Iteration, Problem, Settings};
 use crate::quality::{aspect_ratio_distortion, regular_edges_inverse};
 
-/// Most flips with restored K over the bound tried in one round.
+/// Most flips tried in one round with the fast method over the whole mesh.
 pub const BATCH: usize = 200;
 
 /// How many times a flip may be refused on its own before it is kept: bounds the
@@ -43,6 +50,10 @@ pub const MAX_ALONE: u32 = 2;
 /// before MAX_ALONE).
 pub const ROUND_ITERATIONS: usize = 100;
 
+/// Rings of neighbours around the restored tets over the bound that the local projection
+/// of an undo may move.
+pub const LOCAL_RINGS: usize = 1;
+
 /// One round of undoing: what was tried and whether it stayed certified.
 #[derive(Clone, Debug)]
 pub struct Round {
@@ -50,7 +61,11 @@ pub struct Round {
     pub n: usize,
     /// Undos whose restored tets were already within the bound (no projection needed).
     pub free: usize,
-    /// Undos tried with a projection (restored tets over the bound or inverted).
+    /// Undos whose restored tets were over the bound but Algorithm 1 on their
+    /// neighbourhood alone certified (the rest of the mesh held).
+    pub local: usize,
+    /// Undos tried with the fast method over the whole mesh (those the local finish did
+    /// not certify).
     pub tried: usize,
     /// Whether the tried undos were kept (the projection certified the mesh).
     pub accepted: bool,
@@ -87,7 +102,7 @@ pub fn undo_flips(input: &Mesh, flipped: &Mesh, made: &[Flip], pinned: &[bool], 
     loop {
         let start = Instant::now();
         let ready = ready_flips(made, &queue, &state.tets);
-        let (free, costly) = split_by_restored_k(made, &ready, &state.vertices, settings.k, queue.batch);
+        let (free, costly) = split_by_restored_k(made, &ready, &state.vertices, settings.k);
         if free.is_empty() && costly.is_empty() {
             if queue.retry_aside() {
                 continue;
@@ -96,8 +111,11 @@ pub fn undo_flips(input: &Mesh, flipped: &Mesh, made: &[Flip], pinned: &[bool], 
         }
         state.apply(made, &free);
         queue.undo(&free);
-        let (accepted, iterations) = if costly.is_empty() { (true, 0) } else { job.try_batch(&mut state, &mut queue, &costly, &mut history) };
-        let round = Round { n: rounds.len() + 1, free: free.len(), tried: costly.len(), accepted, left: queue.left(), iterations, seconds: start.elapsed().as_secs_f64() };
+        let apart = spread(made, &costly, &state.tets, state.vertices.len());
+        let (local, failed) = job.try_locally(&mut state, &mut queue, &apart);
+        let rest: Vec<usize> = failed.into_iter().take(queue.batch).collect();
+        let (accepted, iterations) = if rest.is_empty() { (true, 0) } else { job.try_batch(&mut state, &mut queue, &rest, &mut history) };
+        let round = Round { n: rounds.len() + 1, free: free.len(), local: local.len(), tried: rest.len(), accepted, left: queue.left(), iterations, seconds: start.elapsed().as_secs_f64() };
         progress(&round);
         rounds.push(round);
     }
@@ -116,6 +134,43 @@ struct Job<'a> {
 }
 
 impl Job<'_> {
+    /// Undoes those of the flips `costly` whose restored tets Algorithm 1 certifies on
+    /// their neighbourhood alone (`fast::finish_clusters`, everything else held), each
+    /// cluster kept or not on its own; the others stay flipped, their vertices unmoved.
+    /// The new state is certified as a whole before it is kept. Returns the flips undone
+    /// and those not.
+    fn try_locally(&self, state: &mut State, queue: &mut Queue, costly: &[usize]) -> (Vec<usize>, Vec<usize>) {
+        if costly.is_empty() {
+            return (Vec::new(), Vec::new());
+        }
+        let mut next = state.clone();
+        next.apply(self.made, costly);
+        let reference = reference(self.input, &next.tets, &next.regions);
+        let problem = Problem { tets: &next.tets, reference: &reference, pinned: self.pinned, slide: None };
+        // the state is certified, so only restored tets can be over the bound
+        let restored: HashSet<[u32; 4]> = costly.iter().flat_map(|&i| self.made[i].old.map(sorted4)).collect();
+        let r = regular_edges_inverse();
+        let stubborn: Vec<bool> = next.tets.iter().map(|t| restored.contains(&sorted4(*t)) && !(tet_k(t, &next.vertices, &r) <= self.settings.k)).collect();
+        let finished = projection::fast::finish_clusters(&problem, &next.vertices, &state.vertices, &stubborn, LOCAL_RINGS, self.settings);
+        let (undone, failed): (Vec<usize>, Vec<usize>) = costly.iter().partition(|&&i| certified_around(&self.made[i], &finished));
+        if undone.is_empty() {
+            return (undone, failed);
+        }
+        let mut vertices = state.vertices.clone();
+        for (v, p) in finished.moved.into_iter().flatten().flatten() {
+            vertices[v as usize] = p;
+        }
+        let mut kept = state.clone();
+        kept.apply(self.made, &undone);
+        kept.vertices = vertices;
+        if !kept.certified(self.input, self.settings.k) {
+            return (Vec::new(), costly.to_vec());
+        }
+        *state = kept;
+        queue.undo(&undone);
+        (undone, failed)
+    }
+
     /// Undoes the flips `costly` on a copy of `state` and projects; keeps the result if
     /// it is certified. Returns whether it was, and the iterations run (added to `history`).
     fn try_batch(&self, state: &mut State, queue: &mut Queue, costly: &[usize], history: &mut Vec<Iteration>) -> (bool, usize) {
@@ -202,6 +257,44 @@ fn suspects(made: &[Flip], tried: &[usize], tets: &[[u32; 4]], vertices: &[Point
     tried.iter().copied().filter(|&i| made[i].old.iter().flatten().any(|v| bad.contains(v))).collect()
 }
 
+/// The flips of `costly`, in order, whose neighbourhoods are apart from those of the flips
+/// picked before: no tet touches both the vertices that one flip's local projection may
+/// move (its five vertices and LOCAL_RINGS = 1 ring) and another's, so each gets a
+/// cluster of its own, small, and one that cannot be certified holds back no other.
+fn spread(made: &[Flip], costly: &[usize], tets: &[[u32; 4]], vertices: usize) -> Vec<usize> {
+    let mut at: Vec<Vec<u32>> = vec![Vec::new(); vertices];
+    for (j, t) in tets.iter().enumerate() {
+        t.iter().for_each(|&v| at[v as usize].push(j as u32));
+    }
+    let ring = |vs: &[u32]| -> Vec<u32> {
+        let mut out: Vec<u32> = vs.iter().flat_map(|&v| at[v as usize].iter().flat_map(|&j| tets[j as usize])).collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    };
+    let mut near = vec![false; vertices];
+    let mut picked = Vec::new();
+    for &i in costly {
+        let mut five: Vec<u32> = made[i].old.iter().flatten().copied().collect();
+        five.sort_unstable();
+        five.dedup();
+        let moving = ring(&five);
+        if moving.iter().any(|&v| near[v as usize]) {
+            continue;
+        }
+        ring(&moving).iter().for_each(|&v| near[v as usize] = true);
+        picked.push(i);
+    }
+    picked
+}
+
+/// Whether the clusters that the restored tets of `flip` move in were all certified (and
+/// some vertex of them moves).
+fn certified_around(flip: &Flip, finished: &projection::fast::Finished) -> bool {
+    let mut labels = flip.old.iter().flatten().filter_map(|&v| finished.label[v as usize]).peekable();
+    labels.peek().is_some() && labels.all(|c| finished.moved[c].is_some())
+}
+
 /// A connectivity and a map on it.
 #[derive(Clone)]
 struct State {
@@ -223,6 +316,11 @@ impl State {
         }
         self.tets = tets;
         self.regions = regions;
+    }
+
+    /// Whether every tet is positive and within `k` (the independent certificate).
+    fn certified(&self, input: &Mesh, k: f64) -> bool {
+        projection::certificate::certify(&self.vertices, &self.tets, &reference(input, &self.tets, &self.regions), k).holds()
     }
 
     /// The fast method on this connectivity, from this map, with reference tets of the
@@ -258,14 +356,14 @@ fn ready_flips(made: &[Flip], queue: &Queue, tets: &[[u32; 4]]) -> Vec<usize> {
 }
 
 /// Splits the ready flips into those whose restored tets are positive and within `k` at
-/// `vertices` (all of them) and at most `batch` of the others, lowest restored K first.
-fn split_by_restored_k(made: &[Flip], ready: &[usize], vertices: &[Point], k: f64, batch: usize) -> (Vec<usize>, Vec<usize>) {
+/// `vertices` and the others, lowest restored K first.
+fn split_by_restored_k(made: &[Flip], ready: &[usize], vertices: &[Point], k: f64) -> (Vec<usize>, Vec<usize>) {
     let r = regular_edges_inverse();
     let restored_k = |f: &Flip| f.old.iter().map(|t| tet_k(t, vertices, &r)).fold(0.0, f64::max);
     let mut scored: Vec<(f64, usize)> = ready.iter().map(|&i| (restored_k(&made[i]), i)).collect();
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let free = scored.iter().filter(|s| s.0 <= k).map(|s| s.1).collect();
-    let costly = scored.iter().filter(|s| !(s.0 <= k)).take(batch).map(|s| s.1).collect();
+    let costly = scored.iter().filter(|s| !(s.0 <= k)).map(|s| s.1).collect();
     (free, costly)
 }
 
@@ -290,4 +388,63 @@ fn input_order(input: &Mesh, tets: Vec<[u32; 4]>, regions: Vec<i32>) -> (Vec<[u3
 fn sorted4(mut t: [u32; 4]) -> [u32; 4] {
     t.sort_unstable();
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::spread;
+    use crate::flip::Flip;
+    use crate::linalg::test_util::Rng;
+
+    /// The tets of an n x n x n grid of cubes, six per cube (Kuhn), on (n+1)^3 vertices.
+    fn grid(n: u32) -> Vec<[u32; 4]> {
+        let id = |x: u32, y: u32, z: u32| x + (n + 1) * (y + (n + 1) * z);
+        let mut tets = vec![];
+        for (x, y, z) in (0..n).flat_map(|x| (0..n).flat_map(move |y| (0..n).map(move |z| (x, y, z)))) {
+            let c = |i: u32| id(x + (i & 1), y + ((i >> 1) & 1), z + ((i >> 2) & 1));
+            for p in [[1, 2, 4], [1, 4, 2], [2, 1, 4], [2, 4, 1], [4, 1, 2], [4, 2, 1]] {
+                let (a, b) = (p[0], p[0] | p[1]);
+                tets.push([c(0), c(a), c(b), c(7)]);
+            }
+        }
+        tets
+    }
+
+    #[test]
+    fn spread_flips_have_apart_neighbourhoods_and_every_other_flip_meets_one() {
+        let tets = grid(8);
+        let vertices = 9 * 9 * 9;
+        let mut rng = Rng::new(5);
+        // flips over random triples of tets: spread only looks at their vertices
+        let made: Vec<Flip> = (0..300)
+            .map(|_| {
+                let mut pick = || tets[(rng.next_u64() % tets.len() as u64) as usize];
+                let t0 = pick();
+                Flip { old: [t0, t0, t0], new: [t0, t0], region: 0 }
+            })
+            .collect();
+        let costly: Vec<usize> = (0..made.len()).collect();
+        let picked = spread(&made, &costly, &tets, vertices);
+        // brute force: the vertices a flip's local projection may move are those sharing
+        // a tet with its vertices
+        let moving = |i: usize| -> Vec<bool> {
+            let own: Vec<u32> = made[i].old.iter().flatten().copied().collect();
+            let mut m = vec![false; vertices];
+            for t in tets.iter().filter(|t| t.iter().any(|v| own.contains(v))) {
+                t.iter().for_each(|&v| m[v as usize] = true);
+            }
+            m
+        };
+        let touches_both = |a: &[bool], b: &[bool]| tets.iter().any(|t| t.iter().any(|&v| a[v as usize]) && t.iter().any(|&v| b[v as usize]));
+        assert!(picked.len() > 1 && picked.len() < made.len(), "{} picked", picked.len());
+        for (x, &i) in picked.iter().enumerate() {
+            for &j in &picked[x + 1..] {
+                assert!(!touches_both(&moving(i), &moving(j)), "flips {} and {} share a tet", i, j);
+            }
+        }
+        // greedy in order: a flip left out meets an earlier picked one
+        for i in (0..made.len()).filter(|i| !picked.contains(i)) {
+            assert!(picked.iter().filter(|&&j| j < i).any(|&j| touches_both(&moving(i), &moving(j))), "flip {} left out for nothing", i);
+        }
+    }
 }

@@ -55,8 +55,14 @@ fn volume(m: &Mesh) -> f64 {
 /// Three tets around the edge ab, a = (0,0,1), b = (0,0,-1), whose link triangle cde in
 /// z = 0 has `offset` added to its x coordinates.
 fn bipyramid(offset: f64) -> Mesh {
+    tall_bipyramid(offset, 1.0)
+}
+
+/// `bipyramid` with its apexes at height +-`h`: the three tets around the axis have K
+/// 2 sqrt(2) h (8.49 at h = 3) and the two of the flipped mesh 1.41 for h <= 2, 2.12 at 3.
+fn tall_bipyramid(offset: f64, h: f64) -> Mesh {
     let s3 = 3f64.sqrt() / 2.0;
-    let vertices = vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [1.0 + offset, 0.0, 0.0], [-0.5 + offset, s3, 0.0], [-0.5 + offset, -s3, 0.0]];
+    let vertices = vec![[0.0, 0.0, h], [0.0, 0.0, -h], [1.0 + offset, 0.0, 0.0], [-0.5 + offset, s3, 0.0], [-0.5 + offset, -s3, 0.0]];
     let mut tets = vec![[0, 1, 2, 3], [0, 1, 3, 4], [0, 1, 4, 2]];
     for t in tets.iter_mut() {
         let p = t.map(|v| vertices[v as usize]);
@@ -186,6 +192,26 @@ fn undoing_the_flips_of_a_bipyramid_gives_back_its_three_tets_in_their_order() {
     assert_eq!((u.undone, u.kept.len()), (1, 0));
     assert_eq!(u.tets, m.tets);
     assert_eq!(u.vertices, m.vertices, "a free undo moves no vertex");
+}
+
+#[test]
+fn an_undo_over_the_bound_is_certified_by_moving_the_vertices_around_it() {
+    // the flipped tall bipyramid is within K = 5 as it is; its three old tets are not
+    // (K 8.49) until Algorithm 1 on their neighbourhood moves the vertices
+    let m = tall_bipyramid(0.0, 3.0);
+    let (out, f) = flip_valence3_edges(&m);
+    assert_eq!(f.made.len(), 1);
+    assert!(common::independent_k(&out).0 <= 5.0);
+    assert!(common::independent_k(&m).0 > 8.0);
+    let settings = tetbound::projection::Settings { k: 5.0, ..Default::default() };
+    let fast = tetbound::projection::fast::FastSettings::default();
+    let u = tetbound::unflip::undo_flips(&m, &out, &f.made, &[false; 5], &settings, &fast, |_| {});
+    assert_eq!((u.undone, u.kept.len()), (1, 0));
+    assert_eq!((u.rounds[0].free, u.rounds[0].local, u.rounds[0].tried), (0, 1, 0));
+    assert_eq!(u.tets, m.tets);
+    let undone = Mesh { vertices: u.vertices, ..m.clone() };
+    let (k, inverted) = common::independent_k(&undone);
+    assert!(k <= 5.0 && inverted == 0, "K {} inverted {}", k, inverted);
 }
 
 /// `tetbound improve PREFIX -K 5 --method fast --fewest-flips` with `threads`; the output

@@ -434,12 +434,37 @@ fn finish_limit(tets: usize) -> usize {
 
 /// Algorithm 1 on the neighbourhood of the `stubborn` tets (`moving_vertices`; everything
 /// else held fixed), from the map `w`, one run per cluster of that neighbourhood. The QPs
-/// are small, and they converge where alternating projection creeps. Clusters share no
-/// tet, so each runs on its own (in parallel, and a cluster that converges early stops
-/// early) and their maps combine. Returns the new map when every cluster is certified and
-/// then the whole map is (the certificate covers every tet).
+/// are small, and they converge where alternating projection creeps. Returns the new map
+/// when every cluster is certified and then the whole map is (the certificate covers
+/// every tet).
 fn finish_locally(problem: &Problem, w: &[Point], source: &[Point], stubborn: &[bool], settings: &Settings) -> Option<Vec<Point>> {
-    let (label, count) = clusters(problem.tets, &moving_vertices(problem, stubborn));
+    let mut out = w.to_vec();
+    for part in finish_clusters(problem, w, source, stubborn, FINISH_RINGS, settings).moved {
+        for (v, p) in part? {
+            out[v as usize] = p;
+        }
+    }
+    let snapped = snap(problem, &out);
+    certify(&snapped, problem.tets, problem.reference, settings.k).holds().then_some(snapped)
+}
+
+/// The local finish cluster by cluster: what `finish_clusters` returns.
+pub struct Finished {
+    /// Per vertex, the cluster it moves in (None: held fixed).
+    pub label: Vec<Option<usize>>,
+    /// Per cluster, the new positions of its moving vertices, when its run was certified.
+    pub moved: Vec<Option<Vec<(u32, Point)>>>,
+}
+
+/// Algorithm 1 on the neighbourhood of the `stubborn` tets (their vertices and `rings`
+/// rings of neighbours, unless pinned), one run per cluster, each
+/// cluster certified or not on its own. Clusters share no tet, so each runs on its own
+/// (in parallel, and a cluster that converges early stops early), and a certified
+/// cluster's new positions, put into `w`, leave every tet that touches them within the
+/// bound whatever happens elsewhere: callers may keep some clusters and not others
+/// (`unflip` does, each cluster holding whole flips).
+pub fn finish_clusters(problem: &Problem, w: &[Point], source: &[Point], stubborn: &[bool], rings: usize, settings: &Settings) -> Finished {
+    let (label, count) = clusters(problem.tets, &moving_vertices(problem, stubborn, rings));
     // the QPs are small: every tet gets its row (no screening, so no re-solve rounds); and
     // any certified map will do, as the fast map it starts from minimises no Dist either,
     // so neither a tight Dist nor a tight interior-point gap is needed
@@ -450,26 +475,23 @@ fn finish_locally(problem: &Problem, w: &[Point], source: &[Point], stubborn: &[
     let mut by_size: Vec<usize> = (0..count).collect();
     by_size.sort_by_key(|&c| std::cmp::Reverse(groups[c].len()));
     let parts: Vec<Option<Vec<(u32, Point)>>> = by_size.par_iter().with_max_len(1).map(|&c| finish_cluster(problem, w, source, &label, c, &groups[c], settings)).collect();
-    let mut out = w.to_vec();
-    for part in parts {
-        for (v, p) in part? {
-            out[v as usize] = p;
-        }
+    let mut moved = vec![None; count];
+    for (c, part) in by_size.into_iter().zip(parts) {
+        moved[c] = part;
     }
-    let snapped = snap(problem, &out);
-    certify(&snapped, problem.tets, problem.reference, settings.k).holds().then_some(snapped)
+    Finished { label, moved }
 }
 
-/// The vertices the local finish may move: those of the `stubborn` tets and FINISH_RINGS
+/// The vertices the local finish may move: those of the `stubborn` tets and `rings`
 /// rings of neighbours, unless pinned.
-fn moving_vertices(problem: &Problem, stubborn: &[bool]) -> Vec<bool> {
+fn moving_vertices(problem: &Problem, stubborn: &[bool], rings: usize) -> Vec<bool> {
     let mut free = vec![false; problem.pinned.len()];
     for (t, &s) in problem.tets.iter().zip(stubborn) {
         if s {
             t.iter().for_each(|&v| free[v as usize] = true);
         }
     }
-    for _ in 0..FINISH_RINGS {
+    for _ in 0..rings {
         let grow: Vec<bool> = problem.tets.iter().map(|t| t.iter().any(|&v| free[v as usize])).collect();
         for (t, g) in problem.tets.iter().zip(grow) {
             if g {
