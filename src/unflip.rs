@@ -9,10 +9,11 @@
 //! - the others, lowest restored K first, are first tried locally: a set of them far
 //!   enough apart that each has its own neighbourhood (its five vertices and one ring),
 //!   undone at once, and Algorithm 1 run on each neighbourhood with the rest of the mesh
-//!   held; each flip whose neighbourhood is certified stays undone;
-//! - a batch of those the local projection did not certify is accepted only when the
-//!   fast method, started from the current certified map, certifies the whole mesh with
-//!   those tets back. When a batch is refused, its flips next to the tets left over the
+//!   held; each flip whose neighbourhood is certified stays undone, and one that is not
+//!   is not tried locally again until a round of the fast method is kept;
+//! - once the local projection undoes none of them, a batch of them is accepted only
+//!   when the fast method, started from the current certified map, certifies the whole
+//!   mesh with those tets back. When a batch is refused, its flips next to the tets left over the
 //!   bound are set aside and the rest is tried again (or, when that does not split it,
 //!   the batch is halved). The flips set aside are tried again whenever nothing else is
 //!   left and some flip was undone since their last try; a flip refused on its own twice
@@ -64,8 +65,8 @@ pub struct Round {
     /// Undos whose restored tets were over the bound but Algorithm 1 on their
     /// neighbourhood alone certified (the rest of the mesh held).
     pub local: usize,
-    /// Undos tried with the fast method over the whole mesh (those the local finish did
-    /// not certify).
+    /// Undos tried with the fast method over the whole mesh (in rounds where the local
+    /// projection undid none).
     pub tried: usize,
     /// Whether the tried undos were kept (the projection certified the mesh).
     pub accepted: bool,
@@ -111,9 +112,12 @@ pub fn undo_flips(input: &Mesh, flipped: &Mesh, made: &[Flip], pinned: &[bool], 
         }
         state.apply(made, &free);
         queue.undo(&free);
-        let apart = spread(made, &costly, &state.tets, state.vertices.len());
-        let (local, failed) = job.try_locally(&mut state, &mut queue, &apart);
-        let rest: Vec<usize> = failed.into_iter().take(queue.batch).collect();
+        let untried: Vec<usize> = costly.iter().copied().filter(|&i| !queue.failed_locally[i]).collect();
+        let apart = spread(made, &untried, &state.tets, state.vertices.len());
+        let local = job.try_locally(&mut state, &mut queue, &apart);
+        // the fast method over the whole mesh only once the local projection is stuck:
+        // at 1M tets one such round costs 1.5 minutes
+        let rest: Vec<usize> = if local.is_empty() { costly.into_iter().take(queue.batch).collect() } else { Vec::new() };
         let (accepted, iterations) = if rest.is_empty() { (true, 0) } else { job.try_batch(&mut state, &mut queue, &rest, &mut history) };
         let round = Round { n: rounds.len() + 1, free: free.len(), local: local.len(), tried: rest.len(), accepted, left: queue.left(), iterations, seconds: start.elapsed().as_secs_f64() };
         progress(&round);
@@ -137,11 +141,10 @@ impl Job<'_> {
     /// Undoes those of the flips `costly` whose restored tets Algorithm 1 certifies on
     /// their neighbourhood alone (`fast::finish_clusters`, everything else held), each
     /// cluster kept or not on its own; the others stay flipped, their vertices unmoved.
-    /// The new state is certified as a whole before it is kept. Returns the flips undone
-    /// and those not.
-    fn try_locally(&self, state: &mut State, queue: &mut Queue, costly: &[usize]) -> (Vec<usize>, Vec<usize>) {
+    /// The new state is certified as a whole before it is kept. Returns the flips undone.
+    fn try_locally(&self, state: &mut State, queue: &mut Queue, costly: &[usize]) -> Vec<usize> {
         if costly.is_empty() {
-            return (Vec::new(), Vec::new());
+            return Vec::new();
         }
         let mut next = state.clone();
         next.apply(self.made, costly);
@@ -153,8 +156,9 @@ impl Job<'_> {
         let stubborn: Vec<bool> = next.tets.iter().map(|t| restored.contains(&sorted4(*t)) && !(tet_k(t, &next.vertices, &r) <= self.settings.k)).collect();
         let finished = projection::fast::finish_clusters(&problem, &next.vertices, &state.vertices, &stubborn, LOCAL_RINGS, self.settings);
         let (undone, failed): (Vec<usize>, Vec<usize>) = costly.iter().partition(|&&i| certified_around(&self.made[i], &finished));
+        failed.iter().for_each(|&i| queue.failed_locally[i] = true);
         if undone.is_empty() {
-            return (undone, failed);
+            return undone;
         }
         let mut vertices = state.vertices.clone();
         for (v, p) in finished.moved.into_iter().flatten().flatten() {
@@ -164,11 +168,12 @@ impl Job<'_> {
         kept.apply(self.made, &undone);
         kept.vertices = vertices;
         if !kept.certified(self.input, self.settings.k) {
-            return (Vec::new(), costly.to_vec());
+            costly.iter().for_each(|&i| queue.failed_locally[i] = true);
+            return Vec::new();
         }
         *state = kept;
         queue.undo(&undone);
-        (undone, failed)
+        undone
     }
 
     /// Undoes the flips `costly` on a copy of `state` and projects; keeps the result if
@@ -199,11 +204,14 @@ struct Queue {
     batch: usize,
     /// Whether a flip was undone since the flips set aside were last given another try.
     moved: bool,
+    /// Flips the local projection did not certify since the last round of the fast
+    /// method over the whole mesh was kept (which moves every vertex).
+    failed_locally: Vec<bool>,
 }
 
 impl Queue {
     fn new(flips: usize) -> Queue {
-        Queue { undone: vec![false; flips], aside: vec![false; flips], refused_alone: vec![0; flips], batch: BATCH, moved: false }
+        Queue { undone: vec![false; flips], aside: vec![false; flips], refused_alone: vec![0; flips], batch: BATCH, moved: false, failed_locally: vec![false; flips] }
     }
 
     fn undo(&mut self, which: &[usize]) {
@@ -211,10 +219,12 @@ impl Queue {
         self.moved |= !which.is_empty();
     }
 
-    /// A certified batch: undone, and the next batch may be twice as large.
+    /// A certified batch of the fast method: undone, the next batch may be twice as
+    /// large, and the local projection may try again everywhere.
     fn accepted(&mut self, which: &[usize]) {
         self.undo(which);
         self.batch = (2 * self.batch).min(BATCH);
+        self.failed_locally.iter_mut().for_each(|f| *f = false);
     }
 
     /// A refused batch: its `suspects` are set aside when that splits it, else it is
