@@ -13,11 +13,11 @@
 //!   is not tried locally again until a round of the fast method is kept;
 //! - once the local projection undoes none of them, a batch of them is accepted only
 //!   when the fast method, started from the current certified map, certifies the whole
-//!   mesh with those tets back. When a batch is refused, its flips next to the tets left over the
-//!   bound are set aside and the rest is tried again (or, when that does not split it,
-//!   the batch is halved). The flips set aside are tried again whenever nothing else is
-//!   left and some flip was undone since their last try; a flip refused on its own twice
-//!   is kept.
+//!   mesh with those tets back. When a batch is refused, its flips next to the tets left
+//!   over the bound are set aside and the rest is tried again (or, when that does not
+//!   split it, the batch is halved). The flips set aside are tried again whenever
+//!   nothing else is left and some flip was undone since their last try; a flip refused
+//!   on its own twice is kept.
 //!
 //! Every accepted state is certified, so the result is too, and it differs from the
 //! input's connectivity only around the kept flips (none when every flip came undone).
@@ -116,7 +116,7 @@ pub fn undo_flips(input: &Mesh, flipped: &Mesh, made: &[Flip], pinned: &[bool], 
         let apart = spread(made, &untried, &state.tets, state.vertices.len());
         let local = job.try_locally(&mut state, &mut queue, &apart);
         // the fast method over the whole mesh only once the local projection is stuck:
-        // at 1M tets one such round costs 1.5 minutes
+        // at 1M tets one such round costs about a minute
         let rest: Vec<usize> = if local.is_empty() { costly.into_iter().take(queue.batch).collect() } else { Vec::new() };
         let (accepted, iterations) = if rest.is_empty() { (true, 0) } else { job.try_batch(&mut state, &mut queue, &rest, &mut history) };
         let round = Round { n: rounds.len() + 1, free: free.len(), local: local.len(), tried: rest.len(), accepted, left: queue.left(), iterations, seconds: start.elapsed().as_secs_f64() };

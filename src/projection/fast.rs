@@ -457,12 +457,13 @@ pub struct Finished {
 }
 
 /// Algorithm 1 on the neighbourhood of the `stubborn` tets (their vertices and `rings`
-/// rings of neighbours, unless pinned), one run per cluster, each
-/// cluster certified or not on its own. Clusters share no tet, so each runs on its own
+/// rings of neighbours, unless pinned), one run per cluster, each cluster certified or
+/// not on its own. No tet has moving vertices of two clusters, so each runs on its own
 /// (in parallel, and a cluster that converges early stops early), and a certified
 /// cluster's new positions, put into `w`, leave every tet that touches them within the
 /// bound whatever happens elsewhere: callers may keep some clusters and not others
-/// (`unflip` does, each cluster holding whole flips).
+/// (`unflip` does, each cluster holding whole flips). Positions are not snapped onto a
+/// sliding boundary's sets (`finish_locally` does that).
 pub fn finish_clusters(problem: &Problem, w: &[Point], source: &[Point], stubborn: &[bool], rings: usize, settings: &Settings) -> Finished {
     let (label, count) = clusters(problem.tets, &moving_vertices(problem, stubborn, rings));
     // the QPs are small: every tet gets its row (no screening, so no re-solve rounds); and
