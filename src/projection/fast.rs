@@ -485,7 +485,7 @@ pub fn finish_clusters(problem: &Problem, w: &[Point], source: &[Point], stubbor
 
 /// The vertices the local finish may move: those of the `stubborn` tets and `rings`
 /// rings of neighbours, unless pinned.
-fn moving_vertices(problem: &Problem, stubborn: &[bool], rings: usize) -> Vec<bool> {
+pub(crate) fn moving_vertices(problem: &Problem, stubborn: &[bool], rings: usize) -> Vec<bool> {
     let mut free = vec![false; problem.pinned.len()];
     for (t, &s) in problem.tets.iter().zip(stubborn) {
         if s {
@@ -562,26 +562,15 @@ fn tets_by_cluster(tets: &[[u32; 4]], label: &[Option<usize>], count: usize) -> 
 /// the map closest to the `source` map's differentials with the same vertices held. The
 /// new positions of the moving vertices when certified.
 fn finish_cluster(problem: &Problem, w: &[Point], source: &[Point], label: &[Option<usize>], c: usize, near: &[usize], settings: &Settings) -> Option<Vec<(u32, Point)>> {
-    let mut vertices: Vec<u32> = near.iter().flat_map(|&j| problem.tets[j]).collect();
-    vertices.sort_unstable();
-    vertices.dedup();
-    let local = |v: u32| vertices.binary_search(&v).expect("a vertex of the cluster's tets") as u32;
-    let tets: Vec<[u32; 4]> = near.iter().map(|&j| problem.tets[j].map(local)).collect();
-    let reference = super::reference::Reference {
-        r_inv: near.iter().map(|&j| problem.reference.r_inv[j]).collect(),
-        weight: near.iter().map(|&j| problem.reference.weight[j]).collect(),
-    };
-    let fixed: Vec<bool> = vertices.iter().map(|&v| label[v as usize] != Some(c)).collect();
-    let start: Vec<Point> = vertices.iter().map(|&v| w[v as usize]).collect();
-    let slide = problem.slide.map(|s| s.restricted(&vertices));
-    let sub = Problem { tets: &tets, reference: &reference, pinned: &fixed, slide: slide.as_ref() };
+    let part = super::Part::new(problem, near, |v| label[v as usize] == Some(c));
+    let sub = part.problem();
+    let start = part.positions(w);
     let mut out = super::project(&sub, &start, settings, |_| {});
     if out.ending != Ending::Certified {
-        let target: Vec<Point> = vertices.iter().map(|&v| source[v as usize]).collect();
-        let fresh = closest_to(&sub, &start, &target)?;
+        let fresh = closest_to(&sub, &start, &part.positions(source))?;
         out = super::project(&sub, &fresh, settings, |_| {});
     }
-    (out.ending == Ending::Certified).then(|| vertices.iter().zip(&out.vertices).zip(&fixed).filter(|(_, &f)| !f).map(|((&v, &p), _)| (v, p)).collect())
+    (out.ending == Ending::Certified).then(|| part.moved(&out.vertices))
 }
 
 /// The map that agrees with `w` on `problem`'s fixed vertices and whose differentials are
