@@ -139,12 +139,13 @@ pub struct ImproveArgs {
     #[arg(long)]
     pub flip_valence3: bool,
     /// --flip-valence3, then undo as many of the flips as the bound allows: once the
-    /// flipped mesh is certified, flips are undone a batch at a time (the fast method
-    /// re-certifies each batch from the current map; a batch that fails is halved, a
-    /// single flip that fails is kept). The output is certified and differs from the
-    /// input's connectivity only around the kept flips; when none is kept it has the
-    /// input's tets in the input's order. Slower than --flip-valence3: 10 s to a few
-    /// minutes on 50K-tet TetGen meshes. Free or pinned boundary.
+    /// flipped mesh is certified, flips are undone round by round, each staying undone
+    /// only when the map is certified again with its three tets back (Algorithm 1 on its
+    /// neighbourhood, else the fast method on a wider region; a flip neither can undo is
+    /// kept). The output is certified and differs from the input's connectivity only
+    /// around the kept flips; when none is kept it has the input's tets in the input's
+    /// order. Slower than --flip-valence3: 10 s to a few minutes on 50K-tet TetGen
+    /// meshes. Free or pinned boundary.
     #[arg(long, conflicts_with = "split_boundary_tets")]
     pub fewest_flips: bool,
     /// Count a run as failed (exit code 3, no output) when every tet is within the bound

@@ -10,14 +10,16 @@
 //!   enough apart that each has its own neighbourhood (its five vertices and one ring),
 //!   undone at once, and Algorithm 1 run on each neighbourhood with the rest of the mesh
 //!   held; each flip whose neighbourhood is certified stays undone, and one that is not
-//!   is not tried locally again until a round of the fast method is kept;
+//!   is tried again with two rings, then not locally again until a round of the fast
+//!   method is kept;
 //! - once the local projection undoes none of them, a batch of them is accepted only
-//!   when the fast method, started from the current certified map, certifies the whole
-//!   mesh with those tets back. When a batch is refused, its flips next to the tets left
+//!   when the fast method, started from the current certified map on the batch's region
+//!   (REGION_RINGS rings around it, the rest held), certifies the whole mesh with those
+//!   tets back. When a batch is refused, its flips next to the tets left
 //!   over the bound are set aside and the rest is tried again (or, when that does not
 //!   split it, the batch is halved). The flips set aside are tried again whenever
 //!   nothing else is left and some flip was undone since their last try; a flip refused
-//!   on its own twice is kept.
+//!   on its own twice is kept, the second time refused on a region twice as wide.
 //!
 //! Every accepted state is certified, so the result is too, and it differs from the
 //! input's connectivity only around the kept flips (none when every flip came undone).
@@ -36,7 +38,7 @@ use crate::predicates::orient3d;
 use crate::projection::{self, fast::FastSettings, reference::Reference, Ending, Iteration, Problem, Settings};
 use crate::quality::{aspect_ratio_distortion, regular_edges_inverse};
 
-/// Most flips tried in one round with the fast method over the whole mesh.
+/// Most flips tried in one round with the fast method.
 pub const BATCH: usize = 200;
 
 /// How many times a flip may be refused on its own before it is kept: bounds the
@@ -51,9 +53,18 @@ pub const MAX_ALONE: u32 = 2;
 /// before MAX_ALONE).
 pub const ROUND_ITERATIONS: usize = 100;
 
+/// Rings of neighbours around a batch's restored tets that the fast method may move (twice
+/// as many for a flip already refused on its own). The fast method over the whole mesh
+/// costs the mesh's size per round, about a minute at 1M tets. With 4 / 6 / 8 rings
+/// and no doubling, femur -pq1.2Y kept 4 / 4 / 4 flips (60 / 91 / 75 s); with doubling,
+/// 8 rings, 3 flips in 91 s, as many as over the whole mesh (164 s).
+pub const REGION_RINGS: usize = 8;
+
 /// Rings of neighbours around the restored tets over the bound that the local projection
-/// of an undo may move.
-pub const LOCAL_RINGS: usize = 1;
+/// of an undo may move, widened try by try: an undo the projection does not certify with
+/// one ring is tried again, in the same round, with the next. A third try with 4 rings
+/// doubled the local rounds' time on femur -pq1.2Y (21 to 41-47 s) and kept as many flips.
+pub const LOCAL_RINGS: [usize; 2] = [1, 2];
 
 /// One round of undoing: what was tried and whether it stayed certified.
 #[derive(Clone, Debug)]
@@ -65,7 +76,7 @@ pub struct Round {
     /// Undos whose restored tets were over the bound but Algorithm 1 on their
     /// neighbourhood alone certified (the rest of the mesh held).
     pub local: usize,
-    /// Undos tried with the fast method over the whole mesh (in rounds where the local
+    /// Undos tried with the fast method on their region (in rounds where the local
     /// projection undid none).
     pub tried: usize,
     /// Whether the tried undos were kept (the projection certified the mesh).
@@ -112,12 +123,15 @@ pub fn undo_flips(input: &Mesh, flipped: &Mesh, made: &[Flip], pinned: &[bool], 
         }
         state.apply(made, &free);
         queue.undo(&free);
-        let untried: Vec<usize> = costly.iter().copied().filter(|&i| !queue.failed_locally[i]).collect();
-        let apart = spread(made, &untried, &state.tets, state.vertices.len());
-        let local = job.try_locally(&mut state, &mut queue, &apart);
-        // the fast method over the whole mesh only once the local projection is stuck:
-        // at 1M tets one such round costs about a minute
-        let rest: Vec<usize> = if local.is_empty() { costly.into_iter().take(queue.batch).collect() } else { Vec::new() };
+        let mut local = Vec::new();
+        for (level, &rings) in LOCAL_RINGS.iter().enumerate() {
+            let untried: Vec<usize> = costly.iter().copied().filter(|&i| queue.local_level[i] == level && !queue.undone[i]).collect();
+            let apart = spread(made, &untried, &state.tets, state.vertices.len(), rings);
+            local.extend(job.try_locally(&mut state, &mut queue, &apart, rings));
+        }
+        // the fast method only once the local projection is stuck: it needs a hundred
+        // iterations on a region of thousands of tets to refuse a flip
+        let rest: Vec<usize> = if local.is_empty() { costly.into_iter().filter(|&i| !queue.undone[i]).take(queue.batch).collect() } else { Vec::new() };
         let (accepted, iterations) = if rest.is_empty() { (true, 0) } else { job.try_batch(&mut state, &mut queue, &rest, &mut history) };
         let round = Round { n: rounds.len() + 1, free: free.len(), local: local.len(), tried: rest.len(), accepted, left: queue.left(), iterations, seconds: start.elapsed().as_secs_f64() };
         progress(&round);
@@ -139,10 +153,11 @@ struct Job<'a> {
 
 impl Job<'_> {
     /// Undoes those of the flips `costly` whose restored tets Algorithm 1 certifies on
-    /// their neighbourhood alone (`fast::finish_clusters`, everything else held), each
-    /// cluster kept or not on its own; the others stay flipped, their vertices unmoved.
-    /// The new state is certified as a whole before it is kept. Returns the flips undone.
-    fn try_locally(&self, state: &mut State, queue: &mut Queue, costly: &[usize]) -> Vec<usize> {
+    /// their neighbourhood alone (`fast::finish_clusters` with `rings`, everything else
+    /// held), each cluster kept or not on its own; the others stay flipped, their vertices
+    /// unmoved, and are next tried with more rings. The new state is certified as a whole
+    /// before it is kept. Returns the flips undone.
+    fn try_locally(&self, state: &mut State, queue: &mut Queue, costly: &[usize], rings: usize) -> Vec<usize> {
         if costly.is_empty() {
             return Vec::new();
         }
@@ -154,9 +169,9 @@ impl Job<'_> {
         let restored: HashSet<[u32; 4]> = costly.iter().flat_map(|&i| self.made[i].old.map(sorted4)).collect();
         let r = regular_edges_inverse();
         let stubborn: Vec<bool> = next.tets.iter().map(|t| restored.contains(&sorted4(*t)) && !(tet_k(t, &next.vertices, &r) <= self.settings.k)).collect();
-        let finished = projection::fast::finish_clusters(&problem, &next.vertices, &state.vertices, &stubborn, LOCAL_RINGS, self.settings);
+        let finished = projection::fast::finish_clusters(&problem, &next.vertices, &state.vertices, &stubborn, rings, self.settings);
         let (undone, failed): (Vec<usize>, Vec<usize>) = costly.iter().partition(|&&i| certified_around(&self.made[i], &finished));
-        failed.iter().for_each(|&i| queue.failed_locally[i] = true);
+        failed.iter().for_each(|&i| queue.local_level[i] += 1);
         if undone.is_empty() {
             return undone;
         }
@@ -168,7 +183,7 @@ impl Job<'_> {
         kept.apply(self.made, &undone);
         kept.vertices = vertices;
         if !kept.certified(self.input, self.settings.k) {
-            costly.iter().for_each(|&i| queue.failed_locally[i] = true);
+            costly.iter().for_each(|&i| queue.local_level[i] += 1);
             return Vec::new();
         }
         *state = kept;
@@ -176,22 +191,39 @@ impl Job<'_> {
         undone
     }
 
-    /// Undoes the flips `costly` on a copy of `state` and projects; keeps the result if
-    /// it is certified. Returns whether it was, and the iterations run (added to `history`).
+    /// Undoes the flips `costly` on a copy of `state` and runs the fast method on their
+    /// region (`REGION_RINGS` rings around their restored tets, the rest held); keeps the
+    /// result if the whole mesh is certified. Returns whether it was, and the iterations
+    /// run (added to `history`).
     fn try_batch(&self, state: &mut State, queue: &mut Queue, costly: &[usize], history: &mut Vec<Iteration>) -> (bool, usize) {
         let mut next = state.clone();
         next.apply(self.made, costly);
-        let o = next.project(self.input, self.pinned, self.settings, &self.fast);
+        let reference = reference(self.input, &next.tets, &next.regions);
+        let problem = Problem { tets: &next.tets, reference: &reference, pinned: self.pinned, slide: None };
+        let restored: HashSet<[u32; 4]> = costly.iter().flat_map(|&i| self.made[i].old.map(sorted4)).collect();
+        let seeds: Vec<bool> = next.tets.iter().map(|t| restored.contains(&sorted4(*t))).collect();
+        let moving = projection::fast::moving_vertices(&problem, &seeds, REGION_RINGS << costly.iter().map(|&i| queue.refused_alone[i]).max().unwrap_or(0));
+        let near: Vec<usize> = (0..next.tets.len()).filter(|&j| next.tets[j].iter().any(|&v| moving[v as usize])).collect();
+        let part = projection::Part::new(&problem, &near, |v| moving[v as usize]);
+        let o = projection::fast::project_fast(&part.problem(), &part.positions(&next.vertices), self.settings, &self.fast, |_| {});
         let iterations = o.history.len();
         history.extend(o.history);
-        let accepted = o.ending == Ending::Certified;
-        if accepted {
-            *state = State { vertices: o.vertices, ..next };
-            queue.accepted(costly);
-        } else {
-            queue.refused(costly, suspects(self.made, costly, &next.tets, &o.best, self.settings.k));
+        let mut best = next.vertices.clone();
+        for (v, p) in part.moved(&o.best) {
+            best[v as usize] = p;
         }
-        (accepted, iterations)
+        if o.ending == Ending::Certified {
+            for (v, p) in part.moved(&o.vertices) {
+                next.vertices[v as usize] = p;
+            }
+            if next.certified(self.input, self.settings.k) {
+                *state = next;
+                queue.accepted(costly);
+                return (true, iterations);
+            }
+        }
+        queue.refused(costly, suspects(self.made, costly, &next.tets, &best, self.settings.k));
+        (false, iterations)
     }
 }
 
@@ -204,14 +236,15 @@ struct Queue {
     batch: usize,
     /// Whether a flip was undone since the flips set aside were last given another try.
     moved: bool,
-    /// Flips the local projection did not certify since the last round of the fast
-    /// method over the whole mesh was kept (which moves every vertex).
-    failed_locally: Vec<bool>,
+    /// How many of the LOCAL_RINGS widths the local projection has failed to certify each
+    /// flip with since the last round of the fast method was kept (which moves a whole
+    /// region): at LOCAL_RINGS.len() it is tried only by that method.
+    local_level: Vec<usize>,
 }
 
 impl Queue {
     fn new(flips: usize) -> Queue {
-        Queue { undone: vec![false; flips], aside: vec![false; flips], refused_alone: vec![0; flips], batch: BATCH, moved: false, failed_locally: vec![false; flips] }
+        Queue { undone: vec![false; flips], aside: vec![false; flips], refused_alone: vec![0; flips], batch: BATCH, moved: false, local_level: vec![0; flips] }
     }
 
     fn undo(&mut self, which: &[usize]) {
@@ -224,7 +257,7 @@ impl Queue {
     fn accepted(&mut self, which: &[usize]) {
         self.undo(which);
         self.batch = (2 * self.batch).min(BATCH);
-        self.failed_locally.iter_mut().for_each(|f| *f = false);
+        self.local_level.iter_mut().for_each(|l| *l = 0);
     }
 
     /// A refused batch: its `suspects` are set aside when that splits it, else it is
@@ -269,9 +302,9 @@ fn suspects(made: &[Flip], tried: &[usize], tets: &[[u32; 4]], vertices: &[Point
 
 /// The flips of `costly`, in order, whose neighbourhoods are apart from those of the flips
 /// picked before: no tet touches both the vertices that one flip's local projection may
-/// move (its five vertices and LOCAL_RINGS = 1 ring) and another's, so each gets a
-/// cluster of its own, small, and one that cannot be certified holds back no other.
-fn spread(made: &[Flip], costly: &[usize], tets: &[[u32; 4]], vertices: usize) -> Vec<usize> {
+/// move (its five vertices and `rings` rings) and another's, so each gets a cluster of its
+/// own, small, and one that cannot be certified holds back no other.
+fn spread(made: &[Flip], costly: &[usize], tets: &[[u32; 4]], vertices: usize, rings: usize) -> Vec<usize> {
     let mut at: Vec<Vec<u32>> = vec![Vec::new(); vertices];
     for (j, t) in tets.iter().enumerate() {
         t.iter().for_each(|&v| at[v as usize].push(j as u32));
@@ -288,7 +321,7 @@ fn spread(made: &[Flip], costly: &[usize], tets: &[[u32; 4]], vertices: usize) -
         let mut five: Vec<u32> = made[i].old.iter().flatten().copied().collect();
         five.sort_unstable();
         five.dedup();
-        let moving = ring(&five);
+        let moving = (0..rings).fold(five, |vs, _| ring(&vs));
         if moving.iter().any(|&v| near[v as usize]) {
             continue;
         }
@@ -331,14 +364,6 @@ impl State {
     /// Whether every tet is positive and within `k` (the independent certificate).
     fn certified(&self, input: &Mesh, k: f64) -> bool {
         projection::certificate::certify(&self.vertices, &self.tets, &reference(input, &self.tets, &self.regions), k).holds()
-    }
-
-    /// The fast method on this connectivity, from this map, with reference tets of the
-    /// input's volumes (as `Reference::regular` gives for the input itself).
-    fn project(&self, input: &Mesh, pinned: &[bool], settings: &Settings, fast: &FastSettings) -> projection::Outcome {
-        let reference = reference(input, &self.tets, &self.regions);
-        let problem = Problem { tets: &self.tets, reference: &reference, pinned, slide: None };
-        projection::fast::project_fast(&problem, &self.vertices, settings, fast, |_| {})
     }
 }
 
@@ -434,7 +459,7 @@ mod tests {
             })
             .collect();
         let costly: Vec<usize> = (0..made.len()).collect();
-        let picked = spread(&made, &costly, &tets, vertices);
+        let picked = spread(&made, &costly, &tets, vertices, 1);
         // brute force: the vertices a flip's local projection may move are those sharing
         // a tet with its vertices
         let moving = |i: usize| -> Vec<bool> {
