@@ -274,14 +274,18 @@ impl Queue {
     }
 
     /// When nothing else is ready: gives the flips set aside (and refused on their own
-    /// fewer than MAX_ALONE times) another try, in full batches again, if some flip was
-    /// undone since their last. False when there is nothing left to try.
+    /// fewer than MAX_ALONE times) another try, in full batches again unless each was
+    /// refused on its own, if some flip was undone since their last. False when there is
+    /// nothing left to try.
     fn retry_aside(&mut self) -> bool {
         let retry: Vec<usize> = (0..self.aside.len()).filter(|&i| self.aside[i] && self.refused_alone[i] < MAX_ALONE).collect();
         if !self.moved || retry.is_empty() {
             return false;
         }
-        (self.moved, self.batch) = (false, BATCH);
+        // flips each refused on its own already go one at a time: in batches they were
+        // refused together too (TetGen's 1M elephant: 143 s of halving 20 such flips)
+        let alone = retry.iter().all(|&i| self.refused_alone[i] > 0);
+        (self.moved, self.batch) = (false, if alone { 1 } else { BATCH });
         retry.iter().for_each(|&i| self.aside[i] = false);
         true
     }
