@@ -7,17 +7,19 @@
 #   bash benchmarks/flip.sh
 #
 # Each mesh is made here by Debian's tetgen from a libcgal-demo surface, then improved
-# to K = 5 three times: without flips (capped at NOFLIP_ITERATIONS fast iterations, since
-# it does not converge), with --flip-valence3 and with --fewest-flips (not on the 1M mesh). Every row comes from tetbound's own
-# --report; wall time and peak RSS from GNU time. Results: benchmarks/results/flip.{csv,md}.
+# to K = 5 up to three times: without flips (capped at NOFLIP_ITERATIONS fast iterations,
+# since it does not converge; not on the 1M mesh), with --flip-valence3 and with
+# --fewest-flips. Every row comes from tetbound's own --report; wall time and peak RSS
+# from GNU time. Results: benchmarks/results/flip.{csv,md}. All cases take about 20
+# minutes, 8 of them the 1M mesh's --fewest-flips.
 #
-# Knobs (environment): K (5), TIMEOUT (900 s per run), NOFLIP_ITERATIONS (300),
+# Knobs (environment): K (5), TIMEOUT (1800 s per run), NOFLIP_ITERATIONS (300),
 # CASES (space-separated ids below; default all), NICE ("nice -n 10").
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
 K=${K:-5}
-TIMEOUT=${TIMEOUT:-900}
+TIMEOUT=${TIMEOUT:-1800}
 NOFLIP_ITERATIONS=${NOFLIP_ITERATIONS:-300}
 NICE=${NICE:-nice -n 10}
 read -r -a NICE_CMD <<< "$NICE"
@@ -32,8 +34,8 @@ mkdir -p "$W" "$R"
 BIN=$W/tetbound
 cp target/release/tetbound "$BIN"
 
-# id|surface|tetgen switches|run without flips and with --fewest-flips (1) or not (0: too
-# slow to be worth it)
+# id|surface|tetgen switches|run without flips (1) or not (0: 300 fast iterations at 1M
+# tets, to show what the flips are for, add minutes and show nothing new)
 ALL=(
   "hand_pq12Y|hand|-pq1.2Y|1"
   "elephant_pq12Y|elephant|-pq1.2Y|1"
@@ -53,8 +55,8 @@ for c in "${ALL[@]}"; do
   tetgen -Q "$switches" "$W/$id.off" > /dev/null
   t1=$(date +%s%N)
   gen=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", (b - a) / 1e9 }')
-  variants=("flips|--flip-valence3")
-  [[ $noflip == 1 ]] && variants=("noflip|--max-iterations $NOFLIP_ITERATIONS" "${variants[@]}" "fewest|--fewest-flips")
+  variants=("flips|--flip-valence3" "fewest|--fewest-flips")
+  [[ $noflip == 1 ]] && variants=("noflip|--max-iterations $NOFLIP_ITERATIONS" "${variants[@]}")
   for v in "${variants[@]}"; do
     IFS='|' read -r name extra <<< "$v"
     echo "[flip $(date +%H:%M:%S)] $id ($switches) $name" >&2

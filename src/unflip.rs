@@ -26,8 +26,9 @@
 //!
 //! Measured on TetGen meshes that a free boundary cannot bring to K = 5 keeping their
 //! connectivity: fandisk -pq1.2Y (49K tets) keeps 1 of its 2559 flips, femur -pq1.2Y
-//! (52K) 3 of 3342, elephant -pq1.4a8e-6 (96K) 2 of 5741; the TetGen -pq1.2Y hand and
-//! elephant get all their flips undone (benchmarks/results/flip.md).
+//! (52K) 3 of 3342, elephant -pq1.4a8e-6 (96K) 2 of 5741 and -pq1.2a2.2e-7 (1M) 20 of
+//! 57939; the TetGen -pq1.2Y hand and elephant get all their flips undone
+//! (benchmarks/results/flip.md).
 
 use std::collections::HashSet;
 use std::time::Instant;
