@@ -58,7 +58,8 @@ pub const ROUND_ITERATIONS: usize = 100;
 /// as many for a flip already refused on its own). The fast method over the whole mesh
 /// costs the mesh's size per round, about a minute at 1M tets. With 4 / 6 / 8 rings
 /// and no doubling, femur -pq1.2Y kept 4 / 4 / 4 flips (60 / 91 / 75 s); with doubling,
-/// 8 rings, 3 flips in 91 s, as many as over the whole mesh (164 s).
+/// 8 rings, 3 flips in 91 s (82 s once such flips are retried one at a time), as many as
+/// over the whole mesh (164 s).
 pub const REGION_RINGS: usize = 8;
 
 /// Rings of neighbours around the restored tets over the bound that the local projection
@@ -167,7 +168,7 @@ impl Job<'_> {
         let reference = reference(self.input, &next.tets, &next.regions);
         let problem = Problem { tets: &next.tets, reference: &reference, pinned: self.pinned, slide: None };
         // the state is certified, so only restored tets can be over the bound
-        let restored: HashSet<[u32; 4]> = costly.iter().flat_map(|&i| self.made[i].old.map(sorted4)).collect();
+        let restored = restored_tets(self.made, costly);
         let r = regular_edges_inverse();
         let stubborn: Vec<bool> = next.tets.iter().map(|t| restored.contains(&sorted4(*t)) && !(tet_k(t, &next.vertices, &r) <= self.settings.k)).collect();
         let finished = projection::fast::finish_clusters(&problem, &next.vertices, &state.vertices, &stubborn, rings, self.settings);
@@ -201,11 +202,8 @@ impl Job<'_> {
         next.apply(self.made, costly);
         let reference = reference(self.input, &next.tets, &next.regions);
         let problem = Problem { tets: &next.tets, reference: &reference, pinned: self.pinned, slide: None };
-        let restored: HashSet<[u32; 4]> = costly.iter().flat_map(|&i| self.made[i].old.map(sorted4)).collect();
-        let seeds: Vec<bool> = next.tets.iter().map(|t| restored.contains(&sorted4(*t))).collect();
-        let moving = projection::fast::moving_vertices(&problem, &seeds, REGION_RINGS << costly.iter().map(|&i| queue.refused_alone[i]).max().unwrap_or(0));
-        let near: Vec<usize> = (0..next.tets.len()).filter(|&j| next.tets[j].iter().any(|&v| moving[v as usize])).collect();
-        let part = projection::Part::new(&problem, &near, |v| moving[v as usize]);
+        let rings = REGION_RINGS << costly.iter().map(|&i| queue.refused_alone[i]).max().unwrap_or(0);
+        let part = region(&problem, &restored_tets(self.made, costly), rings);
         let o = projection::fast::project_fast(&part.problem(), &part.positions(&next.vertices), self.settings, &self.fast, |_| {});
         let iterations = o.history.len();
         history.extend(o.history);
@@ -226,6 +224,21 @@ impl Job<'_> {
         queue.refused(costly, suspects(self.made, costly, &next.tets, &best, self.settings.k));
         (false, iterations)
     }
+}
+
+/// The three tets each of the flips `which` restores, vertices sorted.
+fn restored_tets(made: &[Flip], which: &[usize]) -> HashSet<[u32; 4]> {
+    which.iter().flat_map(|&i| made[i].old.map(sorted4)).collect()
+}
+
+/// The part of `problem` that the tets `restored` (vertices sorted) and `rings` rings of
+/// neighbours around them make: the tets touching those vertices, which move (unless
+/// pinned), the others held.
+fn region(problem: &Problem, restored: &HashSet<[u32; 4]>, rings: usize) -> projection::Part {
+    let seeds: Vec<bool> = problem.tets.iter().map(|t| restored.contains(&sorted4(*t))).collect();
+    let moving = projection::fast::moving_vertices(problem, &seeds, rings);
+    let near: Vec<usize> = (0..problem.tets.len()).filter(|&j| problem.tets[j].iter().any(|&v| moving[v as usize])).collect();
+    projection::Part::new(problem, &near, |v| moving[v as usize])
 }
 
 /// Which flips are undone or set aside, and how many to try in the next round.
