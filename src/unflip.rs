@@ -215,7 +215,8 @@ impl Job<'_> {
             for (v, p) in part.moved(&o.vertices) {
                 next.vertices[v as usize] = p;
             }
-            if next.certified(self.input, self.settings.k) {
+            // the whole mesh, with the reference already built for these tets
+            if projection::certificate::certify(&next.vertices, &next.tets, &reference, self.settings.k).holds() {
                 *state = next;
                 queue.accepted(costly);
                 return (true, iterations);
