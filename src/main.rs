@@ -20,6 +20,7 @@ use tetbound::projection::{self, Ending};
 use tetbound::{quality, Error, Result};
 
 fn main() -> ExitCode {
+    clean_up_on_signals();
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -30,11 +31,42 @@ fn main() -> ExitCode {
     }
 }
 
+/// On SIGINT, SIGTERM or SIGHUP, removes the temporary files of outputs in progress and
+/// exits with 128 + the signal number, as a shell expects. The signals are taken by one
+/// thread (signal-hook's self-pipe), so the clean-up runs outside any signal handler.
+#[cfg(unix)]
+fn clean_up_on_signals() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else { return };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            tetbound::io::atomic::remove_staged();
+            std::process::exit(128 + sig);
+        }
+    });
+}
+
+#[cfg(not(unix))]
+fn clean_up_on_signals() {}
+
+/// More threads than this per core only add overhead (the results do not depend on it).
+const MAX_THREADS_PER_CORE: usize = 4;
+
 /// Sets up the thread pool and dispatches the subcommand.
 fn run(cli: Cli) -> Result<()> {
-    if let Some(n) = cli.threads {
+    if let Some(mut n) = cli.threads {
         if n == 0 {
             return Err(Error::Usage("--threads must be at least 1".into()));
+        }
+        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+        if n > MAX_THREADS_PER_CORE * cores {
+            eprintln!(
+                "tetbound: warning: --threads {} on {} cores would only slow the run down; using {}",
+                n,
+                cores,
+                MAX_THREADS_PER_CORE * cores
+            );
+            n = MAX_THREADS_PER_CORE * cores;
         }
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -71,7 +103,9 @@ fn quality_cmd(args: &QualityArgs) -> Result<()> {
             return Err(Error::Usage(format!("--bound {} must be a number >= 1 (K of a regular tet is 1)", b)));
         }
     }
-    refuse_overwrite_inputs(&args.meshes, [&args.out, &args.per_tet])?;
+    let inputs: Vec<_> = args.meshes.iter().map(|m| (m.as_path(), args.format)).collect();
+    let outputs: Vec<_> = [&args.out, &args.per_tet].into_iter().flatten().cloned().collect();
+    check_files(&inputs, outputs)?;
     let mut rows = Vec::new();
     let mut per_tet: Vec<u8> = Vec::new();
     {
@@ -99,13 +133,24 @@ fn quality_cmd(args: &QualityArgs) -> Result<()> {
 
 /// `tetbound improve`: project, certify, and write the mesh only when certified.
 fn improve_cmd(args: &ImproveArgs) -> Result<()> {
-    refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&Some(args.output.clone()), &args.best])?;
-    refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&args.report, &args.log])?;
     let settings = improve_settings(args)?;
+    let mut outputs = io::check_mesh_output(&args.output, args.to, "--to")?;
+    if let Some(best) = &args.best {
+        outputs.extend(io::check_mesh_output(best, args.to, "--to")?);
+    }
+    outputs.extend([&args.report, &args.log].into_iter().flatten().cloned());
+    check_files(&[(args.input.as_path(), args.from)], outputs)?;
     if args.fewest_flips && settings.boundary == BoundaryMode::Slide {
         return Err(Error::Usage("--fewest-flips works with a free or pinned boundary, not --boundary slide".into()));
     }
-    let (mesh, topo) = load(&args.input, args.from)?;
+    let (mut mesh, topo) = load(&args.input, args.from)?;
+    let frame = mesh.frame_exponent();
+    if frame != 0 {
+        mesh.scale_by_pow2(frame);
+        if !args.quiet {
+            eprintln!("tetbound: the mesh's size ({:.3e}) is far from 1: it is improved scaled by 2^{} (exactly) and scaled back", tetbound::mesh::scale_pow2(mesh.bbox_diagonal(), -frame), frame);
+        }
+    }
     // the input's quality, reported as "before" even when flips or splits change the mesh
     let input_quality = (args.flip_valence3 || args.fewest_flips || args.split_boundary_tets).then(|| quality::summarize(&quality::mesh_quality(&mesh)));
     let input = args.fewest_flips.then(|| (mesh.clone(), topo.clone()));
@@ -125,11 +170,30 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     if let Some(q) = input_quality {
         run.before = q;
     }
+    if frame != 0 {
+        unscale(&mut run, frame);
+    }
     write_reports(args, &run, settings.boundary)?;
     if !args.quiet && !run.outcome.history.is_empty() {
         print_summary(&run, &topo.boundary);
     }
     conclude(args, &run)
+}
+
+/// The largest bound K accepted: K = ||A|| ||cof A|| / |det A| is computed with a relative
+/// error of a few ulps times K, so far beyond this a bound no longer separates tets.
+const MAX_BOUND: f64 = 1e8;
+
+/// Maps a run made in a frame scaled by 2^frame back to the input's coordinates (exact,
+/// short of subnormal results); every measure but the diagonal is relative already.
+fn unscale(run: &mut improve::Improvement, frame: i32) {
+    run.mesh.scale_by_pow2(-frame);
+    for v in [&mut run.outcome.vertices, &mut run.outcome.best] {
+        for p in v.iter_mut() {
+            *p = p.map(|c| tetbound::mesh::scale_pow2(c, -frame));
+        }
+    }
+    run.diagonal = tetbound::mesh::scale_pow2(run.diagonal, -frame);
 }
 
 /// The improvement settings the flags ask for, checked (bad values are usage errors,
@@ -148,6 +212,18 @@ fn improve_settings(args: &ImproveArgs) -> Result<ImproveSettings> {
     }
     if !(args.feature_angle >= 0.0 && args.feature_angle <= 180.0) {
         return Err(Error::Usage(format!("--feature-angle {} must lie in [0, 180] degrees", args.feature_angle)));
+    }
+    if !(args.screen >= 0.0 && args.screen <= 1.0) {
+        return Err(Error::Usage(format!("--screen {} must lie in [0, 1] (a fraction of the bound)", args.screen)));
+    }
+    if !(args.dist_tolerance > 0.0 && args.dist_tolerance.is_finite()) {
+        return Err(Error::Usage(format!("--dist-tolerance {} must be a positive number", args.dist_tolerance)));
+    }
+    if !(args.k > 1.0 && args.k <= MAX_BOUND) {
+        return Err(Error::Usage(format!(
+            "-K {} must be a number in (1, {:e}] (K of a regular tet is 1; beyond {:e} rounding, not the bound, decides which tets pass)",
+            args.k, MAX_BOUND, MAX_BOUND
+        )));
     }
     let method = args.method.unwrap_or(if boundary == BoundaryMode::Slide { improve::Method::Fast } else { improve::Method::Qp });
     let mut settings = ImproveSettings {
@@ -375,19 +451,18 @@ fn write_with_quality(path: &Path, mesh: &tetbound::Mesh, format: Option<io::For
 
 /// `tetbound convert`: read, then write in the output's format (VTK gets quality data).
 fn convert_cmd(args: &ConvertArgs) -> Result<()> {
-    refuse_overwrite_inputs(std::slice::from_ref(&args.input), [&Some(args.output.clone()), &None])?;
+    let outputs = io::check_mesh_output(&args.output, args.to, "--to")?;
+    check_files(&[(args.input.as_path(), args.from)], outputs)?;
     let (mesh, _) = load(&args.input, args.from)?;
     write_with_quality(&args.output, &mesh, args.to)
 }
 
-/// Refuses any output path that names an input file (tetbound never overwrites inputs).
-fn refuse_overwrite_inputs(inputs: &[std::path::PathBuf], outputs: [&Option<std::path::PathBuf>; 2]) -> Result<()> {
-    for out in outputs.into_iter().flatten() {
-        for input in inputs {
-            if io::same_file(input, out) {
-                return Err(Error::Usage(format!("{}: refusing to overwrite an input file", out.display())));
-            }
-        }
+/// Checks, before any input is read, that every output can be written and that none is
+/// an input file or another output (by identity: links followed, TetGen sets whole).
+fn check_files(inputs: &[(&Path, Option<io::Format>)], outputs: Vec<std::path::PathBuf>) -> Result<()> {
+    for out in &outputs {
+        io::atomic::check_writable(out)?;
     }
-    Ok(())
+    let read: Vec<_> = inputs.iter().flat_map(|&(p, f)| io::files::input_files(p, f)).collect();
+    io::files::refuse_clashes(&read, &outputs)
 }

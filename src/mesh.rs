@@ -149,8 +149,78 @@ impl Mesh {
     /// Length of the bounding-box diagonal: the scale that displacements are reported against.
     pub fn bbox_diagonal(&self) -> f64 {
         let (lo, hi) = self.bounding_box();
-        (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt()
+        let d = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
+        if d.is_finite() && d > 1e-150 {
+            return d;
+        }
+        // beyond the range of squares (a mesh far from unit size): the same, scaled
+        let s = (0..3).map(|k| (hi[k] / 2.0 - lo[k] / 2.0).abs()).fold(0.0, f64::max);
+        if !(s > 0.0) {
+            return 0.0;
+        }
+        2.0 * s * (0..3).map(|k| ((hi[k] / 2.0 - lo[k] / 2.0) / s).powi(2)).sum::<f64>().sqrt()
     }
+}
+
+/// Meshes whose bounding-box diagonal lies in [2^-FRAME_RANGE, 2^FRAME_RANGE] are
+/// measured and improved where they stand; others are scaled into [1, 4) first. Inside
+/// the range, products of up to six coordinates (squared volumes, cofactor norms) stay
+/// far from underflow and overflow; beyond 10^+-80 the results were seen to drift.
+pub const FRAME_RANGE: i32 = 64;
+
+impl Mesh {
+    /// The exponent e for which scaling every coordinate by 2^e is needed and brings the
+    /// bounding-box diagonal into [1, 4): 0 when the diagonal lies within
+    /// 2^+-`FRAME_RANGE` (or the mesh is a point). e is even, so that squares and square
+    /// roots scale exactly too, and it keeps the largest coordinate below 2^1000.
+    /// Multiplying by a power of two is exact (short of subnormal results), so a mesh in
+    /// micrometres or light years is measured as the same mesh in metres.
+    pub fn frame_exponent(&self) -> i32 {
+        let (lo, hi) = self.bounding_box();
+        let extent = (0..3).map(|k| (hi[k] / 2.0 - lo[k] / 2.0).abs()).fold(0.0, f64::max);
+        let largest = (0..3).map(|k| lo[k].abs().max(hi[k].abs())).fold(0.0, f64::max);
+        if !(extent > 0.0) || !extent.is_finite() {
+            return 0;
+        }
+        // extent is half the largest side: the diagonal lies in [2 extent, 2 sqrt3 extent]
+        let e_diag = exponent_of(extent) + 1;
+        if (-FRAME_RANGE..=FRAME_RANGE).contains(&e_diag) {
+            return 0;
+        }
+        let mut e = -e_diag;
+        e += e.rem_euclid(2);
+        while e > 0 && exponent_of(largest) + e > 1000 {
+            e -= 2;
+        }
+        e
+    }
+
+    /// Multiplies every coordinate by 2^e (exact, short of subnormal results).
+    pub fn scale_by_pow2(&mut self, e: i32) {
+        for p in &mut self.vertices {
+            *p = p.map(|c| scale_pow2(c, e));
+        }
+    }
+}
+
+/// The binary exponent of a positive finite x: x lies in [2^e, 2^(e+1)).
+fn exponent_of(x: f64) -> i32 {
+    if x == 0.0 {
+        return i32::MIN / 2;
+    }
+    x.log2().floor() as i32
+}
+
+/// x * 2^e, in steps that keep every factor representable.
+pub fn scale_pow2(x: f64, e: i32) -> f64 {
+    let mut x = x;
+    let mut e = e;
+    while e != 0 {
+        let step = e.clamp(-1000, 1000);
+        x *= 2f64.powi(step);
+        e -= step;
+    }
+    x
 }
 
 impl Mesh {

@@ -21,12 +21,14 @@ pub struct TetQuality {
     pub dihedral_min: f64,
     /// Largest of the six dihedral angles, degrees.
     pub dihedral_max: f64,
+    /// det <= 0, decided where the volume is representable (see `mesh_quality`).
+    pub inverted: bool,
 }
 
 impl TetQuality {
     /// det <= 0: the tet is inverted or flat.
     pub fn inverted(&self) -> bool {
-        !(self.volume > 0.0)
+        self.inverted
     }
 }
 
@@ -124,18 +126,34 @@ fn face_normal(a: Point, b: Point, c: Point) -> Point {
 /// All quality measures of one tet.
 pub fn tet_quality(p: &[Point; 4], r_inv: &Matrix3<f64>) -> TetQuality {
     let d = dihedral_angles(p);
+    let volume = signed_volume(p);
     TetQuality {
         k: aspect_ratio_distortion(p, r_inv),
-        volume: signed_volume(p),
+        volume,
+        inverted: !(volume > 0.0),
         dihedral_min: d.iter().copied().fold(f64::INFINITY, f64::min),
         dihedral_max: d.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     }
 }
 
-/// Quality of every tet of `mesh`, in parallel (order = tet order; deterministic).
+/// Quality of every tet of `mesh`, in parallel (order = tet order; deterministic). A
+/// mesh of extreme size is measured in its normalised frame (`Mesh::frame_exponent`):
+/// K, angles and orientation do not depend on scale, and volumes are scaled back
+/// (a volume below the smallest double then reads 0 while `inverted` stays right).
 pub fn mesh_quality(mesh: &Mesh) -> Vec<TetQuality> {
     let r_inv = regular_edges_inverse();
-    (0..mesh.tets.len()).into_par_iter().map(|t| tet_quality(&mesh.tet_points(t), &r_inv)).collect()
+    let e = mesh.frame_exponent();
+    if e == 0 {
+        return (0..mesh.tets.len()).into_par_iter().map(|t| tet_quality(&mesh.tet_points(t), &r_inv)).collect();
+    }
+    (0..mesh.tets.len())
+        .into_par_iter()
+        .map(|t| {
+            let p = mesh.tet_points(t).map(|v| v.map(|c| crate::mesh::scale_pow2(c, e)));
+            let q = tet_quality(&p, &r_inv);
+            TetQuality { volume: crate::mesh::scale_pow2(q.volume, -3 * e), ..q }
+        })
+        .collect()
 }
 
 /// Per-mesh summary of per-tet quality: the "before" half of the paper's Table 1.

@@ -235,29 +235,37 @@ impl ImproveRow {
     }
 }
 
-/// Appends `rows` to the CSV at `path` (writing the header when the file is new),
-/// atomically: the old contents plus the new rows go to a temporary file that replaces
-/// it. A file whose header differs is refused rather than mixed.
+/// Appends `rows` to the CSV at `path`, writing the header when the file is new. Runs
+/// that append to one report at once (`make -j`) each get their rows in, and the header
+/// is written once: the file is locked while its header is checked and the rows go in
+/// with one write. A file whose header differs is refused rather than mixed. A FIFO or
+/// device (e.g. /dev/stdout) gets the header and the rows.
 pub fn append_csv<T: Serialize>(path: &Path, rows: &[T]) -> crate::Result<()> {
+    use std::io::{Read, Seek};
+    let err = |e| crate::Error::io(path, e);
     let mut fresh = Vec::new();
-    write_csv(&mut fresh, rows).map_err(|e| crate::Error::io(path, e))?;
-    let old = match std::fs::read(path) {
-        Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-        Err(e) => return Err(crate::Error::io(path, e)),
-    };
+    write_csv(&mut fresh, rows).map_err(err)?;
+    let regular = std::fs::metadata(path).map_or(true, |m| m.is_file());
+    if !regular {
+        return crate::io::write_atomic(path, |w| w.write_all(&fresh));
+    }
+    let mut file = std::fs::OpenOptions::new().read(true).append(true).create(true).open(path).map_err(err)?;
+    file.lock().map_err(err)?;
+    let mut old = Vec::new();
+    file.seek(std::io::SeekFrom::Start(0)).and_then(|_| file.read_to_end(&mut old)).map_err(err)?;
     let header_end = fresh.iter().position(|&b| b == b'\n').map_or(fresh.len(), |i| i + 1);
-    let body = if old.is_empty() {
-        &fresh[..]
+    let mut body = Vec::new();
+    if old.is_empty() {
+        body.extend_from_slice(&fresh);
     } else if old.starts_with(&fresh[..header_end]) {
-        &fresh[header_end..]
+        if old.last() != Some(&b'\n') {
+            body.push(b'\n');
+        }
+        body.extend_from_slice(&fresh[header_end..]);
     } else {
         return Err(crate::Error::Usage(format!("{}: exists with different columns; not appending", path.display())));
-    };
-    crate::io::write_atomic(path, |w| {
-        w.write_all(&old)?;
-        w.write_all(body)
-    })
+    }
+    file.write_all(&body).and_then(|_| file.sync_data()).map_err(err)
 }
 
 /// One row of `tetbound improve --log`: what one iteration of Algorithm 1 measured,

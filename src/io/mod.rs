@@ -13,14 +13,17 @@
 //! warning says so. Every write goes to a temporary file beside the destination,
 //! renamed into place only once complete, so a failed run leaves no partial output.
 
+pub mod atomic;
+pub mod files;
 pub mod gmsh;
 pub mod medit;
 pub mod tetgen;
 pub mod text;
 pub mod vtk;
 
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+pub use atomic::{commit, stage, write_atomic};
 
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
@@ -80,10 +83,42 @@ impl Format {
             return Ok(Format::Tetgen);
         }
         Err(Error::Usage(format!(
-            "{}: cannot tell the mesh format from the name (use .node/.ele, .mesh, .vtk, .msh or --format)",
+            "{}: cannot tell the mesh format from the name (use .node/.ele or a TetGen prefix, .mesh, .vtk, .msh, or --format / --from)",
             path.display()
         )))
     }
+}
+
+impl Format {
+    /// The format for writing `path`: the override, else the extension; a name whose
+    /// extension is a number (`mesh.1`, as TetGen names its outputs) is a TetGen prefix.
+    /// `flag` names the override in the error (`--to`).
+    pub fn for_writing(path: &Path, format: Option<Format>, flag: &str) -> Result<Format> {
+        if let Some(f) = format.or_else(|| Format::from_path(path)) {
+            return Ok(f);
+        }
+        let numbered = path.extension().and_then(|e| e.to_str()).is_some_and(|e| !e.is_empty() && e.bytes().all(|b| b.is_ascii_digit()));
+        if numbered {
+            return Ok(Format::Tetgen);
+        }
+        Err(Error::Usage(format!(
+            "{}: cannot tell the output format from the name (use .node/.ele or a TetGen prefix such as mesh.1, .mesh, .vtk, .msh, or {} FORMAT)",
+            path.display(),
+            flag
+        )))
+    }
+}
+
+/// Checks, before any work, that a mesh can be written to `path` in `format`: the
+/// format is known, and every file it will write can be created (their directory exists
+/// and is writable, none is a directory). Returns the files it will write.
+pub fn check_mesh_output(path: &Path, format: Option<Format>, flag: &str) -> Result<Vec<std::path::PathBuf>> {
+    let format = Format::for_writing(path, format, flag)?;
+    let written = files::mesh_files(path, format);
+    for f in &written {
+        atomic::check_writable(f)?;
+    }
+    Ok(written)
 }
 
 /// Reads a mesh, checks it (`Mesh::validate`) and normalises its orientation.
@@ -145,73 +180,10 @@ fn normalise_orientation(mesh: &mut Mesh) -> Option<String> {
 /// Writes `mesh` to `path` in `format` (default: from the extension). `cells` adds
 /// per-tet quality where the format can carry it.
 pub fn write(path: &Path, mesh: &Mesh, format: Option<Format>, cells: Option<&CellData>) -> Result<()> {
-    let format = format.or_else(|| Format::from_path(path)).ok_or_else(|| {
-        Error::Usage(format!(
-            "{}: cannot tell the output format from the name (use .node/.ele, .mesh, .vtk, .msh or --format)",
-            path.display()
-        ))
-    })?;
-    match format {
+    match Format::for_writing(path, format, "--to")? {
         Format::Tetgen => tetgen::write(path, mesh),
         Format::Medit => write_atomic(path, |w| medit::write(w, mesh)),
         Format::Vtk => write_atomic(path, |w| vtk::write(w, mesh, cells)),
         Format::Gmsh => write_atomic(path, |w| gmsh::write(w, mesh)),
     }
-}
-
-/// Writes a file atomically: `fill` writes into a temporary file in the destination's
-/// directory, which is renamed over `path` only once `fill` succeeded.
-pub fn write_atomic<F>(path: &Path, fill: F) -> Result<()>
-where
-    F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
-{
-    let tmp = stage(path, fill)?;
-    tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
-    Ok(())
-}
-
-/// Fills a temporary file beside `path` and returns it, complete and synced, for the
-/// caller to rename into place (several files can be staged, then renamed together).
-pub fn stage<F>(path: &Path, fill: F) -> Result<tempfile::NamedTempFile>
-where
-    F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
-{
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let tmp = tempfile::NamedTempFile::new_in(&dir).map_err(|e| Error::io(path, e))?;
-    let mut w = BufWriter::new(tmp);
-    fill(&mut w).and_then(|_| w.flush()).map_err(|e| Error::io(path, e))?;
-    let tmp = w.into_inner().map_err(|e| Error::io(path, e.into_error()))?;
-    make_readable(&tmp).map_err(|e| Error::io(path, e))?;
-    tmp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
-    Ok(tmp)
-}
-
-/// Gives a staged file the usual rw-r--r-- mode (temporary files start private).
-#[cfg(unix)]
-fn make_readable(tmp: &tempfile::NamedTempFile) -> std::io::Result<()> {
-    use std::os::unix::fs::PermissionsExt;
-    tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644))
-}
-
-#[cfg(not(unix))]
-fn make_readable(_: &tempfile::NamedTempFile) -> std::io::Result<()> {
-    Ok(())
-}
-
-/// True when `output` would overwrite one of the files that make up the mesh `input`
-/// (for TetGen, any of its .node/.ele/.face files).
-pub fn same_file(input: &Path, output: &Path) -> bool {
-    let canon = |p: &Path| std::fs::canonicalize(p).ok();
-    let out = match canon(output) {
-        Some(o) => o,
-        None => return false,
-    };
-    let mut candidates = vec![input.to_path_buf()];
-    if Format::from_path(input).is_none() || Format::from_path(input) == Some(Format::Tetgen) {
-        candidates.extend(["node", "ele", "face"].map(|e| tetgen::with_ext(input, e)));
-    }
-    candidates.iter().filter_map(|c| canon(c)).any(|c| c == out)
 }

@@ -154,24 +154,23 @@ fn read_face(file: &Path, text: &str, base: i64, mesh: &mut Mesh) -> Result<()> 
 /// One output file and what fills it.
 type Job<'a> = (PathBuf, Box<dyn Fn(&mut dyn Write) -> std::io::Result<()> + 'a>);
 
-/// Writes `.node`, `.ele` and (when the mesh lists triangles) `.face` beside `path`.
+/// Writes `.node`, `.ele` and (when the mesh lists triangles, or a `.face` is there to
+/// replace) `.face` beside `path`.
 /// All files are filled as temporaries first and renamed into place together.
 pub fn write(path: &Path, mesh: &Mesh) -> Result<()> {
     let mut jobs: Vec<Job> = vec![
         (with_ext(path, "node"), Box::new(|w| write_node(w, mesh))),
         (with_ext(path, "ele"), Box::new(|w| write_ele(w, mesh))),
     ];
-    if !mesh.faces.is_empty() {
+    // a .face left beside the output by an earlier run would be read back with this mesh
+    if !mesh.faces.is_empty() || with_ext(path, "face").exists() {
         jobs.push((with_ext(path, "face"), Box::new(|w| write_face(w, mesh))));
     }
     let mut staged = Vec::new();
     for (dest, fill) in &jobs {
-        staged.push((dest, super::stage(dest, |w| fill(w))?));
+        staged.push(super::stage(dest, |w| fill(w))?);
     }
-    for (dest, tmp) in staged {
-        tmp.persist(dest).map_err(|e| Error::io(dest, e.error))?;
-    }
-    Ok(())
+    super::commit(staged)
 }
 
 /// The `.node` file: 1-based, 3-D, no attributes, one marker column.
