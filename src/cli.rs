@@ -10,7 +10,8 @@ const EXIT_CODES: &str = "\
 Exit codes:
   0  success
   2  bad input or usage (malformed file, unknown format, bad flag)
-  3  the requested bound was not reached, or --require-bijective failed (improve)";
+  3  improve: the requested bound was not reached, or the output's boundary intersects
+     itself (see --allow-self-intersection); no output is written";
 
 /// Improve tetrahedral meshes to a guaranteed aspect-ratio distortion bound.
 ///
@@ -148,12 +149,15 @@ pub struct ImproveArgs {
     /// meshes. Free or pinned boundary.
     #[arg(long, conflicts_with = "split_boundary_tets")]
     pub fewest_flips: bool,
-    /// Count a run as failed (exit code 3, no output) when every tet is within the bound
-    /// but the output boundary intersects itself, so the mesh overlaps itself in space
-    /// (it is locally injective, not injective: Theorem 3). Without it such a mesh is
-    /// written, exits 0, and stderr and the report say bijective=false. Only a free
-    /// boundary can move that far.
+    /// Accept an output whose boundary intersects itself. By default such a run fails
+    /// (exit code 3, no output, status self_intersecting; --best still gets the map): every
+    /// tet is within the bound, but the mesh overlaps itself in space (locally injective,
+    /// not injective: Theorem 3). Only a free boundary moves that far.
     #[arg(long)]
+    pub allow_self_intersection: bool,
+    /// The default now (a self-intersecting output fails); kept so that scripts that
+    /// pass it keep working.
+    #[arg(long, hide = true, conflicts_with = "allow_self_intersection")]
     pub require_bijective: bool,
     /// Append the Table-1 row of this run to this CSV file (created with a header).
     #[arg(long, value_name = "CSV")]

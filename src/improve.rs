@@ -36,9 +36,10 @@ pub struct ImproveSettings {
     /// After the fast method, one Algorithm-1 QP that pulls the certified map back
     /// towards the input (kept only if it is certified too).
     pub finish: bool,
-    /// Count a certified map whose output boundary self-intersects as not reached: it
-    /// is locally injective but not injective (Theorem 3). Off by default, as the K
-    /// certificate is the product's promise; the bijectivity is always measured.
+    /// Count a certified map whose output boundary self-intersects as a failure
+    /// (`Ending::SelfIntersecting`): it is locally injective but not injective
+    /// (Theorem 3), and no one can use a mesh that overlaps itself. The CLI sets it unless
+    /// --allow-self-intersection; the bijectivity is always measured.
     pub require_bijective: bool,
     /// The projection's settings; `projection.k` is the bound K.
     pub projection: projection::Settings,
@@ -255,18 +256,14 @@ fn check_deviation(slide: &Slide, out: &Mesh, topo: &Topology, outcome: &mut Out
     }
 }
 
-/// With `require_bijective`: a certified outcome whose output is not bijective (an
-/// inverted tet or a self-intersecting boundary) becomes NotReached, and its map (within
-/// the bound, only not injective) is the best iterate.
+/// With `require_bijective`: a certified outcome whose output boundary intersects itself
+/// becomes SelfIntersecting, and its map (within the bound, only not injective) is the
+/// best iterate. (The certificate already excludes inverted tets.)
 fn check_bijective(problem: &Problem, b: &Bijectivity, k: f64, outcome: &mut Outcome) {
     if outcome.ending == Ending::Certified && !b.bijective {
         outcome.best = outcome.vertices.clone();
         outcome.best_certificate = projection::certificate::certify(&outcome.vertices, problem.tets, problem.reference, k);
-        outcome.ending = Ending::NotReached(format!(
-            "every tet is within the bound, but the output is not bijective: {} pairs of boundary triangles intersect, {} tets inverted (Theorem 3); a free boundary moved too far (try --boundary slide, or drop --require-bijective)",
-            b.crossings.len(),
-            b.inverted
-        ));
+        outcome.ending = Ending::SelfIntersecting { crossings: b.crossings.len() };
     }
 }
 

@@ -231,7 +231,7 @@ fn improve_settings(args: &ImproveArgs) -> Result<ImproveSettings> {
         slide: tetbound::slide::SlideSettings { max_deviation: args.max_deviation, feature_angle: args.feature_angle },
         method,
         finish: args.finish,
-        require_bijective: args.require_bijective,
+        require_bijective: !args.allow_self_intersection,
         fast: projection::fast::FastSettings { aim, window: args.anderson, ..Default::default() },
         projection: projection::Settings {
             k: args.k,
@@ -365,10 +365,10 @@ fn print_summary(run: &improve::Improvement, boundary: &[[u32; 3]]) {
 /// Writes the certified mesh; otherwise writes the best iterate if `--best` asks for it
 /// and returns the not-reached error (with the flip hint where it applies).
 fn conclude(args: &ImproveArgs, run: &improve::Improvement) -> Result<()> {
-    let why = match &run.outcome.ending {
-        Ending::Certified => return write_with_quality(&args.output, &run.mesh, args.to),
-        Ending::NotReached(why) => why,
-    };
+    if run.outcome.ending == Ending::Certified {
+        return write_with_quality(&args.output, &run.mesh, args.to);
+    }
+    let why = run.outcome.ending.reason();
     if let Some(best) = &args.best {
         let mut m = run.mesh.clone();
         m.vertices = run.outcome.best.clone();

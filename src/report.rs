@@ -194,13 +194,10 @@ pub struct ImproveRow {
 impl ImproveRow {
     /// The row of an improvement run on the mesh named `name`.
     pub fn new(name: &str, run: &crate::improve::Improvement, bound: f64, boundary: &str) -> ImproveRow {
-        let reason = match &run.outcome.ending {
-            crate::projection::Ending::Certified => String::new(),
-            crate::projection::Ending::NotReached(why) => why.clone(),
-        };
+        let reason = run.outcome.ending.reason();
         ImproveRow {
             mesh: name.to_string(),
-            status: if run.certified() { "certified" } else { "not_reached" }.into(),
+            status: run.outcome.ending.status().into(),
             reason,
             bound,
             boundary: boundary.into(),

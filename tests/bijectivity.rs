@@ -506,40 +506,48 @@ fn timing_100k_triangles() {
     assert!(crossings.is_empty());
 }
 
-/// `--require-bijective`: TetGen -pq1.2Y hand improved with a free boundary (fast method)
-/// ends with every tet within K = 5 but its surface moved through itself. Without the flag
-/// that mesh is written and the run exits 0; with it the run exits 3, writes nothing, and
-/// `--best` gets that same within-bound map.
+/// A self-intersecting output fails by default: TetGen -pq1.2Y hand improved with a free
+/// boundary (fast method) ends with every tet within K = 5 but its surface moved through
+/// itself. The run exits 3, writes nothing, says "self-intersecting" with the number of
+/// crossing pairs, and `--best` gets that within-bound map; `--allow-self-intersection`
+/// writes it and exits 0 (at fca5a9d this exited 0 without any flag).
 #[test]
-fn require_bijective_refuses_a_result_whose_surface_crosses_itself() {
+fn a_result_whose_surface_crosses_itself_fails_unless_allowed() {
     use std::process::Command;
     let prefix = common::tetgen_mesh("hand", "pq1.2Y", "bij_require");
     let dir = prefix.parent().unwrap().to_path_buf();
     let run = |out: &std::path::Path, extra: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_tetbound")).arg("improve").arg(&prefix).arg("-o").arg(out).args(["--method", "fast", "-q"]).args(extra).output().unwrap()
     };
-    let plain = dir.join("plain.vtk");
-    let o = run(&plain, &[]);
+    let allowed = dir.join("allowed.vtk");
+    let o = run(&allowed, &["--allow-self-intersection"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let written = tetbound::io::read(&plain, None).unwrap().mesh;
+    let written = tetbound::io::read(&allowed, None).unwrap().mesh;
     let (k, inverted) = common::independent_k(&written);
     assert!(k <= 5.0 && inverted == 0, "K {} inverted {}", k, inverted);
     let boundary = written.topology().boundary;
-    assert!(!bijectivity::self_intersections(&written.vertices, &boundary).is_empty(), "this case no longer crosses itself: pick another");
+    let crossings = bijectivity::self_intersections(&written.vertices, &boundary).len();
+    assert!(crossings > 0, "this case no longer crosses itself: pick another");
 
     let refused = dir.join("refused.vtk");
     let best = dir.join("best.vtk");
-    let o = run(&refused, &["--require-bijective", "--best", best.to_str().unwrap()]);
+    let report = dir.join("report.csv");
+    let o = run(&refused, &["--best", best.to_str().unwrap(), "--report", report.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{}", stderr);
     assert!(!refused.exists());
-    assert!(stderr.contains("not bijective") && stderr.contains("boundary triangles intersect"), "{}", stderr);
+    assert!(stderr.contains("self-intersecting") && stderr.contains(&format!("{} pairs", crossings)), "{}", stderr);
     let kept = tetbound::io::read(&best, None).unwrap().mesh;
     assert_eq!(kept.vertices, written.vertices);
+    let row = std::fs::read_to_string(&report).unwrap();
+    assert!(row.lines().nth(1).unwrap().contains(",self_intersecting,"), "{}", row);
+    // the old flag, now the default, is still accepted
+    let o = run(&refused, &["--require-bijective"]);
+    assert_eq!(o.status.code(), Some(3));
 
-    // a bijective result passes the flag
+    // a bijective result passes
     let fixture = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/hand-odt.mesh");
     let fine = dir.join("fine.vtk");
-    let o = Command::new(env!("CARGO_BIN_EXE_tetbound")).arg("improve").arg(&fixture).arg("-o").arg(&fine).args(["--method", "fast", "-q", "--require-bijective"]).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_tetbound")).arg("improve").arg(&fixture).arg("-o").arg(&fine).args(["--method", "fast", "-q"]).output().unwrap();
     assert!(o.status.success() && fine.exists(), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -1,8 +1,10 @@
 //! Checks the table written by `make -C pipelines small` (pipelines/results/small/table1.csv):
-//! every expected row is present with a status, and every certified free-boundary row has
-//! K after <= K and its dihedral angles inside the K = 5 range. The CGAL rows and the TetGen
-//! -pq1.2Y hand are expected to certify; the -p and -pq1.2Y femur rows are known not to and
-//! must say so (status not_reached with a reason). Skipped when the table is absent unless
+//! every expected row is present with a status, every certified row is bijective, and every
+//! certified free-boundary row has K after <= K and its dihedral angles inside the K = 5
+//! range. The CGAL rows are expected to certify; the TetGen -pq1.2Y hand reaches K = 5 with
+//! a free boundary only by folding its surface through itself, which is a failure (status
+//! self_intersecting); the -p and -pq1.2Y femur rows are known not to reach the bound and
+//! must say so (a status and a reason). Skipped when the table is absent unless
 //! TETBOUND_PIPELINE_TABLE=required (CI runs `make -C pipelines small` first and sets it).
 
 use std::collections::HashMap;
@@ -56,10 +58,14 @@ fn small_pipeline_table_is_complete_and_honest() {
             }
         }
     }
-    for case in ["hand__tg-pq12Y", "hand__cgal-odt", "hand__cgal-default", "femur__cgal-odt", "femur__cgal-default"] {
+    for case in ["hand__cgal-odt", "hand__cgal-default", "femur__cgal-odt", "femur__cgal-default"] {
         assert_eq!(by_case[case]["status"], "certified", "{case} expected to certify");
     }
+    assert_eq!(by_case["hand__tg-pq12Y"]["status"], "self_intersecting", "hand__tg-pq12Y: its free surface folds");
     for r in &rows {
+        if r["status"] == "certified" {
+            assert_eq!(r["bijective"], "true", "{}: certified but not bijective", r["case"]);
+        }
         if r["status"] == "certified" && r["boundary"] == "free" {
             let num = |c: &str| r[c].parse::<f64>().unwrap_or_else(|_| panic!("{}: bad {c}", r["case"]));
             assert!(num("k_after") <= num("bound"), "{}: K after {} > bound", r["case"], r["k_after"]);

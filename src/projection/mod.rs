@@ -97,6 +97,33 @@ pub enum Ending {
     Certified,
     /// The bound was not reached; the text says what happened.
     NotReached(String),
+    /// Every tet is within the bound and none is inverted, but the output's boundary
+    /// intersects itself (`crossings` pairs of boundary triangles): the map is locally
+    /// injective, not injective (Theorem 3), so the mesh overlaps itself in space.
+    SelfIntersecting { crossings: usize },
+}
+
+impl Ending {
+    /// The report's status word: certified, not_reached or self_intersecting.
+    pub fn status(&self) -> &'static str {
+        match self {
+            Ending::Certified => "certified",
+            Ending::NotReached(_) => "not_reached",
+            Ending::SelfIntersecting { .. } => "self_intersecting",
+        }
+    }
+
+    /// Why the run did not succeed; empty when certified.
+    pub fn reason(&self) -> String {
+        match self {
+            Ending::Certified => String::new(),
+            Ending::NotReached(why) => why.clone(),
+            Ending::SelfIntersecting { crossings } => format!(
+                "self-intersecting: every tet is within the bound, but {} pairs of output boundary triangles intersect, so the mesh overlaps itself (Theorem 3); the boundary moved too far (keep it with --boundary slide or pin, or accept such meshes with --allow-self-intersection)",
+                crossings
+            ),
+        }
+    }
 }
 
 /// The result of a projection.
