@@ -171,26 +171,31 @@ fn symbolic_link_and_fifo_outputs_are_written_through() {
 #[test]
 fn a_signal_during_the_write_leaves_no_temporary_file_and_no_partial_output() {
     let dir = common::scratch("rel_signals");
-    let input = hand();
-    let complete = dir.join("complete.vtk");
-    let t0 = std::time::Instant::now();
-    let o = Command::new(env!("CARGO_BIN_EXE_tetbound")).arg("convert").arg(&input).arg(&complete).output().unwrap();
-    assert!(o.status.success());
-    let whole = t0.elapsed().as_micros() as u64;
-    let expected = std::fs::read(&complete).unwrap();
-    for (i, signal) in (0..40).zip(["TERM", "INT"].iter().cycle()) {
-        let out = dir.join(format!("out{}.vtk", i));
-        let mut child = Command::new(env!("CARGO_BIN_EXE_tetbound")).arg("convert").arg(&input).arg(&out).spawn().unwrap();
-        // delays spread over the whole run, the write window included
-        std::thread::sleep(std::time::Duration::from_micros(whole * i / 40 + 200));
-        let _ = Command::new("kill").arg(format!("-{}", signal)).arg(child.id().to_string()).status();
-        let status = child.wait().unwrap();
-        if out.exists() {
-            assert_eq!(std::fs::read(&out).unwrap(), expected, "delay {}: a partial output", i);
-        } else {
-            assert!(!status.success(), "delay {}: exit 0 without output", i);
+    let cube = dir.join("cube12.mesh");
+    io::write(&cube, &Mesh::unit_cube(12), None, None).unwrap();
+    let convert = |out: &Path| vec!["convert".into(), hand().into_os_string(), out.into()];
+    let improve = |out: &Path| vec!["improve".into(), cube.clone().into_os_string(), "-o".into(), out.into(), "-q".into()];
+    let commands: [(&str, &dyn Fn(&Path) -> Vec<std::ffi::OsString>); 2] = [("convert", &convert), ("improve", &improve)];
+    for (name, args) in commands {
+        let complete = dir.join(format!("{}-complete.vtk", name));
+        let t0 = std::time::Instant::now();
+        assert!(Command::new(env!("CARGO_BIN_EXE_tetbound")).args(args(&complete)).output().unwrap().status.success());
+        let whole = t0.elapsed().as_micros() as u64;
+        let expected = std::fs::read(&complete).unwrap();
+        for (i, signal) in (0..32).zip(["TERM", "INT"].iter().cycle()) {
+            let out = dir.join(format!("{}{}.vtk", name, i));
+            let mut child = Command::new(env!("CARGO_BIN_EXE_tetbound")).args(args(&out)).spawn().unwrap();
+            // delays spread over the whole run, the write window included
+            std::thread::sleep(std::time::Duration::from_micros(whole * i / 32 + 200));
+            let _ = Command::new("kill").arg(format!("-{}", signal)).arg(child.id().to_string()).status();
+            let status = child.wait().unwrap();
+            if out.exists() {
+                assert_eq!(std::fs::read(&out).unwrap(), expected, "{} delay {}: a partial output", name, i);
+            } else {
+                assert!(!status.success(), "{} delay {}: exit 0 without output", name, i);
+            }
+            assert!(leftovers(&dir).is_empty(), "{} delay {}: {:?}", name, i, leftovers(&dir));
         }
-        assert!(leftovers(&dir).is_empty(), "delay {}: {:?}", i, leftovers(&dir));
     }
 }
 
