@@ -13,7 +13,7 @@ use crate::quality::TetQuality;
 use crate::slide::Slide;
 
 /// How the boundary may move.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BoundaryMode {
     /// Boundary vertices move freely.

@@ -1,10 +1,12 @@
 //! Command-line arguments (clap). Everything here is parsing and help text; the work is
 //! done by library calls in `main.rs`.
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
-use tetbound::io::Format;
+use tetbound::improve::ImproveOptions;
+use tetbound::projection::Settings;
+use tetbound::slide::SlideSettings;
 
 const EXIT_CODES: &str = "\
 Exit codes:
@@ -103,27 +105,27 @@ pub struct ImproveArgs {
     pub output: PathBuf,
     /// The bound on every tet's aspect-ratio distortion K (K <= 5 puts every dihedral
     /// angle in [16.1, 148.4] degrees).
-    #[arg(short = 'K', long = "bound", value_name = "K", default_value_t = 5.0)]
+    #[arg(short = 'K', long = "bound", value_name = "K", default_value_t = Settings::default().k)]
     pub k: f64,
     /// How boundary vertices may move: free (the paper's setting; the surface may move
     /// and the report says how far), pin (boundary vertices stay bit for bit), or slide
     /// (they move along the input surface and end within --max-deviation of it; corners
     /// stay put, vertices on sharp feature lines stay on them, flat faces stay flat).
-    #[arg(long, value_enum, default_value_t = tetbound::boundary::BoundaryMode::Free)]
-    pub boundary: tetbound::boundary::BoundaryMode,
+    #[arg(long, value_enum, default_value_t = Boundary::Free)]
+    pub boundary: Boundary,
     /// Short for --boundary pin.
     #[arg(long, conflicts_with = "boundary")]
     pub pin_boundary: bool,
     /// slide: how far a boundary vertex may end from the input surface, as a fraction of
     /// the bounding-box diagonal (0.005 = 0.5%).
-    #[arg(long, default_value_t = 0.005, value_name = "FRACTION")]
+    #[arg(long, default_value_t = SlideSettings::default().max_deviation, value_name = "FRACTION")]
     pub max_deviation: f64,
     /// slide: boundary edges whose faces' normals differ by more than this many degrees
     /// are sharp features (as are edges between faces of different regions or markers);
     /// connected groups of fewer than 10 sharp edges are ignored. The default finds the
     /// edges of CAD parts such as fandisk and few on smooth surfaces meshed by TetGen or
     /// CGAL; 180 turns features off (only region and marker changes remain).
-    #[arg(long, default_value_t = 75.0, value_name = "DEGREES")]
+    #[arg(long, default_value_t = SlideSettings::default().feature_angle, value_name = "DEGREES")]
     pub feature_angle: f64,
     /// Before improving, split the longest interior edge of every tet whose four vertices
     /// are all on the boundary (each tet around the edge splits in two; the boundary
@@ -176,7 +178,7 @@ pub struct ImproveArgs {
     /// Default: qp, or fast with --boundary slide (qp runs it too, with the sliding sets
     /// linearised as QP rows, but from a poor input those rows and the cone rows fight).
     #[arg(long, value_enum)]
-    pub method: Option<tetbound::improve::Method>,
+    pub method: Option<Method>,
     /// fast method: finish with one Algorithm-1 QP that pulls the certified result back
     /// towards the input (closer result, at the cost of one full QP).
     #[arg(long)]
@@ -189,25 +191,25 @@ pub struct ImproveArgs {
     #[arg(long, value_name = "FRACTION")]
     pub aim: Option<f64>,
     /// fast method: Anderson acceleration window (0 = plain alternating projection).
-    #[arg(long, default_value_t = 5, value_name = "M")]
+    #[arg(long, default_value_t = ImproveOptions::default().fast.window, value_name = "M")]
     pub anderson: usize,
     /// Give up after this many iterations (default: 30 QPs, or 3000 fast iterations).
     #[arg(long, value_name = "N")]
     pub max_iterations: Option<usize>,
     /// Per tet: only x1 <= K x3 (the paper's Section 4.5 choice) or all six x_k <= K x_l.
-    #[arg(long, value_enum, default_value_t = tetbound::projection::qp::Constraints::Single)]
-    pub constraints: tetbound::projection::qp::Constraints,
+    #[arg(long, value_enum, default_value_t = Constraints::Single)]
+    pub constraints: Constraints,
     /// qp method: tets with K below this fraction of the bound get no constraint row
     /// unless the solution would violate it (then the QP is solved again with it);
     /// 0 gives every tet its row, as in the paper.
-    #[arg(long, default_value_t = 0.5, value_name = "FRACTION")]
+    #[arg(long, default_value_t = Settings::default().screen, value_name = "FRACTION")]
     pub screen: f64,
     /// qp method: once certified, stop when Dist(Psi^{n+1}, Psi^n) falls below this (every
     /// certified iterate is a valid result; smaller values polish it with more QPs).
-    #[arg(long, default_value_t = 1e-4, value_name = "DIST")]
+    #[arg(long, default_value_t = Settings::default().dist_tolerance, value_name = "DIST")]
     pub dist_tolerance: f64,
     /// Each QP aims at K (1 - margin) so the certificate holds strictly.
-    #[arg(long, default_value_t = 0.005, value_name = "FRACTION")]
+    #[arg(long, default_value_t = Settings::default().margin, value_name = "FRACTION")]
     pub margin: f64,
     /// Input format, when the extension does not tell.
     #[arg(long, value_enum)]
@@ -218,4 +220,103 @@ pub struct ImproveArgs {
     /// No progress lines on stderr.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// A mesh file format (tetbound::io::Format).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// TetGen .node/.ele (+ .face).
+    Tetgen,
+    /// Medit .mesh (ASCII), as written by CGAL Mesh_3.
+    Medit,
+    /// Legacy VTK unstructured grid (ASCII).
+    Vtk,
+    /// Gmsh .msh, 4.1 ASCII (2.2 ASCII is read too).
+    Gmsh,
+}
+
+impl From<Format> for tetbound::io::Format {
+    fn from(f: Format) -> Self {
+        match f {
+            Format::Tetgen => tetbound::io::Format::Tetgen,
+            Format::Medit => tetbound::io::Format::Medit,
+            Format::Vtk => tetbound::io::Format::Vtk,
+            Format::Gmsh => tetbound::io::Format::Gmsh,
+        }
+    }
+}
+
+/// How boundary vertices may move (tetbound::boundary::BoundaryMode).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Boundary {
+    /// Every vertex moves (the paper's setting).
+    Free,
+    /// Boundary vertices keep their input coordinates bit for bit.
+    Pin,
+    /// Boundary vertices move along the input surface, within --max-deviation of it.
+    Slide,
+}
+
+/// Which projection runs (tetbound::improve::Method).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// Algorithm 1: one convex QP per iteration (closest result, quadratic convergence).
+    Qp,
+    /// Prefactored alternating projection with Anderson acceleration (fast on large meshes).
+    Fast,
+}
+
+/// Which inequalities each tet contributes to a QP (tetbound::projection::qp::Constraints).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Constraints {
+    /// x1 <= K x3 only (the paper's Section 4.5).
+    Single,
+    /// All six x_k <= K x_l.
+    All,
+}
+
+/// Input and output formats as the library takes them.
+pub fn format(f: Option<Format>) -> Option<tetbound::io::Format> {
+    f.map(Into::into)
+}
+
+impl ImproveArgs {
+    /// The library's options: its defaults, overridden by the flags given.
+    pub fn options(&self) -> ImproveOptions {
+        use tetbound::boundary::BoundaryMode;
+        use tetbound::projection::qp;
+        let mut o = ImproveOptions::default();
+        o.boundary = match (self.pin_boundary, self.boundary) {
+            (true, _) | (_, Boundary::Pin) => BoundaryMode::Pin,
+            (_, Boundary::Free) => BoundaryMode::Free,
+            (_, Boundary::Slide) => BoundaryMode::Slide,
+        };
+        o.slide = SlideSettings { max_deviation: self.max_deviation, feature_angle: self.feature_angle };
+        o.method = self.method.map(|m| match m {
+            Method::Qp => tetbound::improve::Method::Qp,
+            Method::Fast => tetbound::improve::Method::Fast,
+        });
+        o.fast.aim = self.aim;
+        o.fast.window = self.anderson;
+        o.finish = self.finish;
+        o.require_bijective = !self.allow_self_intersection;
+        o.flip_valence3 = self.flip_valence3;
+        o.fewest_flips = self.fewest_flips;
+        o.split_boundary_tets = self.split_boundary_tets;
+        o.projection = Settings {
+            k: self.k,
+            margin: self.margin,
+            constraints: match self.constraints {
+                Constraints::Single => qp::Constraints::Single,
+                Constraints::All => qp::Constraints::All,
+            },
+            screen: self.screen,
+            dist_tolerance: self.dist_tolerance,
+            ..o.projection
+        };
+        if let Some(n) = self.max_iterations {
+            o.set_max_iterations(n);
+        }
+        o
+    }
 }

@@ -1,15 +1,10 @@
-//! Errors of the library, with the exit codes the CLI maps them to.
+//! Errors of the library. Which exit code each means is the binary's business.
 //!
 //! Every error about user data names the file, and where it can the line, so a user
 //! running tetbound over a corpus can find the offending input at once.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
-
-/// Exit code for bad input or bad usage (malformed file, unknown format, bad flag).
-pub const EXIT_BAD_INPUT: i32 = 2;
-/// Exit code for a run that did not reach the requested bound (infeasible or not converged).
-pub const EXIT_NOT_REACHED: i32 = 3;
 
 /// Everything that can go wrong in tetbound.
 #[derive(Debug)]
@@ -22,6 +17,8 @@ pub enum Error {
     Io { file: PathBuf, source: std::io::Error },
     /// The user asked for something that cannot be done as asked.
     Usage(String),
+    /// An option value out of its range, or options that do not go together.
+    Options(String),
     /// The run ended without a certified mesh: the bound was not reached (or a check the
     /// user asked for failed, such as --require-bijective); the message says which.
     NotReached(String),
@@ -42,14 +39,6 @@ impl Error {
     pub fn io(file: &Path, source: std::io::Error) -> Error {
         Error::Io { file: file.to_path_buf(), source }
     }
-
-    /// The process exit code the CLI uses for this error.
-    pub fn exit_code(&self) -> i32 {
-        match self {
-            Error::NotReached(_) => EXIT_NOT_REACHED,
-            _ => EXIT_BAD_INPUT,
-        }
-    }
 }
 
 impl fmt::Display for Error {
@@ -61,7 +50,7 @@ impl fmt::Display for Error {
             Error::Parse { file, msg, .. } => write!(f, "{}: {}", file.display(), msg),
             Error::Mesh { file, msg } => write!(f, "{}: invalid mesh: {}", file.display(), msg),
             Error::Io { file, source } => write!(f, "{}: {}", file.display(), source),
-            Error::Usage(msg) => write!(f, "{}", msg),
+            Error::Usage(msg) | Error::Options(msg) => write!(f, "{}", msg),
             Error::NotReached(msg) => write!(f, "not certified: {}", msg),
         }
     }

@@ -84,7 +84,7 @@ pub fn write_csv<T: Serialize>(w: &mut dyn Write, rows: &[T]) -> std::io::Result
 }
 
 /// Writes the per-tet rows of one mesh.
-pub fn write_tet_rows(csv: &mut csv::Writer<&mut dyn Write>, name: &str, mesh: &Mesh, q: &[TetQuality]) -> std::io::Result<()> {
+pub fn write_tet_rows<W: Write>(csv: &mut csv::Writer<W>, name: &str, mesh: &Mesh, q: &[TetQuality]) -> std::io::Result<()> {
     for (t, tq) in q.iter().enumerate() {
         let row = TetRow {
             mesh: name,

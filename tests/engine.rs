@@ -8,7 +8,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 use tetbound::boundary::BoundaryMode;
-use tetbound::improve::{improve, ImproveSettings, Method};
+use tetbound::improve::{improve, ImproveOptions, Method, Observer};
 use tetbound::mesh::Mesh;
 use tetbound::projection::{Ending, Settings};
 use tetbound::quality::dihedral_angles;
@@ -18,8 +18,17 @@ use tetbound::io;
 const K5_DIHEDRAL_MIN: f64 = 16.098933951056782;
 const K5_DIHEDRAL_MAX: f64 = 148.4136619034721;
 
-fn settings(k: f64, boundary: BoundaryMode) -> ImproveSettings {
-    ImproveSettings { boundary, slide: Default::default(), method: Method::Qp, fast: Default::default(), finish: false, require_bijective: false, projection: Settings { k, ..Default::default() } }
+fn settings(k: f64, boundary: BoundaryMode) -> ImproveOptions {
+    ImproveOptions { boundary, method: Some(Method::Qp), require_bijective: false, projection: Settings { k, ..Default::default() }, ..Default::default() }
+}
+
+/// Counts the QPs of a run.
+struct Count(usize);
+
+impl Observer for Count {
+    fn iteration(&mut self, _: &tetbound::projection::Iteration) {
+        self.0 += 1;
+    }
 }
 
 
@@ -37,12 +46,11 @@ fn assert_certified(input: &Mesh, output: &Mesh, bound: f64) {
 fn free_boundary_tetgen_hand_reaches_k5_with_quadratic_convergence() {
     let prefix = common::tetgen_mesh("hand", "pq1.2Y", "engine_hand_free");
     let mesh = io::read(&prefix, None).unwrap().mesh;
-    let topo = mesh.topology();
     assert!(common::independent_k(&mesh).0 > 100.0, "the input should be poor");
     // a tight Dist tolerance, so the last iterations show the rate of convergence
     let mut s = settings(5.0, BoundaryMode::Free);
     s.projection.dist_tolerance = 1e-6;
-    let run = improve(&mesh, &topo, &s, |_| {}).unwrap();
+    let run = improve(&mesh, &s, &mut ()).unwrap();
     assert_eq!(run.outcome.ending, Ending::Certified);
     assert_certified(&mesh, &run.mesh, 5.0);
     for t in 0..run.mesh.tets.len() {
@@ -65,7 +73,7 @@ fn pinned_boundary_cgal_hand_reaches_a_bound_just_above_its_floor() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/hand-odt.mesh");
     let mesh = io::read(&path, None).unwrap().mesh;
     let topo = mesh.topology();
-    let run = improve(&mesh, &topo, &settings(16.0, BoundaryMode::Pin), |_| {}).unwrap();
+    let run = improve(&mesh, &settings(16.0, BoundaryMode::Pin), &mut ()).unwrap();
     assert!(run.floor.k > 15.0 && run.floor.k < 16.0, "floor {}", run.floor.k);
     assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
     assert_certified(&mesh, &run.mesh, 16.0);
@@ -89,18 +97,17 @@ fn pinned_boundary_tetgen_box_reaches_k10_and_refuses_k5_up_front() {
     let ok = Command::new("tetgen").arg("-Qpq1.2a0.0005").arg(&off).status().expect("tetgen");
     assert!(ok.success());
     let mesh = io::read(&dir.join("box.1"), None).unwrap().mesh;
-    let topo = mesh.topology();
-    let run = improve(&mesh, &topo, &settings(10.0, BoundaryMode::Pin), |_| {}).unwrap();
+    let run = improve(&mesh, &settings(10.0, BoundaryMode::Pin), &mut ()).unwrap();
     assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
     assert_certified(&mesh, &run.mesh, 10.0);
     // below the floor: refused before any QP, naming the frozen tets and their worst K
-    let mut qps = 0;
-    let refused = improve(&mesh, &topo, &settings(5.0, BoundaryMode::Pin), |_| qps += 1).unwrap();
+    let mut qps = Count(0);
+    let refused = improve(&mesh, &settings(5.0, BoundaryMode::Pin), &mut qps).unwrap();
     match &refused.outcome.ending {
         Ending::NotReached(msg) => assert!(msg.contains("floor") && msg.contains("tets"), "{}", msg),
         other => panic!("expected a refusal, got {:?}", other),
     }
-    assert_eq!(qps, 0);
+    assert_eq!(qps.0, 0);
     assert!(refused.outcome.history.is_empty());
     assert_eq!(refused.mesh.vertices, mesh.vertices);
 }
@@ -153,12 +160,11 @@ fn infeasible_requests_fail_quickly_with_exit_3_and_no_output() {
 fn screening_rows_changes_the_result_only_within_solver_tolerance() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/femur-default.mesh");
     let mesh = io::read(&path, None).unwrap().mesh;
-    let topo = mesh.topology();
     let mut results = Vec::new();
     for screen in [0.0, 0.5] {
         let mut s = settings(5.0, BoundaryMode::Free);
         s.projection.screen = screen;
-        let run = improve(&mesh, &topo, &s, |_| {}).unwrap();
+        let run = improve(&mesh, &s, &mut ()).unwrap();
         assert_eq!(run.outcome.ending, Ending::Certified);
         assert_certified(&mesh, &run.mesh, 5.0);
         let rows: Vec<usize> = run.outcome.history.iter().map(|it| it.qp_rows).collect();

@@ -7,22 +7,23 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 use tetbound::boundary::BoundaryMode;
-use tetbound::improve::{improve, ImproveSettings, Method};
+use tetbound::improve::{improve, ImproveOptions, Method};
 use tetbound::io;
 use tetbound::mesh::Mesh;
+use tetbound::projection::fast::FastSettings;
 use tetbound::projection::{Ending, Settings};
 
 fn run(mesh: &Mesh, method: Method, finish: bool) -> (Mesh, f64, usize) {
-    let settings = ImproveSettings {
+    let settings = ImproveOptions {
         boundary: BoundaryMode::Free,
-        slide: Default::default(),
-        method,
-        fast: Default::default(),
+        method: Some(method),
+        fast: FastSettings { aim: Some(tetbound::projection::fast::DEFAULT_AIM), ..Default::default() },
         finish,
         require_bijective: false,
         projection: Settings { k: 5.0, ..Default::default() },
+        ..Default::default()
     };
-    let run = improve(mesh, &mesh.topology(), &settings, |_| {}).unwrap();
+    let run = improve(mesh, &settings, &mut ()).unwrap();
     assert_eq!(run.outcome.ending, Ending::Certified, "{:?} finish={}: {:?}", method, finish, run.outcome.ending);
     (run.mesh, run.outcome.dist_to_source, run.outcome.history.len())
 }

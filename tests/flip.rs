@@ -214,15 +214,16 @@ fn an_undo_over_the_bound_is_certified_by_moving_the_vertices_around_it() {
     assert!(k <= 5.0 && inverted == 0, "K {} inverted {}", k, inverted);
 }
 
-/// `tetbound improve PREFIX -K 5 --method fast --fewest-flips` with `threads`; the output
-/// mesh read back, and stderr.
-fn fewest_flips(prefix: &std::path::Path, threads: &str) -> (Mesh, String, Vec<u8>) {
+/// `tetbound improve PREFIX -K 5 --method fast --fewest-flips` with `threads` and `extra`
+/// flags; the output mesh read back, and stderr.
+fn fewest_flips(prefix: &std::path::Path, threads: &str, extra: &[&str]) -> (Mesh, String, Vec<u8>) {
     let out = prefix.with_file_name(format!("fewest-{}.node", threads));
     let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
         .args(["--threads", threads, "improve"])
         .arg(prefix)
         .args(["-K", "5", "--method", "fast", "--fewest-flips", "-o"])
         .arg(&out)
+        .args(extra)
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&run.stderr).to_string();
@@ -236,12 +237,15 @@ fn fewest_flips_gives_tetgen_hand_back_its_own_connectivity_certified_and_thread
     let prefix = common::tetgen_mesh("hand", "pq1.2Y", "fewest_flips_hand");
     let input = io::read(&prefix, None).unwrap().mesh;
     assert!(flip_valence3_edges(&input).1.flips > 100, "the test needs a mesh with many flips to undo");
-    let (m, stderr, bytes) = fewest_flips(&prefix, "2");
+    // with a free boundary this hand's surface folds through itself (a failure by default,
+    // tests/bijectivity.rs); what is checked here is the undo of the flips
+    let allow = ["--allow-self-intersection"];
+    let (m, stderr, bytes) = fewest_flips(&prefix, "2", &allow);
     assert_eq!(m.tets, input.tets, "every tet the input's, in the input's order: {}", stderr);
     assert_eq!(m.regions, input.regions);
     let (k, inverted) = common::independent_k(&m);
     assert!(k <= 5.0 && inverted == 0, "K {} with {} inverted", k, inverted);
-    assert!(bytes == fewest_flips(&prefix, "1").2, "1 and 2 threads wrote different meshes");
+    assert!(bytes == fewest_flips(&prefix, "1", &allow).2, "1 and 2 threads wrote different meshes");
 }
 
 #[test]
@@ -250,7 +254,7 @@ fn fewest_flips_certifies_tetgen_fandisk_pq12y_changing_only_a_few_edges() {
     // --flip-valence3 makes some 2500 flips
     let prefix = common::tetgen_mesh("fandisk", "pq1.2Y", "fewest_flips_fandisk");
     let input = io::read(&prefix, None).unwrap().mesh;
-    let (m, stderr, _) = fewest_flips(&prefix, "2");
+    let (m, stderr, _) = fewest_flips(&prefix, "2", &[]);
     let (k, inverted) = common::independent_k(&m);
     assert!(k <= 5.0 && inverted == 0, "K {} with {} inverted", k, inverted);
     let before: HashSet<[u32; 4]> = input.tets.iter().map(|&t| sorted(t)).collect();

@@ -9,7 +9,8 @@ mod common;
 
 use std::process::Command;
 use tetbound::boundary::BoundaryMode;
-use tetbound::improve::{improve, ImproveSettings, Method};
+use tetbound::improve::{improve, ImproveOptions, Method};
+use tetbound::projection::fast::FastSettings;
 use tetbound::io;
 use tetbound::mesh::{Mesh, Point};
 use tetbound::projection::{Ending, Settings};
@@ -62,15 +63,15 @@ fn max_deviation(input: &Mesh, output: &Mesh, boundary: &[[u32; 3]]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn settings(deviation: f64) -> ImproveSettings {
-    ImproveSettings {
+fn settings(deviation: f64) -> ImproveOptions {
+    ImproveOptions {
         boundary: BoundaryMode::Slide,
         slide: SlideSettings { max_deviation: deviation, ..Default::default() },
-        method: Method::Fast,
-        fast: Default::default(),
-        finish: false,
+        method: Some(Method::Fast),
+        fast: FastSettings { aim: Some(tetbound::projection::fast::DEFAULT_AIM), ..Default::default() },
         require_bijective: false,
         projection: Settings { k: 5.0, ..Default::default() },
+        ..Default::default()
     }
 }
 
@@ -78,7 +79,7 @@ fn settings(deviation: f64) -> ImproveSettings {
 fn slide_and_check(path: &std::path::Path, deviation: f64) -> (Mesh, Mesh, Vec<[u32; 3]>) {
     let mesh = io::read(path, None).unwrap().mesh;
     let topo = mesh.topology();
-    let run = improve(&mesh, &topo, &settings(deviation), |_| {}).unwrap();
+    let run = improve(&mesh, &settings(deviation), &mut ()).unwrap();
     assert_eq!(run.outcome.ending, Ending::Certified, "{}: {:?}", path.display(), run.outcome.ending);
     assert_eq!(run.mesh.tets, mesh.tets, "connectivity changed");
     let (k, inverted) = common::independent_k(&run.mesh);
@@ -213,7 +214,7 @@ fn splitting_boundary_tets_lowers_the_pinned_floor_on_the_cgal_hand() {
     s.boundary = BoundaryMode::Pin;
     s.projection.k = 12.0;
     s.fast.max_iterations = 1500;
-    let plain = improve(&mesh, &topo, &s, |_| {}).unwrap();
+    let plain = improve(&mesh, &s, &mut ()).unwrap();
     assert!(plain.floor.k > 12.0 && plain.outcome.history.is_empty(), "floor {}", plain.floor.k);
     let (split, summary) = tetbound::split::split_boundary_tets(&mesh, &topo);
     assert_eq!(summary.remaining, 0, "{:?}", summary);
@@ -225,7 +226,7 @@ fn splitting_boundary_tets_lowers_the_pinned_floor_on_the_cgal_hand() {
     };
     let surface = |b: &[[u32; 3]]| b.iter().map(key).collect::<std::collections::BTreeSet<_>>();
     assert_eq!(surface(&topo.boundary), surface(&split_topo.boundary), "the boundary triangulation changed");
-    let run = improve(&split, &split_topo, &s, |_| {}).unwrap();
+    let run = improve(&split, &s, &mut ()).unwrap();
     assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
     let (k, inverted) = common::independent_k(&run.mesh);
     assert!(k <= 12.0 * (1.0 + 1e-12) && inverted == 0, "K {} inverted {}", k, inverted);

@@ -29,7 +29,7 @@ use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 
 /// A mesh file format.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
     /// TetGen .node/.ele (+ .face).
     Tetgen,
@@ -175,6 +175,18 @@ fn normalise_orientation(mesh: &mut Mesh) -> Option<String> {
         negative,
         mesh.tets.len()
     ))
+}
+
+/// Writes `mesh` with its per-tet quality (K, dihedral angles, inverted) as cell data,
+/// in formats that can hold it (VTK).
+pub fn write_with_quality(path: &Path, mesh: &Mesh, format: Option<Format>) -> Result<()> {
+    let q = crate::quality::mesh_quality(mesh);
+    let k: Vec<f64> = q.iter().map(|t| t.k).collect();
+    let dmin: Vec<f64> = q.iter().map(|t| t.dihedral_min).collect();
+    let dmax: Vec<f64> = q.iter().map(|t| t.dihedral_max).collect();
+    let inv: Vec<bool> = q.iter().map(|t| t.inverted()).collect();
+    let cells = CellData { k: &k, dihedral_min: &dmin, dihedral_max: &dmax, inverted: &inv };
+    write(path, mesh, format, Some(&cells))
 }
 
 /// Writes `mesh` to `path` in `format` (default: from the extension). `cells` adds

@@ -40,22 +40,24 @@ use crate::mesh::Point;
 /// Knobs of the accelerated alternating projection.
 #[derive(Clone, Debug)]
 pub struct FastSettings {
-    /// The local step projects onto K_aim = aim x K. The default 0.95 works for every
-    /// boundary mode and for maps with many tets far outside the bound (the Table-2
-    /// deformation: 3.7 s at 41K tets, 12.5 s at 0.99); with a free or pinned boundary 0.99
-    /// ends closer to the input (Dist 1.22 instead of 1.42 x Algorithm 1's on CGAL's 105K
-    /// elephant), which is what `tetbound improve` uses there. A sliding boundary needs the
-    /// room: at 0.99 its final snap left fandisk's tets over the bound.
-    pub aim: f64,
+    /// The local step projects onto K_aim = aim x K; None is `DEFAULT_AIM`. Closer to 1
+    /// ends closer to the input at a few more iterations; lower helps maps with many tets
+    /// far outside the bound. `ImproveOptions` picks 0.99 for a free or pinned boundary
+    /// and leaves a sliding one at the default, whose final snap needs the room.
+    pub aim: Option<f64>,
     /// Anderson window (0 = plain alternating projection).
     pub window: usize,
     /// Give up after this many global solves.
     pub max_iterations: usize,
 }
 
+/// The aim that works for every boundary mode and for maps with many tets far outside the
+/// bound (the paper's Table-2 deformation).
+pub const DEFAULT_AIM: f64 = 0.95;
+
 impl Default for FastSettings {
     fn default() -> Self {
-        FastSettings { aim: 0.95, window: 5, max_iterations: 3000 }
+        FastSettings { aim: None, window: 5, max_iterations: 3000 }
     }
 }
 
@@ -630,7 +632,7 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
     let free_gauge = super::free_gauge(problem);
     let snap_tolerance = problem.slide.map_or(0.0, |s| SNAP_TOLERANCE * s.delta);
     let k = settings.k;
-    let mut aim = vec![fast.aim.clamp(0.5, 1.0); problem.tets.len()];
+    let mut aim = vec![fast.aim.unwrap_or(DEFAULT_AIM).clamp(0.5, 1.0); problem.tets.len()];
     let mut state = LoopState::new(source, certify(source, problem.tets, problem.reference, k));
     let global = match Global::new(problem, grads.clone(), unknowns.clone(), source) {
         Ok(g) => g,

@@ -25,7 +25,7 @@ use crate::linalg::ssvd::Ssvd;
 pub type Triplets = Vec<(u32, u32, f64)>;
 
 /// Which inequalities of Algorithm 1 each tet contributes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub enum Constraints {
     /// x_1 <= K x_3 only (the paper's Section 4.5 choice: one row per tet).
     Single,

@@ -1,6 +1,7 @@
-//! Mesh improvement (paper Section 5.3): map a regular reference tet onto every input
-//! tet and project that map onto the K-bounded-distortion maps. Connectivity, regions
-//! and markers are kept; only vertex positions change.
+//! One improvement run on a given connectivity (paper Section 5.3): map a regular
+//! reference tet onto every tet and project that map onto the K-bounded-distortion maps,
+//! then check the result (certificate, deviation, bijectivity) and measure it.
+//! Connectivity, regions and markers are kept; only vertex positions change.
 
 use std::time::Instant;
 
@@ -11,39 +12,10 @@ use crate::fidelity::{self, Fidelity};
 use crate::mesh::{Mesh, Topology};
 use crate::projection::{self, reference::Reference, Ending, Iteration, Outcome, Problem};
 use crate::quality::{self, Summary};
-use crate::slide::{Census, Slide, SlideSettings};
-use crate::unflip::{self, Round};
+use crate::slide::{Census, Slide};
 
-/// Which projection runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
-    /// Algorithm 1: one convex QP per iteration (closest result, quadratic convergence).
-    Qp,
-    /// Prefactored alternating projection with Anderson acceleration (fast on large meshes).
-    Fast,
-}
-
-/// What to improve towards.
-#[derive(Clone, Debug)]
-pub struct ImproveSettings {
-    pub boundary: BoundaryMode,
-    /// The sliding boundary's deviation bound and feature angle (boundary = Slide).
-    pub slide: SlideSettings,
-    pub method: Method,
-    /// Settings of the fast method.
-    pub fast: projection::fast::FastSettings,
-    /// After the fast method, one Algorithm-1 QP that pulls the certified map back
-    /// towards the input (kept only if it is certified too).
-    pub finish: bool,
-    /// Count a certified map whose output boundary self-intersects as a failure
-    /// (`Ending::SelfIntersecting`): it is locally injective but not injective
-    /// (Theorem 3), and no one can use a mesh that overlaps itself. The CLI sets it unless
-    /// --allow-self-intersection; the bijectivity is always measured.
-    pub require_bijective: bool,
-    /// The projection's settings; `projection.k` is the bound K.
-    pub projection: projection::Settings,
-}
+use super::options::{ImproveOptions, Method};
+use super::restore::Restoration;
 
 /// An improvement run: the output mesh (certified when `outcome.ending` is Certified)
 /// and the measurements that go into the Table-1 row.
@@ -66,6 +38,14 @@ pub struct Improvement {
     pub slide: Option<(f64, Census)>,
     /// Theorem 3 on the output: no tet inverted and the boundary embedded.
     pub bijectivity: Bijectivity,
+    /// The output's topology (its boundary triangles name the crossings).
+    pub topology: Topology,
+    /// The 3-2 flips made before the projection (`flip_valence3`, `fewest_flips`).
+    pub flips: Option<crate::flip::Flips>,
+    /// The splits made before the projection (`split_boundary_tets`).
+    pub split: Option<crate::split::Split>,
+    /// What `fewest_flips` undid.
+    pub restoration: Option<Restoration>,
     /// The input's bounding-box diagonal.
     pub diagonal: f64,
     /// (output volume - input volume) / input volume.
@@ -104,7 +84,7 @@ impl Plan<'_> {
 }
 
 /// Checks the settings and prepares a run on `mesh` (with `topo` from `mesh.topology()`).
-pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveSettings) -> Result<Plan<'m>> {
+pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveOptions) -> Result<Plan<'m>> {
     let start = Instant::now();
     let k = settings.projection.k;
     if !(k > 1.0) || !k.is_finite() {
@@ -119,31 +99,25 @@ pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveSettings) 
     Ok(Plan { mesh, topo, quality, slide, pinned, floor, boundary_tets, reference, start })
 }
 
-/// Improves `mesh` (with `topo` from `mesh.topology()`) so every tet has K <= settings'
-/// bound and none is inverted: `plan`, then `run`.
-pub fn improve(mesh: &Mesh, topo: &Topology, settings: &ImproveSettings, progress: impl FnMut(&Iteration)) -> Result<Improvement> {
-    Ok(run(plan(mesh, topo, settings)?, settings, progress))
-}
-
 /// Runs a planned improvement. A pinned run whose frozen tets already exceed the bound
 /// is refused before any iteration: its outcome is NotReached with no history. A sliding
 /// run is certified only if every output boundary vertex also lies within the deviation
 /// bound of the input surface.
-pub fn run(plan: Plan, settings: &ImproveSettings, progress: impl FnMut(&Iteration)) -> Improvement {
+pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteration)) -> Improvement {
     let (mesh, topo, k) = (plan.mesh, plan.topo, settings.projection.k);
     let problem = Problem { tets: &mesh.tets, reference: &plan.reference, pinned: &plan.pinned, slide: plan.slide.as_ref() };
     let mut outcome = match check_floor(&plan.floor, k, plan.slide.is_some()) {
         Err(why) => refused(&problem, &mesh.vertices, k, why),
-        Ok(()) => match settings.method {
+        Ok(()) => match settings.method() {
             Method::Qp => {
                 let mut o = projection::project(&problem, &mesh.vertices, &settings.projection, progress);
                 snap_qp_result(&problem, k, &mut o);
                 o
             }
-            Method::Fast => projection::fast::project_fast(&problem, &mesh.vertices, &settings.projection, &settings.fast, progress),
+            Method::Fast => projection::fast::project_fast(&problem, &mesh.vertices, &settings.projection, &settings.fast(), progress),
         },
     };
-    if settings.finish && settings.method == Method::Fast && outcome.ending == Ending::Certified {
+    if settings.finish && settings.method() == Method::Fast && outcome.ending == Ending::Certified {
         finish(&problem, &mesh.vertices, &settings.projection, &mut outcome);
     }
     let mut out = mesh.clone();
@@ -160,6 +134,10 @@ pub fn run(plan: Plan, settings: &ImproveSettings, progress: impl FnMut(&Iterati
         fidelity: fidelity::fidelity(&mesh.vertices, &out.vertices, &topo.boundary, mesh.bbox_diagonal()),
         slide: plan.slide(),
         bijectivity,
+        topology: topo.clone(),
+        flips: None,
+        split: None,
+        restoration: None,
         diagonal: mesh.bbox_diagonal(),
         volume_change: total_volume(&out) / total_volume(mesh) - 1.0,
         before: quality::summarize(&plan.quality),
@@ -170,61 +148,6 @@ pub fn run(plan: Plan, settings: &ImproveSettings, progress: impl FnMut(&Iterati
         outcome,
         seconds: plan.start.elapsed().as_secs_f64(),
     }
-}
-
-/// What `restore_connectivity` did.
-#[derive(Clone, Debug)]
-pub struct Restoration {
-    /// Flips undone and flips kept (`kept` interior edges of the input are missing from
-    /// the output, each with its three tets replaced by two).
-    pub undone: usize,
-    pub kept: usize,
-    pub rounds: Vec<Round>,
-    /// Whether the restored map replaced the flipped one (it must be certified, and
-    /// bijective when that is required).
-    pub used: bool,
-}
-
-/// `--fewest-flips`: from a certified `run` on a flipped copy of `input` (`flips` from
-/// `flip::flip_valence3_edges`), undoes as many of the flips as it can while staying
-/// certified (`unflip::undo_flips`, with the fast method whatever `settings.method` is),
-/// and makes the result the run's output. A sliding boundary is not supported (the run
-/// is left as it is). `topo` is the input's. The rounds' iterations join the run's
-/// history whether or not their result is used.
-pub fn restore_connectivity(run: &mut Improvement, input: &Mesh, topo: &Topology, flips: &crate::flip::Flips, settings: &ImproveSettings, progress: impl FnMut(&Round)) -> Option<Restoration> {
-    if !run.certified() || settings.boundary == BoundaryMode::Slide {
-        return None;
-    }
-    let start = Instant::now();
-    let pinned = boundary::pinned(input, topo, settings.boundary, None);
-    let u = unflip::undo_flips(input, &run.mesh, &flips.made, &pinned, &settings.projection, &settings.fast, progress);
-    let reference = unflip::reference(input, &u.tets, &u.regions);
-    let out = Mesh { vertices: u.vertices, tets: u.tets, regions: u.regions, ..input.clone() };
-    let certificate = projection::certificate::certify(&out.vertices, &out.tets, &reference, settings.projection.k);
-    let bijectivity = bijectivity::check(&out, &topo.boundary);
-    let used = certificate.holds() && (bijectivity.bijective || !settings.require_bijective);
-    if used {
-        let problem = Problem { tets: &out.tets, reference: &reference, pinned: &pinned, slide: None };
-        run.outcome.dist_to_source = projection::map_dist(&problem, &input.vertices, &out.vertices);
-        run.outcome.best_certificate = certificate;
-        remeasure(run, input, topo, out, bijectivity);
-    }
-    run.outcome.history.extend(u.history);
-    run.seconds += start.elapsed().as_secs_f64();
-    Some(Restoration { undone: u.undone, kept: u.kept.len(), rounds: u.rounds, used })
-}
-
-/// Makes `out` (a certified map of `input`'s vertices) the output of `run`, with the
-/// measurements that depend on it.
-fn remeasure(run: &mut Improvement, input: &Mesh, topo: &Topology, out: Mesh, bijectivity: Bijectivity) {
-    run.outcome.vertices = out.vertices.clone();
-    run.outcome.best = out.vertices.clone();
-    run.boundary_displacement = max_displacement(input, &out, topo);
-    run.fidelity = fidelity::fidelity(&input.vertices, &out.vertices, &topo.boundary, input.bbox_diagonal());
-    run.volume_change = total_volume(&out) / total_volume(input) - 1.0;
-    run.after = quality::summarize(&quality::mesh_quality(&out));
-    run.bijectivity = bijectivity;
-    run.mesh = out;
 }
 
 /// Pulls a certified fast result back towards the input: one pull-back QP, then
@@ -317,7 +240,7 @@ fn check_floor(floor: &Floor, k: f64, sliding: bool) -> std::result::Result<(), 
 }
 
 /// Largest boundary-vertex displacement relative to the input's bounding-box diagonal.
-fn max_displacement(a: &Mesh, b: &Mesh, topo: &Topology) -> f64 {
+pub(super) fn max_displacement(a: &Mesh, b: &Mesh, topo: &Topology) -> f64 {
     let on = Mesh::boundary_vertices(&topo.boundary, a.vertices.len());
     let d = a
         .vertices
@@ -331,6 +254,6 @@ fn max_displacement(a: &Mesh, b: &Mesh, topo: &Topology) -> f64 {
 }
 
 /// Sum of signed tet volumes.
-fn total_volume(m: &Mesh) -> f64 {
+pub(super) fn total_volume(m: &Mesh) -> f64 {
     (0..m.tets.len()).map(|t| quality::signed_volume(&m.tet_points(t))).sum()
 }

@@ -1,0 +1,144 @@
+//! The options of `improve`: every default and every check in one place.
+//!
+//! `ImproveOptions::default()` is what `tetbound improve` does without flags; the CLI
+//! only overrides fields. Defaults that depend on the boundary mode (the method and the
+//! fast method's aim) are left `None` and resolved by `method()` and `fast()`.
+//! `validate()` refuses what cannot be done as asked, before any mesh is read.
+
+use crate::boundary::BoundaryMode;
+use crate::error::{Error, Result};
+use crate::projection::{self, fast::FastSettings};
+use crate::slide::SlideSettings;
+
+/// Which projection runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Algorithm 1: one convex QP per iteration (closest result, quadratic convergence).
+    Qp,
+    /// Prefactored alternating projection with Anderson acceleration (fast on large meshes).
+    Fast,
+}
+
+/// The largest bound K accepted: K = ||A|| ||cof A|| / |det A| is computed with a relative
+/// error of a few ulps times K, so far beyond this a bound no longer separates tets.
+pub const MAX_BOUND: f64 = 1e8;
+
+/// The fast method's aim with a free or pinned boundary: closer to the input than
+/// `fast::DEFAULT_AIM`, which a sliding boundary keeps (its final snap needs the room).
+pub const AIM_FREE_OR_PINNED: f64 = 0.99;
+
+/// What to improve towards, and how.
+#[derive(Clone, Debug)]
+pub struct ImproveOptions {
+    /// The projection's settings; `projection.k` is the bound K.
+    pub projection: projection::Settings,
+    pub boundary: BoundaryMode,
+    /// The sliding boundary's deviation bound and feature angle (boundary = Slide).
+    pub slide: SlideSettings,
+    /// None: Algorithm 1 (qp), or the fast method with a sliding boundary (Algorithm 1's
+    /// linearised sliding rows fight the cone rows from a poor input).
+    pub method: Option<Method>,
+    /// Settings of the fast method; its `aim`, when None, depends on the boundary mode.
+    pub fast: FastSettings,
+    /// After the fast method, one Algorithm-1 QP that pulls the certified map back
+    /// towards the input (kept only if it is certified too and closer).
+    pub finish: bool,
+    /// Count a certified map whose output boundary intersects itself as a failure
+    /// (`Ending::SelfIntersecting`): it is locally injective, not injective (Theorem 3),
+    /// and no one can use a mesh that overlaps itself. The bijectivity is always measured.
+    pub require_bijective: bool,
+    /// Before improving, 3-2 flips of interior edges shared by three tets (changes the
+    /// connectivity; vertices and boundary surface unchanged).
+    pub flip_valence3: bool,
+    /// `flip_valence3`, then undo every flip the bound allows once certified.
+    pub fewest_flips: bool,
+    /// Before improving, split the longest interior edge of every tet whose four vertices
+    /// are on the boundary (adds vertices; boundary surface unchanged).
+    pub split_boundary_tets: bool,
+}
+
+impl Default for ImproveOptions {
+    fn default() -> Self {
+        ImproveOptions {
+            projection: projection::Settings::default(),
+            boundary: BoundaryMode::Free,
+            slide: SlideSettings::default(),
+            method: None,
+            fast: FastSettings::default(),
+            finish: false,
+            require_bijective: true,
+            flip_valence3: false,
+            fewest_flips: false,
+            split_boundary_tets: false,
+        }
+    }
+}
+
+impl ImproveOptions {
+    /// The bound K.
+    pub fn k(&self) -> f64 {
+        self.projection.k
+    }
+
+    /// The method that runs: the one asked for, else the boundary mode's default.
+    pub fn method(&self) -> Method {
+        self.method.unwrap_or(if self.boundary == BoundaryMode::Slide { Method::Fast } else { Method::Qp })
+    }
+
+    /// The fast method's settings with the aim resolved for the boundary mode.
+    pub fn fast(&self) -> FastSettings {
+        let aim = self.fast.aim.unwrap_or(if self.boundary == BoundaryMode::Slide { projection::fast::DEFAULT_AIM } else { AIM_FREE_OR_PINNED });
+        FastSettings { aim: Some(aim), ..self.fast.clone() }
+    }
+
+    /// Gives both methods the same iteration limit.
+    pub fn set_max_iterations(&mut self, n: usize) {
+        self.projection.max_iterations = n;
+        self.fast.max_iterations = n;
+    }
+
+    /// Refuses values that cannot be honoured, naming the flag a user would change.
+    /// Comparisons are written `!(x >= lo)` so that NaN is refused too.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    pub fn validate(&self) -> Result<()> {
+        let p = &self.projection;
+        let bad = |msg: String| Err(Error::Options(msg));
+        if !(p.k > 1.0 && p.k <= MAX_BOUND) {
+            return bad(format!(
+                "-K {} must be a number in (1, {:e}] (K of a regular tet is 1; beyond {:e} rounding, not the bound, decides which tets pass)",
+                p.k, MAX_BOUND, MAX_BOUND
+            ));
+        }
+        if let Some(aim) = self.fast.aim {
+            if !(0.5..=1.0).contains(&aim) {
+                return bad(format!("--aim {} must lie in [0.5, 1]", aim));
+            }
+        }
+        if !(p.margin >= 0.0 && p.margin < 0.5) {
+            return bad(format!("--margin {} must lie in [0, 0.5)", p.margin));
+        }
+        if !(self.slide.max_deviation > 0.0 && self.slide.max_deviation.is_finite()) {
+            return bad(format!(
+                "--max-deviation {} must be a positive fraction of the bounding-box diagonal",
+                self.slide.max_deviation
+            ));
+        }
+        if !(self.slide.feature_angle >= 0.0 && self.slide.feature_angle <= 180.0) {
+            return bad(format!("--feature-angle {} must lie in [0, 180] degrees", self.slide.feature_angle));
+        }
+        if !(p.screen >= 0.0 && p.screen <= 1.0) {
+            return bad(format!("--screen {} must lie in [0, 1] (a fraction of the bound)", p.screen));
+        }
+        if !(p.dist_tolerance > 0.0 && p.dist_tolerance.is_finite()) {
+            return bad(format!("--dist-tolerance {} must be a positive number", p.dist_tolerance));
+        }
+        if self.fewest_flips && self.boundary == BoundaryMode::Slide {
+            return bad("--fewest-flips works with a free or pinned boundary, not --boundary slide".into());
+        }
+        if self.fewest_flips && self.split_boundary_tets {
+            return bad("--fewest-flips cannot be combined with --split-boundary-tets".into());
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,103 @@
+//! The whole of `tetbound improve` as one call: rescale an extreme mesh, reconnect
+//! (opt-in flips and splits), plan, project, certify and measure, undo flips
+//! (`--fewest-flips`), and map back to the input's frame.
+
+use crate::error::Result;
+use crate::mesh::{scale_pow2, Mesh, Topology};
+use crate::quality;
+
+use super::observer::{Event, Observer};
+use super::options::ImproveOptions;
+use super::restore::restore_connectivity;
+use super::run::{self, Improvement};
+
+/// Improves `mesh` so that every tet has K <= `options.k()` and none is inverted, with
+/// the boundary kept as `options.boundary` says; `observer` hears every iteration and
+/// stage. The result is certified when `Improvement::certified()`; otherwise its
+/// `outcome.ending` says why not and `outcome.best` holds the best flip-free iterate.
+/// Errors are bad options (checked first) and meshes that cannot be planned.
+pub fn improve(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observer) -> Result<Improvement> {
+    options.validate()?;
+    let topo = mesh.topology();
+    observer.event(&Event::Topology(&topo));
+    let mut work = mesh.clone();
+    let frame = work.frame_exponent();
+    if frame != 0 {
+        work.scale_by_pow2(frame);
+        observer.event(&Event::Rescaled { diagonal: mesh.bbox_diagonal(), exponent: frame });
+    }
+    let reconnecting = options.flip_valence3 || options.fewest_flips || options.split_boundary_tets;
+    // the input's quality, reported as "before" even when flips or splits change the mesh
+    let input_quality = reconnecting.then(|| quality::summarize(&quality::mesh_quality(&work)));
+    let input = options.fewest_flips.then(|| (work.clone(), topo.clone()));
+    let (work, topo, flips, split) = reconnect(options, work, topo, observer);
+    let plan = run::plan(&work, &topo, options)?;
+    observer.event(&Event::Planned { boundary_tets: &plan.boundary_tets, slide: plan.slide() });
+    let mut run = run::run(plan, options, |it| observer.iteration(it));
+    if let (Some((input, input_topo)), Some(flips)) = (&input, &flips) {
+        let restored = restore_connectivity(&mut run, input, input_topo, flips, options, |r| observer.event(&Event::UndoRound(r)));
+        if let Some(r) = &restored {
+            observer.event(&Event::Restored { restoration: r, tets: run.mesh.tets.len(), input_tets: input.tets.len() });
+        }
+        run.restoration = restored;
+    }
+    if let Some(q) = input_quality {
+        run.before = q;
+    }
+    run.flips = flips;
+    run.split = split;
+    if frame != 0 {
+        unscale(&mut run, frame);
+    }
+    Ok(run)
+}
+
+/// The opt-in connectivity changes (`flip_valence3` or `fewest_flips`, then
+/// `split_boundary_tets`), each reported to `observer`.
+fn reconnect(
+    options: &ImproveOptions,
+    mut mesh: Mesh,
+    mut topo: Topology,
+    observer: &mut impl Observer,
+) -> (Mesh, Topology, Option<crate::flip::Flips>, Option<crate::split::Split>) {
+    let mut flips = None;
+    if options.flip_valence3 || options.fewest_flips {
+        let (flipped, f) = crate::flip::flip_valence3_edges(&mesh);
+        observer.event(&Event::Flipped { flips: &f, tets_before: mesh.tets.len(), tets_after: flipped.tets.len() });
+        topo = flipped.topology();
+        mesh = flipped;
+        flips = Some(f);
+    }
+    let mut split = None;
+    if options.split_boundary_tets {
+        let (refined, s) = crate::split::split_boundary_tets(&mesh, &topo);
+        observer.event(&Event::Split { split: &s, vertices: refined.vertices.len(), tets: refined.tets.len() });
+        topo = refined.topology();
+        mesh = refined;
+        split = Some(s);
+    }
+    (mesh, topo, flips, split)
+}
+
+/// Maps a run made in a frame scaled by 2^frame back to the input's coordinates (exact,
+/// short of subnormal results); every measure but the diagonal is relative already.
+fn unscale(run: &mut Improvement, frame: i32) {
+    run.mesh.scale_by_pow2(-frame);
+    for v in [&mut run.outcome.vertices, &mut run.outcome.best] {
+        for p in v.iter_mut() {
+            *p = p.map(|c| scale_pow2(c, -frame));
+        }
+    }
+    run.diagonal = scale_pow2(run.diagonal, -frame);
+}
+
+/// When the run iterated without flips and tets over the bound lie around interior edges
+/// of valence 3 (most of the stubborn tets on TetGen meshes do): how many, of how many
+/// over the bound. `--flip-valence3` is the remedy to suggest.
+pub fn flip_hint(run: &Improvement, options: &ImproveOptions) -> Option<(usize, usize)> {
+    if options.flip_valence3 || options.fewest_flips || run.outcome.history.is_empty() || run.certified() {
+        return None;
+    }
+    let (n, over) = crate::flip::over_bound_around_valence3(&run.mesh, options.k());
+    (n > 0).then_some((n, over))
+}
