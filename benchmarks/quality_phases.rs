@@ -6,8 +6,8 @@
 //!              I/O hidden inside `read`)
 //!   read       tetbound::io::read: read + parse + Mesh::validate + orientation check
 //!   topology   Mesh::topology (boundary faces, non-manifold faces, unused vertices)
-//!   quality    tetbound::quality::mesh_quality (per-tet K and dihedral angles, rayon)
-//!   summarize  tetbound::quality::summarize (max/mean/p99, extremes)
+//!   quality    tetbound::measure::quality::mesh_quality (per-tet K and dihedral angles, rayon)
+//!   summarize  tetbound::measure::quality::summarize (max/mean/p99, extremes)
 //!
 //! and prints one CSV row per repetition on stdout:
 //!   mesh,tets,run,file_read_s,read_s,topology_s,quality_s,summarize_s,total_s
@@ -71,9 +71,9 @@ fn main() {
             let t1 = Instant::now();
             let topo = loaded.mesh.topology();
             let t2 = Instant::now();
-            let q = tetbound::quality::mesh_quality(&loaded.mesh);
+            let q = tetbound::measure::quality::mesh_quality(&loaded.mesh);
             let t3 = Instant::now();
-            let s = tetbound::quality::summarize(&q);
+            let s = tetbound::measure::quality::summarize(&q);
             let t4 = Instant::now();
             std::hint::black_box((&topo.boundary.len(), &s.k_max));
             let d = |x: Instant, y: Instant| (y - x).as_secs_f64();

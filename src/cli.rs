@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use tetbound::improve::ImproveOptions;
 use tetbound::projection::Settings;
-use tetbound::slide::SlideSettings;
+use tetbound::boundary::slide::SlideSettings;
 
 const EXIT_CODES: &str = "\
 Exit codes:

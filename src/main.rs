@@ -15,7 +15,8 @@ use cli::{format, Cli, Command, ConvertArgs, ImproveArgs, QualityArgs};
 use tetbound::improve::{self, ImproveOptions, Improvement};
 use tetbound::io;
 use tetbound::report::{self, QualityRow};
-use tetbound::{quality, Error, Result};
+use tetbound::measure::quality;
+use tetbound::{Error, Result};
 
 fn main() -> ExitCode {
     process::clean_up_on_signals();

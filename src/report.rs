@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::mesh::{Mesh, Topology};
-use crate::quality::{self, Summary, TetQuality};
+use crate::measure::quality::{self, Summary, TetQuality};
 
 /// One CSV row of `tetbound quality`: a mesh and its quality summary.
 #[derive(Clone, Debug, Serialize, PartialEq)]

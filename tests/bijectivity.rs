@@ -4,9 +4,9 @@
 mod common;
 
 use common::Rng;
-use tetbound::bijectivity::{self, Bijectivity};
+use tetbound::measure::bijectivity::{self, Bijectivity};
 use tetbound::mesh::{Mesh, Point};
-use tetbound::predicates::{orient2d, orient3d};
+use tetbound::geom::predicates::{orient2d, orient3d};
 
 // ---------- exact integer reference ----------
 
@@ -114,7 +114,7 @@ fn orient3d_is_right_on_nearly_coplanar_points_where_naive_f64_is_wrong() {
         assert_eq!(sign(orient3d(fa, fb, fc, fd)), exact, "{:?} {:?} {:?} {:?}", a, b, c, d);
         nonzero += (exact != 0) as usize;
         naive_wrong += (sign(naive_orient3d(fa, fb, fc, fd)) != exact) as usize;
-        let vol = tetbound::quality::signed_volume(&[fa, fb, fc, fd]);
+        let vol = tetbound::measure::quality::signed_volume(&[fa, fb, fc, fd]);
         crate_volume_wrong += (sign(vol) != exact) as usize;
     }
     println!("naive f64 wrong {} times, quality::signed_volume {} times, of 20000 ({} non-coplanar)", naive_wrong, crate_volume_wrong, nonzero);

@@ -11,7 +11,7 @@ use tetbound::boundary::BoundaryMode;
 use tetbound::improve::{improve, ImproveOptions, Method, Observer};
 use tetbound::mesh::Mesh;
 use tetbound::projection::{Ending, Settings};
-use tetbound::quality::dihedral_angles;
+use tetbound::measure::quality::dihedral_angles;
 use tetbound::io;
 
 /// Extreme dihedral angles of K <= 5 tets (see tests/quality_closed_forms.rs).

@@ -7,9 +7,9 @@ mod common;
 
 use std::collections::{HashMap, HashSet};
 use std::process::Command;
-use tetbound::flip::flip_valence3_edges;
+use tetbound::remesh::flip::flip_valence3_edges;
 use tetbound::io;
-use tetbound::quality::signed_volume;
+use tetbound::measure::quality::signed_volume;
 use tetbound::Mesh;
 
 fn sorted<const N: usize>(mut a: [u32; N]) -> [u32; N] {
@@ -188,7 +188,7 @@ fn undoing_the_flips_of_a_bipyramid_gives_back_its_three_tets_in_their_order() {
     assert_eq!(f.made.len(), 1);
     let settings = tetbound::projection::Settings { k: 5.0, ..Default::default() };
     let fast = tetbound::projection::fast::FastSettings::default();
-    let u = tetbound::unflip::undo_flips(&m, &out, &f.made, &[false; 5], &settings, &fast, |_| {});
+    let u = tetbound::remesh::unflip::undo_flips(&m, &out, &f.made, &[false; 5], &settings, &fast, |_| {});
     assert_eq!((u.undone, u.kept.len()), (1, 0));
     assert_eq!(u.tets, m.tets);
     assert_eq!(u.vertices, m.vertices, "a free undo moves no vertex");
@@ -205,7 +205,7 @@ fn an_undo_over_the_bound_is_certified_by_moving_the_vertices_around_it() {
     assert!(common::independent_k(&m).0 > 8.0);
     let settings = tetbound::projection::Settings { k: 5.0, ..Default::default() };
     let fast = tetbound::projection::fast::FastSettings::default();
-    let u = tetbound::unflip::undo_flips(&m, &out, &f.made, &[false; 5], &settings, &fast, |_| {});
+    let u = tetbound::remesh::unflip::undo_flips(&m, &out, &f.made, &[false; 5], &settings, &fast, |_| {});
     assert_eq!((u.undone, u.kept.len()), (1, 0));
     assert_eq!((u.rounds[0].free, u.rounds[0].local, u.rounds[0].tried), (0, 1, 0));
     assert_eq!(u.tets, m.tets);

@@ -6,7 +6,7 @@ mod common;
 use common::Rng;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use tetbound::mesh::Point;
-use tetbound::quality::{aspect_ratio_distortion, dihedral_angles, regular_edges, regular_edges_inverse, tet_quality};
+use tetbound::measure::quality::{aspect_ratio_distortion, dihedral_angles, regular_edges, regular_edges_inverse, tet_quality};
 
 /// The tet with corners 0 and the columns of `m` (so its edge matrix is `m`).
 fn tet_from_edges(m: &Matrix3<f64>) -> [Point; 4] {

@@ -6,7 +6,7 @@ mod common;
 use std::path::Path;
 use tetbound::io::{self, Format};
 use tetbound::mesh::Mesh;
-use tetbound::quality;
+use tetbound::measure::quality;
 
 /// The first line of a TetGen file: its declared counts.
 fn header_counts(path: &Path) -> Vec<usize> {

@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use tetbound::io::{self, Format};
-use tetbound::{quality, Mesh};
+use tetbound::measure::quality;
+use tetbound::Mesh;
 
 fn tetbound(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_tetbound")).args(args).current_dir(dir).output().expect("run tetbound")

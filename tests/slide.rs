@@ -14,7 +14,7 @@ use tetbound::projection::fast::FastSettings;
 use tetbound::io;
 use tetbound::mesh::{Mesh, Point};
 use tetbound::projection::{Ending, Settings};
-use tetbound::slide::SlideSettings;
+use tetbound::boundary::slide::SlideSettings;
 
 fn sub(a: &Point, b: &Point) -> Point {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
@@ -216,7 +216,7 @@ fn splitting_boundary_tets_lowers_the_pinned_floor_on_the_cgal_hand() {
     s.fast.max_iterations = 1500;
     let plain = improve(&mesh, &s, &mut ()).unwrap();
     assert!(plain.floor.k > 12.0 && plain.outcome.history.is_empty(), "floor {}", plain.floor.k);
-    let (split, summary) = tetbound::split::split_boundary_tets(&mesh, &topo);
+    let (split, summary) = tetbound::remesh::split::split_boundary_tets(&mesh, &topo);
     assert_eq!(summary.remaining, 0, "{:?}", summary);
     let split_topo = split.topology();
     let key = |f: &[u32; 3]| {

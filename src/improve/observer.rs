@@ -3,12 +3,12 @@
 //! is an observer that does nothing).
 
 use crate::boundary::Floor;
-use crate::flip::Flips;
+use crate::remesh::flip::Flips;
 use crate::mesh::Topology;
 use crate::projection::Iteration;
-use crate::slide::Census;
-use crate::split::Split;
-use crate::unflip::Round;
+use crate::boundary::slide::Census;
+use crate::remesh::split::Split;
+use crate::remesh::unflip::Round;
 
 use super::restore::Restoration;
 

@@ -8,7 +8,7 @@
 use crate::boundary::BoundaryMode;
 use crate::error::{Error, Result};
 use crate::projection::{self, fast::FastSettings};
-use crate::slide::SlideSettings;
+use crate::boundary::slide::SlideSettings;
 
 /// Which projection runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]

@@ -4,7 +4,7 @@
 
 use crate::error::Result;
 use crate::mesh::{scale_pow2, Mesh, Topology};
-use crate::quality;
+use crate::measure::quality;
 
 use super::observer::{Event, Observer};
 use super::options::ImproveOptions;
@@ -59,10 +59,10 @@ fn reconnect(
     mut mesh: Mesh,
     mut topo: Topology,
     observer: &mut impl Observer,
-) -> (Mesh, Topology, Option<crate::flip::Flips>, Option<crate::split::Split>) {
+) -> (Mesh, Topology, Option<crate::remesh::flip::Flips>, Option<crate::remesh::split::Split>) {
     let mut flips = None;
     if options.flip_valence3 || options.fewest_flips {
-        let (flipped, f) = crate::flip::flip_valence3_edges(&mesh);
+        let (flipped, f) = crate::remesh::flip::flip_valence3_edges(&mesh);
         observer.event(&Event::Flipped { flips: &f, tets_before: mesh.tets.len(), tets_after: flipped.tets.len() });
         topo = flipped.topology();
         mesh = flipped;
@@ -70,7 +70,7 @@ fn reconnect(
     }
     let mut split = None;
     if options.split_boundary_tets {
-        let (refined, s) = crate::split::split_boundary_tets(&mesh, &topo);
+        let (refined, s) = crate::remesh::split::split_boundary_tets(&mesh, &topo);
         observer.event(&Event::Split { split: &s, vertices: refined.vertices.len(), tets: refined.tets.len() });
         topo = refined.topology();
         mesh = refined;
@@ -98,6 +98,6 @@ pub fn flip_hint(run: &Improvement, options: &ImproveOptions) -> Option<(usize, 
     if options.flip_valence3 || options.fewest_flips || run.outcome.history.is_empty() || run.certified() {
         return None;
     }
-    let (n, over) = crate::flip::over_bound_around_valence3(&run.mesh, options.k());
+    let (n, over) = crate::remesh::flip::over_bound_around_valence3(&run.mesh, options.k());
     (n > 0).then_some((n, over))
 }

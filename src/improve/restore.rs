@@ -3,13 +3,13 @@
 
 use std::time::Instant;
 
-use crate::bijectivity::{self, Bijectivity};
+use crate::measure::bijectivity::{self, Bijectivity};
 use crate::boundary::{self, BoundaryMode};
-use crate::fidelity;
+use crate::measure::fidelity;
 use crate::mesh::{Mesh, Topology};
 use crate::projection::{self, Problem};
-use crate::quality;
-use crate::unflip::{self, Round};
+use crate::measure::quality;
+use crate::remesh::unflip::{self, Round};
 
 use super::options::ImproveOptions;
 use super::run::{max_displacement, total_volume, Improvement};
@@ -33,7 +33,7 @@ pub struct Restoration {
 /// and makes the result the run's output. A sliding boundary is not supported (the run
 /// is left as it is). `topo` is the input's. The rounds' iterations join the run's
 /// history whether or not their result is used.
-pub fn restore_connectivity(run: &mut Improvement, input: &Mesh, topo: &Topology, flips: &crate::flip::Flips, settings: &ImproveOptions, progress: impl FnMut(&Round)) -> Option<Restoration> {
+pub fn restore_connectivity(run: &mut Improvement, input: &Mesh, topo: &Topology, flips: &crate::remesh::flip::Flips, settings: &ImproveOptions, progress: impl FnMut(&Round)) -> Option<Restoration> {
     if !run.certified() || settings.boundary == BoundaryMode::Slide {
         return None;
     }

@@ -6,13 +6,13 @@
 use std::time::Instant;
 
 use crate::boundary::{self, BoundaryMode, Floor};
-use crate::bijectivity::{self, Bijectivity};
+use crate::measure::bijectivity::{self, Bijectivity};
 use crate::error::{Error, Result};
-use crate::fidelity::{self, Fidelity};
+use crate::measure::fidelity::{self, Fidelity};
 use crate::mesh::{Mesh, Topology};
 use crate::projection::{self, reference::Reference, Ending, Iteration, Outcome, Problem};
-use crate::quality::{self, Summary};
-use crate::slide::{Census, Slide};
+use crate::measure::quality::{self, Summary};
+use crate::boundary::slide::{Census, Slide};
 
 use super::options::{ImproveOptions, Method};
 use super::restore::Restoration;
@@ -41,9 +41,9 @@ pub struct Improvement {
     /// The output's topology (its boundary triangles name the crossings).
     pub topology: Topology,
     /// The 3-2 flips made before the projection (`flip_valence3`, `fewest_flips`).
-    pub flips: Option<crate::flip::Flips>,
+    pub flips: Option<crate::remesh::flip::Flips>,
     /// The splits made before the projection (`split_boundary_tets`).
-    pub split: Option<crate::split::Split>,
+    pub split: Option<crate::remesh::split::Split>,
     /// What `fewest_flips` undid.
     pub restoration: Option<Restoration>,
     /// The input's bounding-box diagonal.

@@ -164,7 +164,7 @@ fn normalise_orientation(mesh: &mut Mesh) -> Option<String> {
     use rayon::prelude::*;
     let negative = (0..mesh.tets.len())
         .into_par_iter()
-        .filter(|&t| crate::quality::signed_volume(&mesh.tet_points(t)) < 0.0)
+        .filter(|&t| crate::measure::quality::signed_volume(&mesh.tet_points(t)) < 0.0)
         .count();
     if negative * 2 <= mesh.tets.len() {
         return None;
@@ -180,7 +180,7 @@ fn normalise_orientation(mesh: &mut Mesh) -> Option<String> {
 /// Writes `mesh` with its per-tet quality (K, dihedral angles, inverted) as cell data,
 /// in formats that can hold it (VTK).
 pub fn write_with_quality(path: &Path, mesh: &Mesh, format: Option<Format>) -> Result<()> {
-    let q = crate::quality::mesh_quality(mesh);
+    let q = crate::measure::quality::mesh_quality(mesh);
     let k: Vec<f64> = q.iter().map(|t| t.k).collect();
     let dmin: Vec<f64> = q.iter().map(|t| t.dihedral_min).collect();
     let dmax: Vec<f64> = q.iter().map(|t| t.dihedral_max).collect();

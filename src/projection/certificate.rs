@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use super::reference::Reference;
 use crate::mesh::Point;
-use crate::quality::{condition_number, edge_matrix};
+use crate::measure::quality::{condition_number, edge_matrix};
 
 /// What the certificate measured on one map.
 #[derive(Clone, Copy, Debug, PartialEq)]

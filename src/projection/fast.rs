@@ -188,7 +188,7 @@ impl<'a> Global<'a> {
             .filter_map(|v| {
                 let i = self.unknowns.index[v]? as usize;
                 let (target, excess) = slide.aim(v, &w[v], BAND_AIM);
-                Some((v, i, crate::surface::sub(&target, &w[v]), excess))
+                Some((v, i, crate::boundary::surface::sub(&target, &w[v]), excess))
             })
             .collect();
         let mut energy = 0.0;
@@ -198,7 +198,7 @@ impl<'a> Global<'a> {
             for k in 0..3 {
                 rhs[(i, k)] += m / s * e[k];
             }
-            energy += m / (s * s) * crate::surface::dot(&e, &e);
+            energy += m / (s * s) * crate::boundary::surface::dot(&e, &e);
             worst = worst.max(excess);
         }
         (energy, worst)
@@ -293,7 +293,7 @@ fn local_projection(b: &Matrix3<f64>, k_aim: f64) -> (Option<Matrix3<f64>>, f64,
     let det = b.determinant();
     if det > 0.0 {
         // K <= ||B||_F ||cof B||_F / det: when this bound is inside the aim cone, so is B
-        let cof2 = crate::quality::cofactor(b).norm_squared();
+        let cof2 = crate::measure::quality::cofactor(b).norm_squared();
         let bound = b.norm() * cof2.sqrt() / det;
         if bound <= k_aim {
             return (None, bound, det);
@@ -792,7 +792,7 @@ mod tests {
             assert!(det > 0.0);
             let s = crate::linalg::ssvd::ssvd(&b).sigma;
             let exact = s[0] / s[2];
-            let cof2 = crate::quality::cofactor(&b).norm_squared();
+            let cof2 = crate::measure::quality::cofactor(&b).norm_squared();
             let error = (super::distortion_estimate(&b, det, cof2) / exact - 1.0).abs();
             if exact < 100.0 {
                 near = near.max(error);

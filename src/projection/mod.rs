@@ -150,7 +150,7 @@ pub struct Problem<'a> {
     /// Vertices that keep their positions bit for bit.
     pub pinned: &'a [bool],
     /// A sliding boundary: its vertices stay in their admissible sets.
-    pub slide: Option<&'a crate::slide::Slide>,
+    pub slide: Option<&'a crate::boundary::slide::Slide>,
 }
 
 /// A part of a problem as a problem of its own: the tets `near` over their own vertices,
@@ -163,7 +163,7 @@ pub struct Part {
     pub tets: Vec<[u32; 4]>,
     pub reference: Reference,
     pub fixed: Vec<bool>,
-    pub slide: Option<crate::slide::Slide>,
+    pub slide: Option<crate::boundary::slide::Slide>,
 }
 
 impl Part {

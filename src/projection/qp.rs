@@ -17,7 +17,7 @@ use clarabel::algebra::CscMatrix;
 use nalgebra::{Matrix3, Matrix4x3, Vector3};
 use rayon::prelude::*;
 
-use crate::slide::{Linearised, Slide};
+use crate::boundary::slide::{Linearised, Slide};
 
 use crate::linalg::ssvd::Ssvd;
 

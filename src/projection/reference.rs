@@ -14,7 +14,7 @@ use nalgebra::Matrix3;
 use rayon::prelude::*;
 
 use crate::mesh::{Mesh, Point};
-use crate::quality::{edge_matrix, regular_edges, signed_volume};
+use crate::measure::quality::{edge_matrix, regular_edges, signed_volume};
 
 /// Per-tet reference frames: R_j^-1 and the weights |t_j| (reference volumes).
 #[derive(Clone, Debug)]

@@ -81,7 +81,7 @@ impl Rng {
 /// Max K over the tets of `mesh` by the signed SVD of P R^-1 (independent of the
 /// certificate's cofactor formula), and the number of tets with det <= 0.
 pub fn independent_k(mesh: &tetbound::Mesh) -> (f64, usize) {
-    use tetbound::quality::{edge_matrix, regular_edges_inverse};
+    use tetbound::measure::quality::{edge_matrix, regular_edges_inverse};
     let r = regular_edges_inverse();
     let mut worst: f64 = 1.0;
     let mut inverted = 0;

@@ -77,7 +77,7 @@ fn longest_interior_edge(mesh: &Mesh, t: &[u32; 4], surface: &HashSet<[u32; 2]>)
             if surface.contains(&e) {
                 continue;
             }
-            let len = crate::surface::dist2(&mesh.vertices[e[0] as usize], &mesh.vertices[e[1] as usize]);
+            let len = crate::boundary::surface::dist2(&mesh.vertices[e[0] as usize], &mesh.vertices[e[1] as usize]);
             if best.is_none_or(|(_, l)| len > l) {
                 best = Some((e, len));
             }
@@ -111,7 +111,7 @@ fn split_edge(mesh: &mut Mesh, e: [u32; 2]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::quality::signed_volume;
+    use crate::measure::quality::signed_volume;
 
     #[test]
     fn splitting_keeps_volume_orientation_and_surface() {

@@ -6,11 +6,14 @@
 //!   vertices are all pinned cannot change, so its K is a floor for the whole run
 //!   (`Floor`), known before any QP is solved.
 //! - `Slide`: boundary vertices move along the input surface, no further from it than a
-//!   deviation bound (`crate::slide`).
+//!   deviation bound (`slide`), on the input surface held in an R-tree (`surface`).
+
+pub mod slide;
+pub mod surface;
 
 use crate::mesh::{Mesh, Topology};
-use crate::quality::TetQuality;
-use crate::slide::Slide;
+use crate::measure::quality::TetQuality;
+use crate::boundary::slide::Slide;
 
 /// How the boundary may move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]

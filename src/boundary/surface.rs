@@ -2,8 +2,8 @@
 //! over its triangles with the exact point-triangle distance), and its sharp features
 //! (feature edges, the chains they form, corners) and flat patches.
 //!
-//! A sliding boundary (`crate::slide`) keeps each boundary vertex on the part of this
-//! surface it started on; the fidelity report (`crate::fidelity`) measures how far an
+//! A sliding boundary (`crate::boundary::slide`) keeps each boundary vertex on the part of this
+//! surface it started on; the fidelity report (`crate::measure::fidelity`) measures how far an
 //! output boundary lies from it.
 
 use rstar::{PointDistance, RTree, RTreeObject, AABB};

@@ -14,7 +14,7 @@
 use rayon::prelude::*;
 
 use crate::mesh::Point;
-use crate::surface::{axpy, dist2, sub, Surface};
+use crate::boundary::surface::{axpy, dist2, sub, Surface};
 
 /// Target spacing of the Hausdorff samples, relative to the bounding-box diagonal.
 pub const SPACING: f64 = 1e-3;
@@ -130,7 +130,7 @@ mod tests {
                         .iter()
                         .map(|u| {
                             let [e, f, g] = u.map(|v| to[v as usize]);
-                            dist2(&x, &crate::surface::closest_on_triangle(&x, &e, &f, &g)).sqrt()
+                            dist2(&x, &crate::boundary::surface::closest_on_triangle(&x, &e, &f, &g)).sqrt()
                         })
                         .fold(f64::INFINITY, f64::min);
                     worst = worst.max(d);

@@ -21,8 +21,8 @@ use rayon::prelude::*;
 use std::collections::HashSet;
 
 use crate::mesh::{Mesh, Point};
-use crate::predicates::orient3d;
-use crate::quality::{aspect_ratio_distortion, regular_edges_inverse};
+use crate::geom::predicates::orient3d;
+use crate::measure::quality::{aspect_ratio_distortion, regular_edges_inverse};
 
 /// One 3-2 flip, kept so that it can be undone (`unflip`): the three tets around the
 /// removed edge, the two that replaced them, and their region.
@@ -95,7 +95,7 @@ pub fn around_valence3_edges(mesh: &Mesh) -> Vec<bool> {
 /// user about `--flip-valence3`).
 pub fn over_bound_around_valence3(mesh: &Mesh, k: f64) -> (usize, usize) {
     let around = around_valence3_edges(mesh);
-    let over: Vec<usize> = crate::quality::mesh_quality(mesh).iter().enumerate().filter(|(_, q)| q.inverted() || !(q.k <= k)).map(|(j, _)| j).collect();
+    let over: Vec<usize> = crate::measure::quality::mesh_quality(mesh).iter().enumerate().filter(|(_, q)| q.inverted() || !(q.k <= k)).map(|(j, _)| j).collect();
     (over.iter().filter(|&&j| around[j]).count(), over.len())
 }
 

@@ -33,11 +33,11 @@
 use std::collections::HashSet;
 use std::time::Instant;
 
-use crate::flip::Flip;
+use crate::remesh::flip::Flip;
 use crate::mesh::{Mesh, Point};
-use crate::predicates::orient3d;
+use crate::geom::predicates::orient3d;
 use crate::projection::{self, fast::FastSettings, reference::Reference, Ending, Iteration, Problem, Settings};
-use crate::quality::{aspect_ratio_distortion, regular_edges_inverse};
+use crate::measure::quality::{aspect_ratio_distortion, regular_edges_inverse};
 
 /// Most flips tried in one round with the fast method.
 pub const BATCH: usize = 200;
@@ -447,7 +447,7 @@ fn sorted4(mut t: [u32; 4]) -> [u32; 4] {
 #[cfg(test)]
 mod tests {
     use super::spread;
-    use crate::flip::Flip;
+    use crate::remesh::flip::Flip;
     use crate::linalg::test_util::Rng;
 
     /// The tets of an n x n x n grid of cubes, six per cube (Kuhn), on (n+1)^3 vertices.

@@ -27,7 +27,7 @@ use std::sync::Arc;
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
 use crate::mesh::{Mesh, Point, Topology};
-use crate::surface::{self, closest_on_segment, dist2, dot, normal, sub, Surface};
+use crate::boundary::surface::{self, closest_on_segment, dist2, dot, normal, sub, Surface};
 
 /// Settings of the sliding boundary.
 #[derive(Clone, Copy, Debug, PartialEq)]

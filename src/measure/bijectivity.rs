@@ -18,7 +18,7 @@
 //! ## How the surface test works
 //! Broad phase: an R-tree (`rstar`) over the triangles' bounding boxes; each triangle
 //! queries the boxes that touch its own (in parallel), keeping pairs i < j. Narrow phase,
-//! all with the exact predicates of `crate::predicates`, so touching counts and the answer
+//! all with the exact predicates of `crate::geom::predicates`, so touching counts and the answer
 //! does not depend on rounding:
 //! - no shared vertex: a crossing when the closed triangles meet at all;
 //! - one shared vertex s: a crossing when they meet anywhere but s;
@@ -47,7 +47,7 @@ use rayon::prelude::*;
 use rstar::{RTree, RTreeObject, AABB};
 
 use crate::mesh::{Mesh, Point};
-use crate::predicates::{orient2d, orient3d};
+use crate::geom::predicates::{orient2d, orient3d};
 
 /// Two boundary triangles (indices into the triangle list) that intersect other than in what they share.
 /// A degenerate triangle `i` is reported as `(i, i)`.

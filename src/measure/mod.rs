@@ -1,0 +1,7 @@
+//! Measures that never change a mesh: per-tet quality (K, dihedral angles, orientation),
+//! the fidelity of an output boundary to the input surface (deviation, Hausdorff), and
+//! Theorem 3's bijectivity (no inverted tet, boundary embedded).
+
+pub mod bijectivity;
+pub mod fidelity;
+pub mod quality;
