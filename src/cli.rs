@@ -285,34 +285,35 @@ impl ImproveArgs {
     pub fn options(&self) -> ImproveOptions {
         use tetbound::boundary::BoundaryMode;
         use tetbound::projection::qp;
-        let mut o = ImproveOptions::default();
-        o.boundary = match (self.pin_boundary, self.boundary) {
-            (true, _) | (_, Boundary::Pin) => BoundaryMode::Pin,
-            (_, Boundary::Free) => BoundaryMode::Free,
-            (_, Boundary::Slide) => BoundaryMode::Slide,
-        };
-        o.slide = SlideSettings { max_deviation: self.max_deviation, feature_angle: self.feature_angle };
-        o.method = self.method.map(|m| match m {
-            Method::Qp => tetbound::improve::Method::Qp,
-            Method::Fast => tetbound::improve::Method::Fast,
-        });
-        o.fast.aim = self.aim;
-        o.fast.window = self.anderson;
-        o.finish = self.finish;
-        o.require_bijective = !self.allow_self_intersection;
-        o.flip_valence3 = self.flip_valence3;
-        o.fewest_flips = self.fewest_flips;
-        o.split_boundary_tets = self.split_boundary_tets;
-        o.projection = Settings {
-            k: self.k,
-            margin: self.margin,
-            constraints: match self.constraints {
-                Constraints::Single => qp::Constraints::Single,
-                Constraints::All => qp::Constraints::All,
+        let defaults = ImproveOptions::default();
+        let mut o = ImproveOptions {
+            boundary: match (self.pin_boundary, self.boundary) {
+                (true, _) | (_, Boundary::Pin) => BoundaryMode::Pin,
+                (_, Boundary::Free) => BoundaryMode::Free,
+                (_, Boundary::Slide) => BoundaryMode::Slide,
             },
-            screen: self.screen,
-            dist_tolerance: self.dist_tolerance,
-            ..o.projection
+            slide: SlideSettings { max_deviation: self.max_deviation, feature_angle: self.feature_angle },
+            method: self.method.map(|m| match m {
+                Method::Qp => tetbound::improve::Method::Qp,
+                Method::Fast => tetbound::improve::Method::Fast,
+            }),
+            fast: tetbound::projection::fast::FastSettings { aim: self.aim, window: self.anderson, ..defaults.fast },
+            finish: self.finish,
+            require_bijective: !self.allow_self_intersection,
+            flip_valence3: self.flip_valence3,
+            fewest_flips: self.fewest_flips,
+            split_boundary_tets: self.split_boundary_tets,
+            projection: Settings {
+                k: self.k,
+                margin: self.margin,
+                constraints: match self.constraints {
+                    Constraints::Single => qp::Constraints::Single,
+                    Constraints::All => qp::Constraints::All,
+                },
+                screen: self.screen,
+                dist_tolerance: self.dist_tolerance,
+                ..defaults.projection
+            },
         };
         if let Some(n) = self.max_iterations {
             o.set_max_iterations(n);

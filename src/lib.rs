@@ -26,7 +26,6 @@
 //!
 //! Comparisons written `!(k <= bound)` are deliberate: a NaN (from a degenerate tet)
 //! must count as failing the test, which `k > bound` would not do.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod boundary;
 pub mod error;

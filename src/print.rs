@@ -19,7 +19,7 @@ impl Observer for Printer<'_> {
     /// One line per QP; the fast method runs hundreds of cheap iterations: the first few,
     /// then every 25th.
     fn iteration(&mut self, it: &Iteration) {
-        let shown = self.method == Method::Qp || it.n <= 5 || it.n % 25 == 0;
+        let shown = self.method == Method::Qp || it.n <= 5 || it.n.is_multiple_of(25);
         if self.quiet || !shown {
             return;
         }

@@ -1,5 +1,6 @@
 //! Exact predicates against i128 determinants, and Theorem 3's check (`bijectivity`)
 //! against an independent brute force in exact rational arithmetic on integer grids.
+#![allow(clippy::needless_range_loop)] // loops over vertex and tet numbers
 
 mod common;
 
@@ -401,11 +402,13 @@ fn a_vertex_pushed_through_the_far_face_makes_the_surface_cross_itself() {
 
 /// Two tets glued on face (0, 1, 2): apex 3 above it, apex 4 below (or above when folded).
 fn two_tets(apex4: Point) -> (Mesh, Vec<[u32; 3]>) {
-    let mut mesh = Mesh::default();
-    mesh.vertices = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.2, 0.2, 1.0], apex4];
-    mesh.tets = vec![[0, 1, 2, 3], [0, 2, 1, 4]];
-    mesh.vertex_refs = vec![0; 5];
-    mesh.regions = vec![0; 2];
+    let mesh = Mesh {
+        vertices: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.2, 0.2, 1.0], apex4],
+        tets: vec![[0, 1, 2, 3], [0, 2, 1, 4]],
+        vertex_refs: vec![0; 5],
+        regions: vec![0; 2],
+        ..Mesh::default()
+    };
     let boundary = mesh.topology().boundary;
     (mesh, boundary)
 }

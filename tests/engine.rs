@@ -2,6 +2,7 @@
 //! its floor, quadratic convergence, determinism across thread counts, and quick,
 //! honest failure on infeasible requests. Every certificate here is re-checked with
 //! an independent computation (the signed SVD of P R^-1), not the engine's own.
+#![allow(clippy::needless_range_loop)] // loops over vertex and tet numbers
 
 mod common;
 

@@ -176,7 +176,8 @@ fn a_signal_during_the_write_leaves_no_temporary_file_and_no_partial_output() {
     io::write(&cube, &Mesh::unit_cube(12), None, None).unwrap();
     let convert = |out: &Path| vec!["convert".into(), hand().into_os_string(), out.into()];
     let improve = |out: &Path| vec!["improve".into(), cube.clone().into_os_string(), "-o".into(), out.into(), "-q".into()];
-    let commands: [(&str, &dyn Fn(&Path) -> Vec<std::ffi::OsString>); 2] = [("convert", &convert), ("improve", &improve)];
+    type Args<'a> = &'a dyn Fn(&Path) -> Vec<std::ffi::OsString>;
+    let commands: [(&str, Args); 2] = [("convert", &convert), ("improve", &improve)];
     for (name, args) in commands {
         let complete = dir.join(format!("{}-complete.vtk", name));
         let t0 = std::time::Instant::now();

@@ -4,6 +4,7 @@
 //! over every input boundary triangle, not with the R-tree the code uses). On a CAD part
 //! (fandisk, meshed by TetGen with -Y so its surface is the input's), flat faces stay flat
 //! and sharp edges stay on their lines, checked from the input geometry alone.
+#![allow(clippy::needless_range_loop)] // loops over vertex and tet numbers
 
 mod common;
 

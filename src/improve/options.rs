@@ -100,7 +100,6 @@ impl ImproveOptions {
 
     /// Refuses values that cannot be honoured, naming the flag a user would change.
     /// Comparisons are written `!(x >= lo)` so that NaN is refused too.
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn validate(&self) -> Result<()> {
         let p = &self.projection;
         let bad = |msg: String| Err(Error::Options(msg));

@@ -489,7 +489,10 @@ mod tests {
     /// A QP like the finish's: P = M^T M + I with M sparse, A with 4 entries per row, b
     /// such that a random point satisfies every row with slack and the unconstrained
     /// minimiser violates some rows (so some are active at the solution).
-    fn random_qp(rng: &mut Rng, n: usize, m: usize) -> (Vec<Vec<f64>>, Vec<f64>, Vec<Vec<f64>>, Vec<f64>) {
+    /// Dense P, q, A, b.
+    type DenseQp = (Vec<Vec<f64>>, Vec<f64>, Vec<Vec<f64>>, Vec<f64>);
+
+    fn random_qp(rng: &mut Rng, n: usize, m: usize) -> DenseQp {
         let mut mm = vec![vec![0.0; n]; n];
         for (i, row) in mm.iter_mut().enumerate() {
             row[i] = rng.range(0.5, 2.0);

@@ -46,7 +46,7 @@ pub fn cgal_fixtures() -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
         .expect("tests/data/cgal")
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().map_or(false, |e| e == "mesh"))
+        .filter(|p| p.extension().is_some_and(|e| e == "mesh"))
         .collect();
     v.sort();
     assert!(!v.is_empty(), "no CGAL fixtures in {}", dir.display());
