@@ -15,12 +15,12 @@ const MEDIT: &str = "MeshVersionFormatted 1\nDimension\n3\nVertices\n5\n0 0 0 1\
 /// Feeds `text` to every parser.
 fn parse_all(text: &str) {
     let p = Path::new("fuzz");
-    let _ = medit::read(p, text);
-    let _ = vtk::read(p, text);
-    let _ = gmsh::read(p, text);
-    let _ = tetgen::parse(p, text, p, ELE, Some((p, FACE)));
-    let _ = tetgen::parse(p, NODE, p, text, None);
-    let _ = tetgen::parse(p, NODE, p, ELE, Some((p, text)));
+    let _ = medit::read(p, text, &mut Vec::new());
+    let _ = vtk::read(p, text, &mut Vec::new());
+    let _ = gmsh::read(p, text, &mut Vec::new());
+    let _ = tetgen::parse(p, text, p, ELE, Some((p, FACE)), &mut Vec::new());
+    let _ = tetgen::parse(p, NODE, p, text, None, &mut Vec::new());
+    let _ = tetgen::parse(p, NODE, p, ELE, Some((p, text)), &mut Vec::new());
 }
 
 /// A random mutation of `seed`: byte flips, deletions, insertions of digits/keywords,
@@ -52,7 +52,7 @@ fn mutate(rng: &mut Rng, seed: &str) -> String {
 /// Small valid files in the formats written by tetbound itself, as extra seeds.
 fn written_seeds() -> Vec<String> {
     let p = Path::new("seed");
-    let mesh = medit::read(p, MEDIT).expect("seed parses");
+    let mesh = medit::read(p, MEDIT, &mut Vec::new()).expect("seed parses");
     let mut vtk_out = Vec::new();
     vtk::write(&mut vtk_out, &mesh, None).unwrap();
     let mut msh_out = Vec::new();
@@ -93,10 +93,10 @@ fn random_bytes_and_every_prefix_never_panic_any_parser() {
 #[test]
 fn seeds_are_valid_so_mutations_explore_real_structure() {
     let p = Path::new("seed");
-    assert_eq!(tetgen::parse(p, NODE, p, ELE, Some((p, FACE))).unwrap().tets.len(), 2);
-    assert_eq!(medit::read(p, MEDIT).unwrap().tets.len(), 2);
+    assert_eq!(tetgen::parse(p, NODE, p, ELE, Some((p, FACE)), &mut Vec::new()).unwrap().tets.len(), 2);
+    assert_eq!(medit::read(p, MEDIT, &mut Vec::new()).unwrap().tets.len(), 2);
     for s in written_seeds() {
-        let ok = vtk::read(p, &s).map(|m| m.tets.len()).or_else(|_| gmsh::read(p, &s).map(|m| m.tets.len()));
+        let ok = vtk::read(p, &s, &mut Vec::new()).map(|m| m.tets.len()).or_else(|_| gmsh::read(p, &s, &mut Vec::new()).map(|m| m.tets.len()));
         assert_eq!(ok.unwrap(), 2);
     }
 }

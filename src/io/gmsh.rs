@@ -6,8 +6,17 @@
 //! `$PhysicalNames` and every other section are skipped. Node tags may be sparse and in
 //! any order: they are mapped to 0-based indices in the order the nodes are listed.
 //! Parametric node blocks are read, their extra coordinates dropped. Elements of type 4
-//! (4-node tet) and 2 (3-node triangle) are kept; second- and higher-order tets (types
-//! 11, 29, 30, 31) are refused; every other type is skipped. The label of a kept element
+//! (4-node tet) and 2 (3-node triangle) are kept. Any other volume element (hexahedra,
+//! prisms, pyramids, second- and higher-order tets...) is an error that counts each type
+//! found, since reading the tets alone would drop part of the mesh; points, lines and
+//! other surface elements are skipped with a warning that counts them; an element type
+//! tetbound does not know (not among gmsh's types 1-31, 92, 93) is an error. A tet or
+//! triangle listing a node twice is an error naming its line.
+//!
+//! Truncation: every declared count (nodes, elements, blocks, entities) that the data
+//! does not fill is an error naming the line, and so is a missing `$End...` keyword.
+//! Gmsh ends its files with a newline: a last line carrying data without one is an error;
+//! a last `$End...` keyword without one is a warning. The label of a kept element
 //! is, in 4.1, the first physical tag of its entity, or the entity tag when the entity
 //! has none; in 2.2, its first tag (physical) unless that is 0, then its second
 //! (elementary). Tets and triangles are returned in element-tag order, which is file
@@ -27,7 +36,7 @@ use std::collections::HashMap;
 use std::io::Write;
 use std::path::Path;
 
-use super::text::{capacity, Tokens};
+use super::text::{and_list, capacity, check_final_newline, count_of, other_volume_cells, skipped_cells, Tokens};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 
@@ -59,6 +68,8 @@ struct Nodes {
 struct Elements {
     tets: Vec<(i64, [u32; 4], i32)>,
     faces: Vec<(i64, [u32; 3], i32)>,
+    /// Elements not kept, by type: (count, line of the first).
+    others: std::collections::BTreeMap<i64, (usize, usize)>,
 }
 
 /// First physical tag of each entity that has one, by dimension then entity tag (4.1).
@@ -67,12 +78,64 @@ struct Entities {
     physical: [HashMap<i64, i32>; 4],
 }
 
-/// Reads a Gmsh mesh from `text` (the contents of `path`).
-pub fn read(path: &Path, text: &str) -> Result<Mesh> {
+/// Reads a Gmsh mesh from `text` (the contents of `path`); findings that do not stop
+/// the read are pushed onto `warnings`.
+pub fn read(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Mesh> {
     let mut t = Tokens::new(path, text, None);
     let version = mesh_format(&mut t)?;
     let (nodes, elements) = read_sections(&mut t, version, text.len())?;
+    check_final_newline(path, text, None, |l| l.starts_with("$End"), warnings)?;
+    check_others(path, &elements, warnings)?;
     Ok(assemble(nodes, elements))
+}
+
+/// Refuses volume elements other than linear tets, counting each type; says which
+/// lower-dimensional elements were skipped.
+fn check_others(path: &Path, elements: &Elements, warnings: &mut Vec<String>) -> Result<()> {
+    let describe = |volume: bool| {
+        let picked: Vec<_> = elements
+            .others
+            .iter()
+            .filter_map(|(&ty, &f)| kind(ty).map(|k| (ty, f, k)))
+            .filter(|(_, _, k)| (k.0 == 3) == volume)
+            .collect();
+        let parts: Vec<String> = picked
+            .iter()
+            .enumerate()
+            .map(|(j, (ty, f, k))| format!("{} ({}type {})", count_of(f.0, k.1, k.2), if j == 0 { "Gmsh " } else { "" }, ty))
+            .collect();
+        (and_list(&parts), picked.iter().map(|p| p.1 .1).min())
+    };
+    if let (what, Some(line)) = describe(true) {
+        return Err(other_volume_cells(path, line, &what, elements.tets.len()));
+    }
+    if let (what, Some(line)) = describe(false) {
+        warnings.push(skipped_cells(path, line, &what));
+    }
+    Ok(())
+}
+
+/// Dimension and name (singular, plural) of the gmsh element types tetbound knows.
+fn kind(ty: i64) -> Option<(u8, &'static str, &'static str)> {
+    Some(match ty {
+        1 => (1, "line", "lines"),
+        2 => (2, "triangle", "triangles"),
+        3 => (2, "quadrangle", "quadrangles"),
+        4 => (3, "tet", "tets"),
+        5 => (3, "hexahedron", "hexahedra"),
+        6 => (3, "prism", "prisms"),
+        7 => (3, "pyramid", "pyramids"),
+        8 | 26..=28 => (1, "higher-order line", "higher-order lines"),
+        9 | 20..=25 => (2, "higher-order triangle", "higher-order triangles"),
+        10 | 16 => (2, "higher-order quadrangle", "higher-order quadrangles"),
+        11 => (3, "second-order tet (10 nodes)", "second-order tets (10 nodes)"),
+        29..=31 => (3, "higher-order tet", "higher-order tets"),
+        12 | 17 | 92 | 93 => (3, "higher-order hexahedron", "higher-order hexahedra"),
+        13 | 18 => (3, "higher-order prism", "higher-order prisms"),
+        14 | 19 => (3, "higher-order pyramid", "higher-order pyramids"),
+        15 => (0, "point", "points"),
+        _ => return None,
+    })
 }
 
 /// Reads `$MeshFormat`: version, file type (0 = ASCII), data size.
@@ -307,23 +370,43 @@ fn tags2(t: &mut Tokens) -> Result<i64> {
     Ok(label)
 }
 
-/// Reads the nodes of one element of type `ty`: kept for tets and triangles, refused
-/// for higher-order tets, skipped otherwise.
+/// Reads the nodes of one element of type `ty`: kept for tets and triangles, counted
+/// (by type, see `check_others`) and skipped otherwise; an unknown type is refused.
 fn element(t: &mut Tokens, nodes: &Nodes, ty: i64, tag: i64, label: i64, out: &mut Elements) -> Result<()> {
     match ty {
         TET => {
-            let c = [node(t, nodes)?, node(t, nodes)?, node(t, nodes)?, node(t, nodes)?];
+            let c = cell::<4>(t, nodes, tag, "tet")?;
             out.tets.push((tag, c, label32(t, label)?));
         }
         TRIANGLE => {
-            let c = [node(t, nodes)?, node(t, nodes)?, node(t, nodes)?];
+            let c = cell::<3>(t, nodes, tag, "triangle")?;
             out.faces.push((tag, c, label32(t, label)?));
         }
-        11 => return Err(t.err("second-order tets (element type 11, 10 nodes) are not supported: export a linear mesh")),
-        29..=31 => return Err(t.err(format!("higher-order tets (element type {}) are not supported: export a linear mesh", ty))),
-        _ => skip_nodes(t, ty)?,
+        _ => {
+            let line = t.line();
+            if kind(ty).is_none() {
+                let why = "tetbound knows gmsh types 1 to 31, 92 and 93 and cannot tell what it holds";
+                return Err(t.err(format!("element {} has type {}: {}", tag, ty, why)));
+            }
+            skip_nodes(t, ty)?;
+            out.others.entry(ty).or_insert((0, line)).0 += 1;
+        }
     }
     Ok(())
+}
+
+/// Reads the N node tags of element `tag` (a `kind`) as 0-based node indices; a node
+/// listed twice is an error naming the line.
+fn cell<const N: usize>(t: &mut Tokens, nodes: &Nodes, tag: i64, kind: &str) -> Result<[u32; N]> {
+    let mut c = [0u32; N];
+    for k in 0..N {
+        c[k] = node(t, nodes)?;
+        if let Some(j) = (0..k).find(|&j| c[j] == c[k]) {
+            let listed = nodes.index.iter().find(|e| *e.1 == c[j]).map_or(0, |e| *e.0);
+            return Err(t.err(format!("element {}, a {}, lists node {} twice", tag, kind, listed)));
+        }
+    }
+    Ok(c)
 }
 
 /// The next node tag as a 0-based node index.
@@ -484,7 +567,7 @@ mod tests {
 
     /// Reads `text` as if it came from "t.msh".
     fn parse(text: &str) -> Result<Mesh> {
-        read(Path::new("t.msh"), text)
+        read(Path::new("t.msh"), text, &mut Vec::new())
     }
 
     /// The line an error names, with its message (panics on Ok or another error kind).
@@ -654,7 +737,7 @@ $EndElements
         let text = V22.replace("3 4 2 0 4 1 2 3 4\n", "3 11 2 0 4 1 2 3 4 1 2 3 4 1 2\n");
         let (line, msg) = err_line(parse(&text));
         assert_eq!(line, 16);
-        assert!(msg.contains("second-order tets"), "{}", msg);
+        assert!(msg.contains("1 second-order tet (10 nodes) (Gmsh type 11)"), "{}", msg);
     }
 
     #[test]

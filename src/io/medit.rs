@@ -1,8 +1,18 @@
 //! Medit `.mesh` ASCII files, as CGAL Mesh_3 writes them (`CGAL::IO::write_MEDIT`).
 //!
 //! Sections read: `MeshVersionFormatted`, `Dimension`, `Vertices` (x y z ref),
-//! `Triangles` (a b c ref), `Tetrahedra` (a b c d ref), `End`. Any other section
-//! (Edges, Corners, Ridges, Normals, ...) is skipped, not fatal. Coordinates are read
+//! `Triangles` (a b c ref), `Tetrahedra` (a b c d ref), `End`. Non-empty sections of
+//! other volume cells (`Hexahedra`, `Prisms`, `Pentahedra`, `Pyramids`, `TetrahedraP2`,
+//! `HexahedraQ2`) are an error that counts them, since reading the tets alone would drop
+//! part of the mesh; non-empty sections of lower-dimensional cells (`Edges`,
+//! `Quadrilaterals`, `EdgesP2`, `TrianglesP2`, `QuadrilateralsQ2`) are skipped with a
+//! warning that counts them; any other section (Corners, Ridges, RequiredVertices,
+//! Normals, ...) holds no cells and is skipped without a word.
+//!
+//! Truncation: a declared count the data does not fill is an error naming the line.
+//! CGAL and tetbound end their files with `End` and a newline: a last line carrying data
+//! without a newline is an error (a number cut short still parses); `End` (or a comment)
+//! without a newline, and a file with no `End` at all, are warnings. Coordinates are read
 //! with every digit written, whatever precision `MeshVersionFormatted` announces: CGAL
 //! heads its files "1" (single precision) but prints 17 significant digits, and
 //! honouring the header would move pinned vertices. Indices are 1-based.
@@ -13,14 +23,36 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::text::{capacity, check_distinct_at, Tokens};
+use super::text::{and_list, capacity, check_distinct_at, check_final_newline, count_of, Tokens};
 use crate::error::Result;
 use crate::mesh::Mesh;
 
-/// Reads a Medit mesh from `text` (the contents of `path`).
-pub fn read(path: &Path, text: &str) -> Result<Mesh> {
+/// Sections of cells tetbound does not read: keyword, singular, plural, and whether the
+/// cells are volume cells (refused) rather than lower-dimensional ones (skipped, said).
+const OTHER_CELLS: [(&str, &str, &str, bool); 11] = [
+    ("Hexahedra", "hexahedron", "hexahedra", true),
+    ("Prisms", "prism", "prisms", true),
+    ("Pentahedra", "pentahedron", "pentahedra", true),
+    ("Pyramids", "pyramid", "pyramids", true),
+    ("TetrahedraP2", "second-order tet", "second-order tets", true),
+    ("HexahedraQ2", "second-order hexahedron", "second-order hexahedra", true),
+    ("Edges", "edge", "edges", false),
+    ("Quadrilaterals", "quadrilateral", "quadrilaterals", false),
+    ("EdgesP2", "second-order edge", "second-order edges", false),
+    ("TrianglesP2", "second-order triangle", "second-order triangles", false),
+    ("QuadrilateralsQ2", "second-order quadrilateral", "second-order quadrilaterals", false),
+];
+
+/// Non-empty sections of `OTHER_CELLS` met: (index in the table, count, line).
+type Others = Vec<(usize, usize, usize)>;
+
+/// Reads a Medit mesh from `text` (the contents of `path`); findings that do not stop
+/// the read are pushed onto `warnings`.
+pub fn read(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Mesh> {
     let mut t = Tokens::new(path, text, Some('#'));
     let mut mesh = Mesh::default();
+    let mut others = Others::new();
+    let mut seen_end = false;
     let mut seen_version = false;
     while let Some(word) = t.next_opt() {
         match word {
@@ -46,15 +78,57 @@ pub fn read(path: &Path, text: &str) -> Result<Mesh> {
                 let nv = n_known(&mesh);
                 read_cells::<4>(&mut t, text.len(), "tetrahedron", &mut mesh.tets, &mut mesh.regions, nv)?
             }
-            "End" => break,
-            other if other.starts_with(|c: char| c.is_ascii_alphabetic()) => skip_section(&mut t),
+            "End" => {
+                seen_end = true;
+                break;
+            }
+            other if other.starts_with(|c: char| c.is_ascii_alphabetic()) => {
+                let line = t.line();
+                if let Some(k) = OTHER_CELLS.iter().position(|c| c.0 == other) {
+                    let n = t.count(&format!("the number of {}", OTHER_CELLS[k].2), u32::MAX as usize)?;
+                    if n > 0 {
+                        others.push((k, n, line));
+                    }
+                }
+                skip_section(&mut t)
+            }
             other => return Err(t.err(format!("expected a section keyword, found '{}'", other))),
         }
     }
     if !seen_version {
         return Err(t.err("empty file: expected 'MeshVersionFormatted'"));
     }
+    check_final_newline(path, text, Some('#'), |l| l == "End", warnings)?;
+    check_others(path, &others, mesh.tets.len(), warnings)?;
+    if !seen_end {
+        let line = text.lines().count();
+        warnings.push(format!(
+            "{}:{}: the file has no 'End' keyword: its writers always end with one, so check that the file is complete",
+            path.display(),
+            line
+        ));
+    }
     Ok(mesh)
+}
+
+/// Refuses the volume cells in `others`, with their counts; says which
+/// lower-dimensional cells were skipped.
+fn check_others(path: &Path, others: &Others, n_tets: usize, warnings: &mut Vec<String>) -> Result<()> {
+    let list = |volume: bool| -> (Vec<String>, Option<usize>) {
+        let picked: Vec<_> = others.iter().filter(|o| OTHER_CELLS[o.0].3 == volume).collect();
+        let parts = picked
+            .iter()
+            .map(|&&(k, n, _)| format!("{} (section {})", count_of(n, OTHER_CELLS[k].1, OTHER_CELLS[k].2), OTHER_CELLS[k].0))
+            .collect();
+        (parts, picked.first().map(|o| o.2))
+    };
+    if let (parts, Some(line)) = list(true) {
+        return Err(super::text::other_volume_cells(path, line, &and_list(&parts), n_tets));
+    }
+    if let (parts, Some(line)) = list(false) {
+        warnings.push(super::text::skipped_cells(path, line, &and_list(&parts)));
+    }
+    Ok(())
 }
 
 /// The vertex count when Vertices came first (so indices can be checked with their line).

@@ -89,26 +89,27 @@ impl Format {
 /// Reads a mesh, checks it (`Mesh::validate`) and normalises its orientation.
 pub fn read(path: &Path, format: Option<Format>) -> Result<Loaded> {
     let format = Format::for_reading(path, format)?;
+    let mut warnings = Vec::new();
+    let w = &mut warnings;
     let (mut mesh, shown) = match format {
         Format::Tetgen => {
-            let m = tetgen::read(path)?;
+            let m = tetgen::read(path, w)?;
             (m, tetgen::with_ext(path, "ele"))
         }
-        Format::Medit => (medit::read(path, &read_text(path)?)?, path.to_path_buf()),
+        Format::Medit => (medit::read(path, &read_text(path)?, w)?, path.to_path_buf()),
         other => {
             // binary VTK/Gmsh files start with an ASCII header that the readers refuse
             // clearly; lossy decoding lets them see it
             let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
             let text = String::from_utf8_lossy(&bytes);
             let m = match other {
-                Format::Vtk => vtk::read(path, &text)?,
-                _ => gmsh::read(path, &text)?,
+                Format::Vtk => vtk::read(path, &text, w)?,
+                _ => gmsh::read(path, &text, w)?,
             };
             (m, path.to_path_buf())
         }
     };
     mesh.validate(&shown)?;
-    let mut warnings = Vec::new();
     if let Some(w) = normalise_orientation(&mut mesh) {
         warnings.push(format!("{}: {}", shown.display(), w));
     }

@@ -222,10 +222,108 @@ impl<'a> Row<'a> {
         Ok((v - base) as u32)
     }
 
+    /// The number of fields left on the line (not consumed).
+    pub fn remaining(&self) -> usize {
+        self.fields.clone().count()
+    }
+
+    /// Checks that the line holds no field beyond those read: a column the header does
+    /// not declare is refused rather than ignored, since it means the header and the
+    /// rows disagree (`what` names the columns the header declares).
+    pub fn end(&self, what: &str) -> Result<()> {
+        match self.remaining() {
+            0 => Ok(()),
+            extra => Err(self.err(format!(
+                "{} column(s) beyond the {} the header declares ({} field(s) expected on this line)",
+                extra, what, self.taken
+            ))),
+        }
+    }
+
     /// A parse error at this line.
     pub fn err(&self, msg: impl Into<String>) -> Error {
         Error::parse(self.file, self.line, msg)
     }
+}
+
+/// Checks how `text` (the contents of `file`) ends. Every writer of the formats tetbound
+/// reads ends its files with a newline, so a file that does not was most likely cut:
+/// when its last line carries data (anything but blanks, a comment after `comment`, or a
+/// closing keyword for which `closing` is true) the data may be incomplete — a number
+/// cut short still parses — so that is an error; when the last line is only a comment or
+/// a closing keyword, nothing can be lost and a warning is pushed onto `warnings`.
+pub fn check_final_newline(
+    file: &Path,
+    text: &str,
+    comment: Option<char>,
+    closing: fn(&str) -> bool,
+    warnings: &mut Vec<String>,
+) -> Result<()> {
+    if text.is_empty() || text.ends_with('\n') {
+        return Ok(());
+    }
+    let start = text.rfind('\n').map_or(0, |i| i + 1);
+    let line = text[..start].bytes().filter(|&b| b == b'\n').count() + 1;
+    let last = &text[start..];
+    let data = match comment.and_then(|c| last.find(c)) {
+        Some(at) => &last[..at],
+        None => last,
+    }
+    .trim();
+    if !data.is_empty() && !closing(data) {
+        return Err(Error::parse(
+            file,
+            line,
+            "the file ends inside a record without a final newline: the file looks truncated",
+        ));
+    }
+    let after = if data.is_empty() { "a comment or blanks".to_string() } else { format!("'{}'", data) };
+    warnings.push(format!(
+        "{}:{}: the file ends without a final newline after {}; its writers always end with one, so check that the file is complete",
+        file.display(),
+        line,
+        after
+    ));
+    Ok(())
+}
+
+/// "1 hexahedron" or "3 hexahedra": a count with the right form of the noun.
+pub fn count_of(n: usize, singular: &str, plural: &str) -> String {
+    format!("{} {}", n, if n == 1 { singular } else { plural })
+}
+
+/// "a", "a and b", "a, b and c".
+pub fn and_list(parts: &[String]) -> String {
+    match parts {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {}", init.join(", "), last),
+    }
+}
+
+/// The error for a file holding volume cells other than linear tets (`what` lists them
+/// with counts, e.g. "2 hexahedra (VTK type 12)"): tetbound would otherwise drop them.
+pub fn other_volume_cells(file: &Path, line: usize, what: &str, n_tets: usize) -> Error {
+    Error::parse(
+        file,
+        line,
+        format!(
+            "holds {} besides {}: tetbound reads linear tetrahedra only (plus triangles as boundary faces); convert or remove the other cells first",
+            what,
+            count_of(n_tets, "tet", "tets")
+        ),
+    )
+}
+
+/// The warning for cells of lower dimension that are skipped (`what` lists them with
+/// counts), so that nothing is dropped without a word.
+pub fn skipped_cells(file: &Path, line: usize, what: &str) -> String {
+    format!(
+        "{}:{}: skipped {}: tetbound keeps tetrahedra and triangles only, and writes none of these back",
+        file.display(),
+        line,
+        what
+    )
 }
 
 /// Checks that a cell read at `line` lists no vertex twice; indices are reported in the

@@ -4,8 +4,13 @@
 //! then one `npts i0 i1 ...` row per cell) and in the VTK 5.1 layout (`CELLS nOffsets
 //! nConn` then `OFFSETS` and `CONNECTIVITY` arrays), `CELL_TYPES`, and the attribute
 //! sections `CELL_DATA` / `POINT_DATA`. Cells of type 10 (tetrahedron) become tets and
-//! cells of type 5 (triangle) listed faces; every other cell type is skipped with its
-//! data. Among the attribute arrays (`SCALARS` or arrays of a `FIELD`), an integer cell
+//! cells of type 5 (triangle) listed faces. Any other volume cell (hexahedron, wedge,
+//! pyramid, voxel, quadratic or higher-order cells...) is an error that counts each type
+//! found, since reading the tets alone would drop part of the mesh; 0-D, 1-D and other
+//! 2-D cells (vertices, lines, quads, polygons...) are skipped with their data and a
+//! warning that counts them; a cell type VTK does not define is an error. A cell of a
+//! fixed-size type listing another number of points, and a tet or triangle listing a
+//! point twice, are errors naming the line of the cell. Among the attribute arrays (`SCALARS` or arrays of a `FIELD`), an integer cell
 //! array named `label` gives tet regions and triangle markers, an integer point array
 //! named `vertex_ref` gives vertex references; all other arrays are skipped (`VECTORS`,
 //! `NORMALS`, `TENSORS`, `TEXTURE_COORDINATES`, `COLOR_SCALARS`, `LOOKUP_TABLE`,
@@ -13,6 +18,12 @@
 //! arrays) are ignored. Keywords are case-insensitive, array names are not. Point indices
 //! are 0-based. The title line (line 2) becomes `Mesh::generator` when not blank.
 //! Binary files are refused with a clear error.
+//!
+//! Truncation and surplus: a declared count the data does not fill is an error naming
+//! the line, and so is a value beyond a section's count (it stands where the next
+//! section keyword belongs). VTK's writers end every file with a newline and the last
+//! line of a legacy file always carries data, so a file without a final newline is an
+//! error ("looks truncated"): a cut number (cell type 10 cut to 1) still parses.
 //!
 //! Written files are version 3.0 (readable by every VTK and ParaView): points in
 //! shortest round-trip decimal, tets then listed triangles, and cell arrays `label`
@@ -26,7 +37,7 @@ use std::borrow::Cow;
 use std::io::Write;
 use std::path::Path;
 
-use super::text::{capacity, parse_f64, Tokens};
+use super::text::{and_list, capacity, check_distinct_at, check_final_newline, count_of, parse_f64, Tokens};
 use super::CellData;
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
@@ -48,6 +59,8 @@ struct Cells {
     /// Out-of-range entries: (position in `conn`, line, value as written). Kept aside
     /// because only kept cells (tets, triangles) must refer to valid points.
     bad: Vec<(usize, usize, i64)>,
+    /// The line each cell's point list starts on.
+    lines: Vec<usize>,
 }
 
 /// Which data set an attribute section describes.
@@ -70,19 +83,26 @@ struct Grid {
     point_refs: Option<Vec<i32>>,
     /// The attribute section being read, with its tuple count.
     attr: Option<(Attr, usize)>,
+    /// The last section keyword read and its line, to explain a surplus value.
+    last: Option<(String, usize)>,
 }
 
-/// Reads a legacy ASCII VTK unstructured grid from `text` (the contents of `path`).
-pub fn read(path: &Path, text: &str) -> Result<Mesh> {
+/// Reads a legacy ASCII VTK unstructured grid from `text` (the contents of `path`);
+/// findings that do not stop the read are pushed onto `warnings`.
+pub fn read(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Mesh> {
+    let original = text;
     let text = strip_metadata(text);
     let mut t = Tokens::new(path, &text, None);
     let title = header(&mut t, &text)?;
     dataset(&mut t)?;
     let mut grid = Grid::default();
     while let Some(word) = t.next_opt() {
+        let line = t.line();
         section(&mut t, &mut grid, word, text.len())?;
+        grid.last = Some((word.to_ascii_uppercase(), line));
     }
-    grid.into_mesh(path, title)
+    check_final_newline(path, original, None, |_| false, warnings)?;
+    grid.into_mesh(path, title, warnings)
 }
 
 /// Blanks `METADATA` blocks (from the keyword line to the next blank line), keeping
@@ -170,10 +190,24 @@ fn section(t: &mut Tokens, grid: &mut Grid, word: &str, len: usize) -> Result<()
         "SCALARS" => read_scalars(t, grid, len),
         "VECTORS" | "NORMALS" | "TENSORS" | "TENSORS6" | "TEXTURE_COORDINATES" | "COLOR_SCALARS"
         | "LOOKUP_TABLE" | "GLOBAL_IDS" | "PEDIGREE_IDS" => skip_attribute(t, grid, word),
+        _ if parse_f64(word).is_some() => Err(t.err(surplus(grid, word))),
         _ => Err(t.err(format!(
             "expected a section keyword (POINTS, CELLS, CELL_TYPES, CELL_DATA, POINT_DATA, SCALARS, FIELD...), found '{}'",
             excerpt(word)
         ))),
+    }
+}
+
+/// The message for a number found where a section keyword belongs.
+fn surplus(grid: &Grid, word: &str) -> String {
+    match &grid.last {
+        Some((section, line)) => format!(
+            "found the value '{}' where a section keyword belongs: the {} section (line {}) holds more values than it declares",
+            excerpt(word),
+            section,
+            line
+        ),
+        None => format!("found the value '{}' where a section keyword belongs", excerpt(word)),
     }
 }
 
@@ -216,6 +250,7 @@ fn cells_classic(t: &mut Tokens, n: usize, size: usize, n_points: Option<usize>,
     let mut used = 0usize;
     for i in 0..n {
         let npts = t.count("the number of points of a cell", usize::MAX >> 1)?;
+        cells.lines.push(t.line());
         used = used.saturating_add(npts).saturating_add(1);
         if used > size {
             return Err(t.err(format!("cell {} overruns the CELLS size {} (it lists {} points)", i, size, npts)));
@@ -255,8 +290,15 @@ fn cells_51(t: &mut Tokens, n_offsets: usize, n_conn: usize, n_points: Option<us
     keyword(t, "CONNECTIVITY")?;
     t.next("the connectivity data type")?;
     cells.conn.reserve(capacity(n_conn, len, 2));
-    for _ in 0..n_conn {
+    cells.lines.reserve(cells.offsets.len() - 1);
+    for k in 0..n_conn {
         point_index(t, &mut cells, n_points)?;
+        while cells.lines.len() + 1 < cells.offsets.len() && cells.offsets[cells.lines.len()] == k {
+            cells.lines.push(t.line());
+        }
+    }
+    while cells.lines.len() + 1 < cells.offsets.len() {
+        cells.lines.push(t.line());
     }
     Ok(cells)
 }
@@ -430,7 +472,7 @@ fn read_field(t: &mut Tokens, grid: &mut Grid, len: usize) -> Result<()> {
 
 impl Grid {
     /// Builds the mesh: keeps tets and triangles, attaches labels, checks counts.
-    fn into_mesh(self, path: &Path, generator: Option<String>) -> Result<Mesh> {
+    fn into_mesh(self, path: &Path, generator: Option<String>, warnings: &mut Vec<String>) -> Result<Mesh> {
         let points = self.points.ok_or_else(|| Error::parse(path, 0, "no POINTS section"))?;
         let cells = self.cells.ok_or_else(|| Error::parse(path, 0, "no CELLS section"))?;
         let types = self.types.ok_or_else(|| Error::parse(path, 0, "CELLS without CELL_TYPES"))?;
@@ -438,6 +480,7 @@ impl Grid {
         if types.len() != n {
             return Err(Error::parse(path, 0, format!("CELL_TYPES lists {} cells but CELLS has {}", types.len(), n)));
         }
+        check_types(path, &cells, &types, warnings)?;
         let labels = check_len(path, self.cell_labels, n, "cell array 'label'")?;
         let refs = check_len(path, self.point_refs, points.len(), "point array 'vertex_ref'")?;
         let mut mesh = Mesh { vertex_refs: refs.unwrap_or_else(|| vec![0; points.len()]), generator, ..Mesh::default() };
@@ -454,6 +497,89 @@ impl Grid {
         }
         Ok(mesh)
     }
+}
+
+/// What tetbound knows of a VTK cell type: its dimension, its name (singular, plural)
+/// and its number of points when fixed.
+struct Kind {
+    dim: u8,
+    singular: &'static str,
+    plural: &'static str,
+    points: Option<usize>,
+}
+
+/// The kind of VTK cell type `ty` (vtkCellType.h), None for a type VTK does not define.
+fn kind(ty: i64) -> Option<Kind> {
+    let k = |dim, singular, plural, points| Some(Kind { dim, singular, plural, points });
+    match ty {
+        0 => k(0, "empty cell", "empty cells", Some(0)),
+        1 => k(0, "vertex", "vertices", Some(1)),
+        2 => k(0, "poly-vertex", "poly-vertices", None),
+        3 => k(1, "line", "lines", Some(2)),
+        4 => k(1, "polyline", "polylines", None),
+        5 => k(2, "triangle", "triangles", Some(3)),
+        6 => k(2, "triangle strip", "triangle strips", None),
+        7 => k(2, "polygon", "polygons", None),
+        8 => k(2, "pixel", "pixels", Some(4)),
+        9 => k(2, "quad", "quads", Some(4)),
+        10 => k(3, "tet", "tets", Some(4)),
+        11 => k(3, "voxel", "voxels", Some(8)),
+        12 => k(3, "hexahedron", "hexahedra", Some(8)),
+        13 => k(3, "wedge", "wedges", Some(6)),
+        14 => k(3, "pyramid", "pyramids", Some(5)),
+        15 => k(3, "pentagonal prism", "pentagonal prisms", Some(10)),
+        16 => k(3, "hexagonal prism", "hexagonal prisms", Some(12)),
+        21 | 35 | 51 | 60 | 68 | 75 => k(1, "higher-order curve", "higher-order curves", None),
+        22 | 23 | 28 | 30 | 34 | 36 | 52..=54 | 61..=63 | 69 | 70 | 76 | 77 => {
+            k(2, "higher-order surface cell", "higher-order surface cells", None)
+        }
+        24 => k(3, "quadratic tet", "quadratic tets", Some(10)),
+        71 | 78 | 64 => k(3, "higher-order tet", "higher-order tets", None),
+        25..=27 | 29 | 31..=33 | 37 | 41 | 42 | 55 | 56 | 65..=67 | 72..=74 | 79..=81 => {
+            k(3, "higher-order or polyhedral volume cell", "higher-order or polyhedral volume cells", None)
+        }
+        _ => None,
+    }
+}
+
+/// Refuses unknown cell types, cells of a fixed-size type with another point count, and
+/// volume cells other than tets (counting each type); says which other cells are skipped.
+fn check_types(path: &Path, cells: &Cells, types: &[(i64, usize)], warnings: &mut Vec<String>) -> Result<()> {
+    let mut found: std::collections::BTreeMap<i64, (usize, usize)> = Default::default();
+    for (i, &(ty, line)) in types.iter().enumerate() {
+        let k = kind(ty).ok_or_else(|| {
+            Error::parse(path, line, format!("cell {} has type {}, which VTK does not define: tetbound cannot tell what it holds", i, ty))
+        })?;
+        let npts = cells.offsets[i + 1] - cells.offsets[i];
+        if k.points.is_some_and(|p| p != npts) && ty != VTK_TETRA && ty != VTK_TRIANGLE {
+            let msg = format!("cell {} is a {} (type {}) but lists {} points", i, k.singular, ty, npts);
+            return Err(Error::parse(path, line, msg));
+        }
+        found.entry(ty).or_insert((0, line)).0 += 1;
+    }
+    let n_tets = found.get(&VTK_TETRA).map_or(0, |f| f.0);
+    let describe = |volume: bool| {
+        let picked: Vec<_> = found
+            .iter()
+            .filter_map(|(&ty, &f)| kind(ty).map(|k| (ty, f, k)))
+            .filter(|(ty, _, k)| *ty != VTK_TETRA && *ty != VTK_TRIANGLE && (k.dim == 3) == volume)
+            .collect();
+        let parts: Vec<String> = picked
+            .iter()
+            .enumerate()
+            .map(|(j, (ty, f, k))| {
+                format!("{} ({}type {})", count_of(f.0, k.singular, k.plural), if j == 0 { "VTK " } else { "" }, ty)
+            })
+            .collect();
+        (and_list(&parts), picked.iter().map(|p| p.1 .1).min())
+    };
+    if let (what, Some(line)) = describe(true) {
+        return Err(super::text::other_volume_cells(path, line, &what, n_tets));
+    }
+    if let (what, Some(line)) = describe(false) {
+        warnings.push(super::text::skipped_cells(path, line, &what));
+    }
+    Ok(())
 }
 
 /// Checks that an optional array read has `n` values.
@@ -477,6 +603,8 @@ fn cell<const N: usize>(path: &Path, cells: &Cells, i: usize, line: usize) -> Re
         let msg = format!("cell {}, a {}, refers to point {}, which does not exist (points are numbered from 0)", i, kind, v);
         return Err(Error::parse(path, line, msg));
     }
+    let at = cells.lines.get(i).copied().unwrap_or(line);
+    check_distinct_at(path, at, &format!("cell {}, a {},", i, kind), &out, 0)?;
     Ok(out)
 }
 
@@ -595,7 +723,7 @@ mod tests {
 
     /// Reads `text` as if it came from "t.vtk".
     fn parse(text: &str) -> Result<Mesh> {
-        read(Path::new("t.vtk"), text)
+        read(Path::new("t.vtk"), text, &mut Vec::new())
     }
 
     /// The line an error names, with its message (panics on Ok or another error kind).
