@@ -426,6 +426,30 @@ fn vtk_surplus_values_are_errors_naming_the_line() {
     );
 }
 
+#[test]
+fn vtk_array_shorter_than_declared_says_so() {
+    let text =
+        vtk(&["4 0 1 2 3"], &["10"]) + "CELL_DATA 1\nFIELD f 1\nK 1 2 double\n1.5\nPOINT_DATA 12\n";
+    let e = error_of("vtk_short_array", &[("m.vtk", &text)], "m.vtk");
+    has(&e, &["m.vtk:26", "fewer values than it declares"]);
+}
+
+#[test]
+fn files_cut_between_sections_name_their_last_line() {
+    let full = msh22(&["1 4 2 1 1 1 2 3 4"]);
+    let cut = &full[..full.find("$Elements").unwrap()];
+    let e = error_of("gmsh_no_elements", &[("m.msh", cut)], "m.msh");
+    has(&e, &["m.msh:18", "no $Elements section"]);
+    let full = vtk(&["4 0 1 2 3"], &["10"]);
+    let cut = &full[..full.find("CELL_TYPES").unwrap()];
+    let e = error_of("vtk_no_types", &[("m.vtk", cut)], "m.vtk");
+    has(&e, &["m.vtk:19", "CELL_TYPES"]);
+    let full = medit("End\n");
+    let cut = &full[..full.find("Tetrahedra").unwrap()];
+    let e = error_of("medit_no_tets", &[("m.mesh", cut)], "m.mesh");
+    has(&e, &["m.mesh:8", "no Tetrahedra section"]);
+}
+
 /// A cube surface (8 corners, 12 triangles) as OFF, for tetgen.
 const CUBE_OFF: &str = "OFF\n8 12 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n\
 3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";

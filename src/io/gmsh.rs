@@ -193,8 +193,9 @@ fn read_sections(t: &mut Tokens, version: Version, len: usize) -> Result<(Nodes,
             other => return Err(t.err(format!("expected a section such as '$Nodes', found '{}'", excerpt(other)))),
         }
     }
-    let nodes = nodes.ok_or_else(|| Error::parse(t.file(), 0, "no $Nodes section"))?;
-    let elements = elements.ok_or_else(|| Error::parse(t.file(), 0, "no $Elements section"))?;
+    // named at the last line: a file cut between sections ends there
+    let nodes = nodes.ok_or_else(|| t.err("no $Nodes section before the end of the file"))?;
+    let elements = elements.ok_or_else(|| t.err("no $Elements section before the end of the file"))?;
     Ok((nodes, elements))
 }
 

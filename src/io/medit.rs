@@ -53,6 +53,7 @@ pub fn read(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Mesh>
     let mut mesh = Mesh::default();
     let mut others = Others::new();
     let mut seen_end = false;
+    let mut seen_tetrahedra = false;
     let mut seen_version = false;
     while let Some(word) = t.next_opt() {
         match word {
@@ -75,6 +76,7 @@ pub fn read(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Mesh>
                 read_cells::<3>(&mut t, text.len(), "triangle", &mut mesh.faces, &mut mesh.face_markers, nv)?
             }
             "Tetrahedra" => {
+                seen_tetrahedra = true;
                 let nv = n_known(&mesh);
                 read_cells::<4>(&mut t, text.len(), "tetrahedron", &mut mesh.tets, &mut mesh.regions, nv)?
             }
@@ -99,6 +101,10 @@ pub fn read(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Mesh>
         return Err(t.err("empty file: expected 'MeshVersionFormatted'"));
     }
     check_final_newline(path, text, Some('#'), |l| l == "End", warnings)?;
+    if !seen_tetrahedra {
+        // named at the last line: a file cut before its Tetrahedra section ends there
+        return Err(t.err("no Tetrahedra section before the end of the file: tetbound reads tetrahedral meshes"));
+    }
     check_others(path, &others, mesh.tets.len(), warnings)?;
     if !seen_end {
         let line = text.lines().count();

@@ -102,7 +102,7 @@ pub fn read(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Mesh>
         grid.last = Some((word.to_ascii_uppercase(), line));
     }
     check_final_newline(path, original, None, |_| false, warnings)?;
-    grid.into_mesh(path, title, warnings)
+    grid.into_mesh(path, title, t.line(), warnings)
 }
 
 /// Blanks `METADATA` blocks (from the keyword line to the next blank line), keeping
@@ -414,9 +414,13 @@ fn skip_values(t: &mut Tokens, count: Option<usize>, ty: &str) -> Result<()> {
     let count = count.ok_or_else(|| t.err("the array size overflows"))?;
     let strings = ty.eq_ignore_ascii_case("string") || ty.eq_ignore_ascii_case("utf8_string");
     for _ in 0..count {
-        t.next("an array value")?;
+        let tok = t.next("an array value")?;
         if strings {
             t.skip_line();
+        } else if tok.parse::<f64>().is_err() && parse_f64(tok).is_none() {
+            // a keyword where a number belongs: the array is shorter than declared
+            let msg = format!("expected an array value (a number), found '{}': the array holds fewer values than it declares", excerpt(tok));
+            return Err(t.err(msg));
         }
     }
     Ok(())
@@ -472,10 +476,13 @@ fn read_field(t: &mut Tokens, grid: &mut Grid, len: usize) -> Result<()> {
 
 impl Grid {
     /// Builds the mesh: keeps tets and triangles, attaches labels, checks counts.
-    fn into_mesh(self, path: &Path, generator: Option<String>, warnings: &mut Vec<String>) -> Result<Mesh> {
-        let points = self.points.ok_or_else(|| Error::parse(path, 0, "no POINTS section"))?;
-        let cells = self.cells.ok_or_else(|| Error::parse(path, 0, "no CELLS section"))?;
-        let types = self.types.ok_or_else(|| Error::parse(path, 0, "CELLS without CELL_TYPES"))?;
+    /// Missing sections are named at `last`, the file's last line: a file cut between
+    /// sections ends there.
+    fn into_mesh(self, path: &Path, generator: Option<String>, last: usize, warnings: &mut Vec<String>) -> Result<Mesh> {
+        let missing = |what: &str| Error::parse(path, last, format!("{} before the end of the file", what));
+        let points = self.points.ok_or_else(|| missing("no POINTS section"))?;
+        let cells = self.cells.ok_or_else(|| missing("no CELLS section"))?;
+        let types = self.types.ok_or_else(|| missing("CELLS without CELL_TYPES"))?;
         let n = cells.offsets.len() - 1;
         if types.len() != n {
             return Err(Error::parse(path, 0, format!("CELL_TYPES lists {} cells but CELLS has {}", types.len(), n)));
@@ -902,7 +909,7 @@ label 1 2 vtktypeint32
             ("hello\n", 1, "not a legacy VTK file"),
             ("# vtk DataFile Version 2.0\n\nASCII\nDATASET POLYDATA\n", 4, "UNSTRUCTURED_GRID"),
             ("# vtk DataFile Version 2.0\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 2 float\n0 0 0\n1 x 0\n", 7, "'x'"),
-            ("# vtk DataFile Version 2.0\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 1 float\n0 0 0\n", 0, "no CELLS"),
+            ("# vtk DataFile Version 2.0\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 1 float\n0 0 0\n", 6, "no CELLS"),
             ("# vtk DataFile Version 2.0\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 1 float\n0 0 0\nCELLS 1 5\n4 0 0 0\n", 8, "end of file"),
             ("# vtk DataFile Version 2.0\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 1 float\n0 0 0\nCELLS 1 3\n4 0 0 0 0\n", 8, "overruns"),
             ("# vtk DataFile Version 2.0\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 1 float\n0 0 0\nBOGUS\n", 7, "'BOGUS'"),

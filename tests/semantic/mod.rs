@@ -341,7 +341,8 @@ pub fn insert_cells(
     }
 }
 
-/// `k` distinct vertex indices below `n`.
+/// `k` vertex indices below `n`, distinct when n >= k (else repeating, so that a
+/// 10-node cell still lists 10 nodes in a mesh of 8 vertices).
 fn distinct_vertices(rng: &mut Rng, n: usize, k: usize) -> Vec<usize> {
     let mut v: Vec<usize> = Vec::with_capacity(k);
     while v.len() < k.min(n) {
@@ -349,6 +350,9 @@ fn distinct_vertices(rng: &mut Rng, n: usize, k: usize) -> Vec<usize> {
         if !v.contains(&x) {
             v.push(x);
         }
+    }
+    for i in n..k {
+        v.push(v[i % n.max(1)]);
     }
     v
 }
