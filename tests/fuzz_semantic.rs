@@ -25,7 +25,16 @@ fn check(tally: &Tally) {
 
 #[test]
 fn every_mutation_of_valid_meshes_gives_its_documented_outcome() {
-    let dir = common::scratch("fuzz_semantic");
+    // every mesh-level case goes through io::write, which syncs each file: on a tmpfs
+    // that costs nothing, on disk it triples the run time
+    let shm = std::path::Path::new("/dev/shm");
+    let dir = if shm.is_dir() {
+        let d = shm.join(format!("tetbound-fuzz-semantic-test-{}", std::process::id()));
+        std::fs::create_dir_all(&d).expect("scratch dir");
+        d
+    } else {
+        common::scratch("fuzz_semantic")
+    };
     let mut tally = Tally::default();
     let mut seeds = common::Rng(2026);
     // one tiny mesh with every line-boundary cut, then larger ones with sampled cuts
@@ -51,6 +60,9 @@ fn every_mutation_of_valid_meshes_gives_its_documented_outcome() {
             },
             &mut tally,
         );
+    }
+    if dir.starts_with(shm) {
+        let _ = std::fs::remove_dir_all(&dir);
     }
     check(&tally);
     assert!(tally.cases() > 2000, "only {} cases", tally.cases());

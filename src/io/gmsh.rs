@@ -37,7 +37,7 @@ use std::io::Write;
 use std::path::Path;
 
 use super::text::{and_list, capacity, check_final_newline, count_of, other_volume_cells, skipped_cells, Tokens};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::mesh::Mesh;
 
 /// Gmsh element type of a 3-node triangle.
@@ -565,6 +565,7 @@ fn write_blocks(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Error;
 
     /// Reads `text` as if it came from "t.msh".
     fn parse(text: &str) -> Result<Mesh> {

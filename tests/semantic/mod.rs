@@ -523,8 +523,12 @@ pub enum Expect {
     /// Refused, naming file:line, the message containing the fragment.
     Refuse(&'static str),
     /// A truncation: refused naming file:line, or accepted as `expected` (with labels
-    /// possibly lost when `labels_may_go`), warned or not as documented.
-    Cut { labels_may_go: bool },
+    /// possibly lost when `labels_may_go`), warned or not as documented; `comment_only`
+    /// when the part cut off holds nothing but comments.
+    Cut {
+        labels_may_go: bool,
+        comment_only: bool,
+    },
 }
 
 /// What happened, in a few fixed words (the keys of the counts).
@@ -607,11 +611,14 @@ fn accepted(
         if matches!(kind, Kind::Rescale(k) if k != 0) {
             // the coordinates were read bit for bit: the difference is the quality code's
             return format!(
-                "read exactly, but {} at this scale (awaits scale-invariant quality)",
+                "read exactly, but quality differs at this scale ({}): awaits scale-invariant quality",
                 what
             );
         }
-        return format!("{}: silent misread: {} from the original's", FAIL, what);
+        return format!(
+            "{}: silent misread: quality differs from the original's ({})",
+            FAIL, what
+        );
     }
     match expect {
         Expect::Refuse(f) => format!(
@@ -629,19 +636,29 @@ fn accepted(
         ),
         Expect::Warn(_) if !same_labels => format!("{}: silent misread: labels differ", FAIL),
         Expect::Warn(f) => format!("accepted, same mesh and quality, warned: {}", f),
-        Expect::Cut { labels_may_go } => cut_accepted(&l.warnings, same_labels, labels_may_go),
+        Expect::Cut {
+            labels_may_go,
+            comment_only,
+        } => cut_accepted(&l.warnings, same_labels, labels_may_go, comment_only),
     }
 }
 
 /// Judges an accepted truncated file whose geometry and quality were kept.
-fn cut_accepted(warnings: &[String], same_labels: bool, labels_may_go: bool) -> Outcome {
+fn cut_accepted(
+    warnings: &[String],
+    same_labels: bool,
+    labels_may_go: bool,
+    comment_only: bool,
+) -> Outcome {
     let warned = warnings.join(" | ");
     let said = if warned.contains("final newline") {
         "warned: no final newline"
     } else if warned.contains("'End'") {
         "warned: no End"
-    } else if warned.is_empty() {
+    } else if warned.is_empty() && comment_only {
         "no warning (only a trailing comment was cut)"
+    } else if warned.is_empty() {
+        "no warning (data was cut)"
     } else {
         return format!(
             "{}: truncated file accepted with an unrelated warning: {}",
@@ -658,7 +675,7 @@ fn cut_accepted(warnings: &[String], same_labels: bool, labels_may_go: bool) -> 
     }
 }
 
-/// Which of the per-tet measures differ: "K differs", "dihedral angles differ"...
+/// Which per-tet measures differ: "K", "dihedral angles", "orientation".
 fn quality_difference(a: &[TetQuality], b: &[TetQuality]) -> String {
     let mut parts = Vec::new();
     let differ = |f: fn(&TetQuality) -> f64| a.iter().zip(b).any(|(p, q)| !close(f(p), f(q)));
@@ -671,14 +688,11 @@ fn quality_difference(a: &[TetQuality], b: &[TetQuality]) -> String {
     if a.iter().zip(b).any(|(p, q)| p.inverted() != q.inverted()) {
         parts.push("orientation");
     }
-    format!(
-        "{} differ",
-        if parts.is_empty() {
-            "tet counts".to_string()
-        } else {
-            parts.join(", ")
-        }
-    )
+    if parts.is_empty() {
+        "tet counts".to_string()
+    } else {
+        parts.join(", ")
+    }
 }
 
 /// Equal within rounding (relative 1e-9), infinities and NaNs matching.
@@ -840,33 +854,30 @@ fn text_kinds(
         for at in sample(rng, line_cuts(&text), budget.line_cuts) {
             let kind = Kind::CutAtLine { file: i, at };
             let case = files.with(i, text[..at].to_string());
+            let comment_only = text[at..]
+                .lines()
+                .all(|l| l.trim().is_empty() || l.trim_start().starts_with('#'));
+            let expect = Expect::Cut {
+                labels_may_go: vtk,
+                comment_only,
+            };
             tally.add(
                 kind,
                 format,
-                judge(
-                    &case,
-                    Expect::Cut { labels_may_go: vtk },
-                    original,
-                    reference,
-                    kind,
-                ),
+                judge(&case, expect, original, reference, kind),
             );
         }
         for at in sample(rng, inside_cuts(&text), Some(budget.inside_cuts)) {
             let kind = Kind::CutInside { file: i, at };
             let case = files.with(i, text[..at].to_string());
+            let expect = Expect::Cut {
+                labels_may_go: false,
+                comment_only: false,
+            };
             tally.add(
                 kind,
                 format,
-                judge(
-                    &case,
-                    Expect::Cut {
-                        labels_may_go: false,
-                    },
-                    original,
-                    reference,
-                    kind,
-                ),
+                judge(&case, expect, original, reference, kind),
             );
         }
     }
