@@ -75,7 +75,7 @@ fn report(tally: &Tally, meshes: usize, seconds: f64) -> String {
         meshes
     );
     let _ = writeln!(s, "- date: {}", shell("date -u '+%Y-%m-%d %H:%M UTC'"));
-    let _ = writeln!(s, "- git revision: {}", shell("git rev-parse --short HEAD; git status --porcelain | grep -q . && echo ' (with uncommitted changes)'"));
+    let _ = writeln!(s, "- git revision: {}", shell("git rev-parse --short HEAD; git status --porcelain --untracked-files=no | grep -q . && echo ' (with uncommitted changes)'"));
     let _ = writeln!(
         s,
         "- machine: {}, {} cores",
