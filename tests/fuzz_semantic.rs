@@ -29,7 +29,10 @@ fn every_mutation_of_valid_meshes_gives_its_documented_outcome() {
     // that costs nothing, on disk it triples the run time
     let shm = std::path::Path::new("/dev/shm");
     let dir = if shm.is_dir() {
-        let d = shm.join(format!("tetbound-fuzz-semantic-test-{}", std::process::id()));
+        let d = shm.join(format!(
+            "tetbound-fuzz-semantic-test-{}",
+            std::process::id()
+        ));
         std::fs::create_dir_all(&d).expect("scratch dir");
         d
     } else {
