@@ -450,6 +450,18 @@ fn files_cut_between_sections_name_their_last_line() {
     has(&e, &["m.mesh:8", "no Tetrahedra section"]);
 }
 
+#[test]
+fn vtk_cut_right_after_an_attribute_header_is_a_warning() {
+    let text = vtk(&["4 0 1 2 3"], &["10"]) + "CELL_DATA 1\n";
+    let w = warnings_of("vtk_empty_cell_data", &[("m.vtk", &text)], "m.vtk");
+    assert!(
+        w.iter()
+            .any(|w| w.contains("m.vtk:22") && w.contains("CELL_DATA is followed by no array")),
+        "{:?}",
+        w
+    );
+}
+
 /// A cube surface (8 corners, 12 triangles) as OFF, for tetgen.
 const CUBE_OFF: &str = "OFF\n8 12 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n\
 3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";

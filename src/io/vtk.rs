@@ -23,7 +23,10 @@
 //! the line, and so is a value beyond a section's count (it stands where the next
 //! section keyword belongs). VTK's writers end every file with a newline and the last
 //! line of a legacy file always carries data, so a file without a final newline is an
-//! error ("looks truncated"): a cut number (cell type 10 cut to 1) still parses.
+//! error ("looks truncated"): a cut number (cell type 10 cut to 1) still parses. Legacy
+//! VTK has no end marker: a file cut exactly between two sections reads as a shorter valid
+//! file, except that a `CELL_DATA` / `POINT_DATA` header followed by no array is warned
+//! about (writers never write one empty).
 //!
 //! Written files are version 3.0 (readable by every VTK and ParaView): points in
 //! shortest round-trip decimal, tets then listed triangles, and cell arrays `label`
@@ -96,13 +99,45 @@ pub fn read(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Mesh>
     let title = header(&mut t, &text)?;
     dataset(&mut t)?;
     let mut grid = Grid::default();
+    let mut empty = None;
     while let Some(word) = t.next_opt() {
         let line = t.line();
         section(&mut t, &mut grid, word, text.len())?;
-        grid.last = Some((word.to_ascii_uppercase(), line));
+        let upper = word.to_ascii_uppercase();
+        empty = no_array(path, empty, &upper, line, warnings);
+        grid.last = Some((upper, line));
+    }
+    if let Some((section, line)) = empty {
+        warnings.push(empty_attributes(path, &section, line));
     }
     check_final_newline(path, original, None, |_| false, warnings)?;
     grid.into_mesh(path, title, t.line(), warnings)
+}
+
+/// Tracks attribute sections (`CELL_DATA n`, `POINT_DATA n`) that no array follows:
+/// `open` is the last such section while no array came after it, `word` the keyword just
+/// read (at `line`). Returns what stays open, pushing a warning for a section closed empty.
+fn no_array(path: &Path, open: Option<(String, usize)>, word: &str, line: usize, warnings: &mut Vec<String>) -> Option<(String, usize)> {
+    const ARRAYS: [&str; 11] = ["SCALARS", "FIELD", "VECTORS", "NORMALS", "TENSORS", "TENSORS6",
+        "TEXTURE_COORDINATES", "COLOR_SCALARS", "LOOKUP_TABLE", "GLOBAL_IDS", "PEDIGREE_IDS"];
+    if ARRAYS.contains(&word) {
+        return None;
+    }
+    if let Some((section, at)) = open {
+        warnings.push(empty_attributes(path, &section, at));
+    }
+    (word == "CELL_DATA" || word == "POINT_DATA").then(|| (word.to_string(), line))
+}
+
+/// The warning for an attribute section without arrays: VTK's writers never write one,
+/// so the file may have been cut right after it (legacy VTK has no end marker).
+fn empty_attributes(path: &Path, section: &str, line: usize) -> String {
+    format!(
+        "{}:{}: {} is followed by no array; VTK writers never write an empty one, so check that the file is complete (labels and vertex refs after it would be lost)",
+        path.display(),
+        line,
+        section
+    )
 }
 
 /// Blanks `METADATA` blocks (from the keyword line to the next blank line), keeping

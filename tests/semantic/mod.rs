@@ -655,10 +655,12 @@ fn cut_accepted(
         "warned: no final newline"
     } else if warned.contains("'End'") {
         "warned: no End"
+    } else if warned.contains("followed by no array") {
+        "warned: empty attribute section"
     } else if warned.is_empty() && comment_only {
         "no warning (only a trailing comment was cut)"
     } else if warned.is_empty() {
-        "no warning (data was cut)"
+        "no warning (data was cut, the rest reads as a valid file)"
     } else {
         return format!(
             "{}: truncated file accepted with an unrelated warning: {}",
@@ -667,7 +669,7 @@ fn cut_accepted(
     };
     match (same_labels, labels_may_go) {
         (true, _) => format!("accepted, same mesh and quality, {}", said),
-        (false, true) => "accepted, labels lost (cut between VTK attribute sections)".into(),
+        (false, true) => format!("accepted, labels lost (cut between VTK sections), {}", said),
         (false, false) => format!(
             "{}: silent misread: truncated file accepted with labels lost",
             FAIL
