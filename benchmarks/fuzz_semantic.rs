@@ -24,10 +24,7 @@ use std::time::Instant;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let meshes: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(950);
-    let out = args
-        .get(2)
-        .cloned()
-        .unwrap_or_else(|| "benchmarks/results/fuzz_semantic.md".into());
+    let out = args.get(2).cloned().unwrap_or_else(|| "benchmarks/results/fuzz_semantic.md".into());
     let dir = std::env::temp_dir().join(format!("tetbound-fuzz-semantic-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("scratch directory");
     let start = Instant::now();
@@ -46,20 +43,12 @@ fn main() {
 fn run(meshes: usize, dir: &std::path::Path) -> Tally {
     let mut tally = Tally::default();
     let mut seeds = Rng(20261218);
-    let budget = Budget {
-        line_cuts: Some(80),
-        inside_cuts: 80,
-    };
+    let budget = Budget { line_cuts: Some(80), inside_cuts: 80 };
     for i in 0..meshes {
         let dims = [1 + seeds.below(5), 1 + seeds.below(5), 1 + seeds.below(5)];
         run_mesh(seeds.next_u64(), dims, dir, &budget, &mut tally);
         if (i + 1) % 50 == 0 {
-            eprintln!(
-                "{} meshes, {} cases, {} failing",
-                i + 1,
-                tally.cases(),
-                tally.count(FAIL)
-            );
+            eprintln!("{} meshes, {} cases, {} failing", i + 1, tally.cases(), tally.count(FAIL));
         }
     }
     tally
@@ -82,23 +71,11 @@ fn report(tally: &Tally, meshes: usize, seconds: f64) -> String {
         shell("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2"),
         shell("nproc")
     );
-    let _ = writeln!(
-        s,
-        "- meshes: {} (jittered Kuhn grids of 1 to 5 cubes a side), {:.0} s\n",
-        meshes, seconds
-    );
+    let _ = writeln!(s, "- meshes: {} (jittered Kuhn grids of 1 to 5 cubes a side), {:.0} s\n", meshes, seconds);
     let _ = writeln!(s, "| total | count |\n|---|---|");
     let _ = writeln!(s, "| cases | {} |", tally.cases());
-    let _ = writeln!(
-        s,
-        "| panics | {} |",
-        tally.count(&format!("{}: panic", FAIL))
-    );
-    let _ = writeln!(
-        s,
-        "| silent misreads | {} |",
-        tally.count(&format!("{}: silent misread", FAIL))
-    );
+    let _ = writeln!(s, "| panics | {} |", tally.count(&format!("{}: panic", FAIL)));
+    let _ = writeln!(s, "| silent misreads | {} |", tally.count(&format!("{}: silent misread", FAIL)));
     let _ = writeln!(
         s,
         "| other failures | {} |",
@@ -118,11 +95,7 @@ fn report(tally: &Tally, meshes: usize, seconds: f64) -> String {
         }
     }
     if !tally.failures.is_empty() {
-        let _ = writeln!(
-            s,
-            "\nFirst failing cases:\n\n```\n{}\n```",
-            tally.failures.join("\n")
-        );
+        let _ = writeln!(s, "\nFirst failing cases:\n\n```\n{}\n```", tally.failures.join("\n"));
     }
     s
 }
@@ -132,7 +105,5 @@ fn shell(cmd: &str) -> String {
     Command::new("sh")
         .args(["-c", cmd])
         .output()
-        .map_or("?".into(), |o| {
-            String::from_utf8_lossy(&o.stdout).trim().replace('\n', "")
-        })
+        .map_or("?".into(), |o| String::from_utf8_lossy(&o.stdout).trim().replace('\n', ""))
 }

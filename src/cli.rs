@@ -4,9 +4,9 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
+use tetbound::boundary::slide::SlideSettings;
 use tetbound::improve::ImproveOptions;
 use tetbound::projection::Settings;
-use tetbound::boundary::slide::SlideSettings;
 
 const EXIT_CODES: &str = "\
 Exit codes:

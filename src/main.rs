@@ -14,8 +14,8 @@ use std::process::ExitCode;
 use cli::{format, Cli, Command, ConvertArgs, ImproveArgs, QualityArgs};
 use tetbound::improve::{self, ImproveOptions, Improvement};
 use tetbound::io;
-use tetbound::report::{self, QualityRow};
 use tetbound::measure::quality;
+use tetbound::report::{self, QualityRow};
 use tetbound::{Error, Result};
 
 fn main() -> ExitCode {
@@ -84,7 +84,8 @@ fn quality_cmd(args: &QualityArgs) -> Result<()> {
         let bytes = per_tet.into_inner().map_err(|e| Error::io(p, e.into_error()))?;
         io::write_atomic(p, |w| w.write_all(&bytes))?;
     }
-    let render = |w: &mut dyn Write| if args.table { report::write_table(w, &rows) } else { report::write_csv(w, &rows) };
+    let render =
+        |w: &mut dyn Write| if args.table { report::write_table(w, &rows) } else { report::write_csv(w, &rows) };
     match &args.out {
         Some(p) => io::write_atomic(p, render),
         None => render(&mut std::io::stdout().lock()).map_err(|e| Error::io(Path::new("<stdout>"), e)),
@@ -136,10 +137,20 @@ fn conclude(args: &ImproveArgs, run: &Improvement, options: &ImproveOptions) -> 
         m.vertices = run.outcome.best.clone();
         io::write_with_quality(best, &m, format(args.to))?;
         let c = &run.outcome.best_certificate;
-        eprintln!("tetbound: wrote the best iterate (NOT certified: max K {:.4}, {} inverted) to {}", c.max_k, c.inverted, best.display());
+        eprintln!(
+            "tetbound: wrote the best iterate (NOT certified: max K {:.4}, {} inverted) to {}",
+            c.max_k,
+            c.inverted,
+            best.display()
+        );
     }
     let hint = improve::flip_hint(run, options).map(print::flip_hint).unwrap_or_default();
-    Err(Error::NotReached(format!("{}; no output written to {}{}", run.outcome.ending.reason(), args.output.display(), hint)))
+    Err(Error::NotReached(format!(
+        "{}; no output written to {}{}",
+        run.outcome.ending.reason(),
+        args.output.display(),
+        hint
+    )))
 }
 
 /// `tetbound convert`: read, then write in the output's format (VTK gets quality data).

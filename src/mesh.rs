@@ -277,10 +277,7 @@ fn check_cell(file: &Path, kind: &str, index: usize, cell: &[u32], n: usize) -> 
     for a in 0..cell.len() {
         for b in a + 1..cell.len() {
             if cell[a] == cell[b] {
-                return Err(Error::mesh(
-                    file,
-                    format!("{} {} repeats vertex {}", kind, index + 1, cell[a] as u64 + 1),
-                ));
+                return Err(Error::mesh(file, format!("{} {} repeats vertex {}", kind, index + 1, cell[a] as u64 + 1)));
             }
         }
     }

@@ -24,10 +24,16 @@ impl Observer for Printer<'_> {
             return;
         }
         if it.n == 1 {
-            eprintln!("{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}", "iter", "Dist", "max K", "over K", "inverted", "seconds");
+            eprintln!(
+                "{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}",
+                "iter", "Dist", "max K", "over K", "inverted", "seconds"
+            );
         }
         let c = &it.certificate;
-        eprintln!("{:>4}  {:>10.3e}  {:>12.6}  {:>8}  {:>8}  {:>8.2}", it.n, it.dist, c.max_k, c.over_bound, c.inverted, it.seconds);
+        eprintln!(
+            "{:>4}  {:>10.3e}  {:>12.6}  {:>8}  {:>8}  {:>8.2}",
+            it.n, it.dist, c.max_k, c.over_bound, c.inverted, it.seconds
+        );
     }
 
     fn event(&mut self, event: &Event) {
@@ -42,7 +48,11 @@ impl Observer for Printer<'_> {
 /// Warnings about the input's connectivity: faces of more than two tets, vertices of none.
 pub fn topology_warnings(path: &Path, topo: &Topology) {
     if topo.non_manifold_faces > 0 {
-        eprintln!("tetbound: warning: {}: {} faces are shared by more than two tets", path.display(), topo.non_manifold_faces);
+        eprintln!(
+            "tetbound: warning: {}: {} faces are shared by more than two tets",
+            path.display(),
+            topo.non_manifold_faces
+        );
     }
     if topo.unreferenced_vertices > 0 {
         eprintln!("tetbound: warning: {}: {} vertices belong to no tet", path.display(), topo.unreferenced_vertices);

@@ -6,8 +6,8 @@ use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
 
-use crate::mesh::{Mesh, Topology};
 use crate::measure::quality::{self, Summary, TetQuality};
+use crate::mesh::{Mesh, Topology};
 
 /// One CSV row of `tetbound quality`: a mesh and its quality summary.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -84,7 +84,12 @@ pub fn write_csv<T: Serialize>(w: &mut dyn Write, rows: &[T]) -> std::io::Result
 }
 
 /// Writes the per-tet rows of one mesh.
-pub fn write_tet_rows<W: Write>(csv: &mut csv::Writer<W>, name: &str, mesh: &Mesh, q: &[TetQuality]) -> std::io::Result<()> {
+pub fn write_tet_rows<W: Write>(
+    csv: &mut csv::Writer<W>,
+    name: &str,
+    mesh: &Mesh,
+    q: &[TetQuality],
+) -> std::io::Result<()> {
     for (t, tq) in q.iter().enumerate() {
         let row = TetRow {
             mesh: name,
@@ -106,11 +111,8 @@ pub fn write_table<T: Serialize>(w: &mut dyn Write, rows: &[T]) -> std::io::Resu
     let mut buf = Vec::new();
     write_csv(&mut buf, rows)?;
     let mut reader = csv::ReaderBuilder::new().has_headers(false).from_reader(buf.as_slice());
-    let cells: Vec<Vec<String>> = reader
-        .records()
-        .filter_map(|r| r.ok())
-        .map(|r| r.iter().map(shorten).collect())
-        .collect();
+    let cells: Vec<Vec<String>> =
+        reader.records().filter_map(|r| r.ok()).map(|r| r.iter().map(shorten).collect()).collect();
     let cols = cells.iter().map(|r| r.len()).max().unwrap_or(0);
     let width: Vec<usize> = (0..cols)
         .map(|c| cells.iter().filter_map(|r| r.get(c)).map(|s| s.chars().count()).max().unwrap_or(0))

@@ -5,9 +5,9 @@
 mod common;
 
 use common::Rng;
+use tetbound::geom::predicates::{orient2d, orient3d};
 use tetbound::measure::bijectivity::{self, Bijectivity};
 use tetbound::mesh::{Mesh, Point};
-use tetbound::geom::predicates::{orient2d, orient3d};
 
 // ---------- exact integer reference ----------
 
@@ -75,7 +75,8 @@ fn orient2d_has_the_sign_of_the_i128_determinant_on_scaled_grids() {
                 [0; 2].map(|_| ((rng.below(9) as i128) - 4) << shift)
             })
             .collect();
-        let exact = (pts[1][0] - pts[0][0]) * (pts[2][1] - pts[0][1]) - (pts[1][1] - pts[0][1]) * (pts[2][0] - pts[0][0]);
+        let exact =
+            (pts[1][0] - pts[0][0]) * (pts[2][1] - pts[0][1]) - (pts[1][1] - pts[0][1]) * (pts[2][0] - pts[0][0]);
         let f = |p: [i128; 2]| p.map(|x| x as f64 * 2f64.powi(g));
         assert_eq!(sign(orient2d(f(pts[0]), f(pts[1]), f(pts[2]))), isign(exact), "{:?}", pts);
     }
@@ -118,7 +119,10 @@ fn orient3d_is_right_on_nearly_coplanar_points_where_naive_f64_is_wrong() {
         let vol = tetbound::measure::quality::signed_volume(&[fa, fb, fc, fd]);
         crate_volume_wrong += (sign(vol) != exact) as usize;
     }
-    println!("naive f64 wrong {} times, quality::signed_volume {} times, of 20000 ({} non-coplanar)", naive_wrong, crate_volume_wrong, nonzero);
+    println!(
+        "naive f64 wrong {} times, quality::signed_volume {} times, of 20000 ({} non-coplanar)",
+        naive_wrong, crate_volume_wrong, nonzero
+    );
     assert!(naive_wrong > 0, "the construction did not defeat naive f64");
     assert!(nonzero > 1000);
 }
@@ -133,9 +137,7 @@ type RPoint = (I3, i128);
 fn clip_segment(p: I3, q: I3, t: [I3; 3]) -> Vec<RPoint> {
     let n = cross(sub(t[1], t[0]), sub(t[2], t[0]));
     let (dp, dq) = (dot(n, sub(p, t[0])), dot(n, sub(q, t[0])));
-    let inside = |x: RPoint| {
-        (0..3).all(|k| dot(n, cross(sub(t[(k + 1) % 3], t[k]), sub(x.0, scale(t[k], x.1)))) >= 0)
-    };
+    let inside = |x: RPoint| (0..3).all(|k| dot(n, cross(sub(t[(k + 1) % 3], t[k]), sub(x.0, scale(t[k], x.1)))) >= 0);
     let at = |num: i128, den: i128| -> RPoint { (add(scale(p, den), scale(sub(q, p), num)), den) };
     if dp == 0 && dq == 0 {
         // in the plane: t in [lo, hi] with g_k(t) = g0 + t g1 >= 0 for each edge
@@ -170,7 +172,11 @@ fn clip_segment(p: I3, q: I3, t: [I3; 3]) -> Vec<RPoint> {
     }
     let (num, den) = if dp - dq > 0 { (dp, dp - dq) } else { (-dp, dq - dp) };
     let x = at(num, den);
-    if inside(x) { vec![x] } else { vec![] }
+    if inside(x) {
+        vec![x]
+    } else {
+        vec![]
+    }
 }
 
 /// Rational point x equals integer point s.
@@ -236,7 +242,19 @@ fn to_f64(v: &[I3], scale: f64, offset: f64) -> Vec<Point> {
 #[test]
 fn brute_force_agrees_with_hand_made_cases() {
     // guards the reference itself: configurations whose answer is known by construction
-    let v: Vec<I3> = vec![[0, 0, 0], [4, 0, 0], [0, 4, 0], [1, 1, 0], [5, 1, 0], [1, 5, 0], [1, 1, -2], [1, 1, 2], [4, 4, 0], [-4, 0, 0], [0, -4, 0]];
+    let v: Vec<I3> = vec![
+        [0, 0, 0],
+        [4, 0, 0],
+        [0, 4, 0],
+        [1, 1, 0],
+        [5, 1, 0],
+        [1, 5, 0],
+        [1, 1, -2],
+        [1, 1, 2],
+        [4, 4, 0],
+        [-4, 0, 0],
+        [0, -4, 0],
+    ];
     assert!(brute_cross(&v, [0, 1, 2], [3, 4, 5])); // coplanar overlap
     assert!(brute_cross(&v, [0, 1, 2], [6, 7, 4])); // pierces
     assert!(!brute_cross(&v, [0, 1, 2], [1, 2, 8])); // shared edge, opposite sides
@@ -336,10 +354,17 @@ fn broad_phase_finds_every_pair_of_a_triangle_soup() {
 fn crossings_do_not_depend_on_the_thread_count() {
     let mut rng = Rng(6);
     let v: Vec<I3> = (0..300).map(|_| [0; 3].map(|_| rng.below(20) as i128)).collect();
-    let tris: Vec<[u32; 3]> = (0..2000).map(|_| [0; 3].map(|_| rng.below(v.len()) as u32)).filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2]).collect();
+    let tris: Vec<[u32; 3]> = (0..2000)
+        .map(|_| [0; 3].map(|_| rng.below(v.len()) as u32))
+        .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+        .collect();
     let pts = to_f64(&v, 1.0, 0.0);
     let run = |threads| {
-        rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| bijectivity::self_intersections(&pts, &tris))
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| bijectivity::self_intersections(&pts, &tris))
     };
     let one = run(1);
     assert!(!one.is_empty());
@@ -520,7 +545,15 @@ fn a_result_whose_surface_crosses_itself_fails_unless_allowed() {
     let prefix = common::tetgen_mesh("hand", "pq1.2Y", "bij_require");
     let dir = prefix.parent().unwrap().to_path_buf();
     let run = |out: &std::path::Path, extra: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_tetbound")).arg("improve").arg(&prefix).arg("-o").arg(out).args(["--method", "fast", "-q"]).args(extra).output().unwrap()
+        Command::new(env!("CARGO_BIN_EXE_tetbound"))
+            .arg("improve")
+            .arg(&prefix)
+            .arg("-o")
+            .arg(out)
+            .args(["--method", "fast", "-q"])
+            .args(extra)
+            .output()
+            .unwrap()
     };
     let allowed = dir.join("allowed.vtk");
     let o = run(&allowed, &["--allow-self-intersection"]);
@@ -551,6 +584,13 @@ fn a_result_whose_surface_crosses_itself_fails_unless_allowed() {
     // a bijective result passes
     let fixture = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/hand-odt.mesh");
     let fine = dir.join("fine.vtk");
-    let o = Command::new(env!("CARGO_BIN_EXE_tetbound")).arg("improve").arg(&fixture).arg("-o").arg(&fine).args(["--method", "fast", "-q"]).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+        .arg("improve")
+        .arg(&fixture)
+        .arg("-o")
+        .arg(&fine)
+        .args(["--method", "fast", "-q"])
+        .output()
+        .unwrap();
     assert!(o.status.success() && fine.exists(), "{}", String::from_utf8_lossy(&o.stderr));
 }

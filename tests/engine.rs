@@ -10,17 +10,23 @@ use std::path::Path;
 use std::process::Command;
 use tetbound::boundary::BoundaryMode;
 use tetbound::improve::{improve, ImproveOptions, Method, Observer};
+use tetbound::io;
+use tetbound::measure::quality::dihedral_angles;
 use tetbound::mesh::Mesh;
 use tetbound::projection::{Ending, Settings};
-use tetbound::measure::quality::dihedral_angles;
-use tetbound::io;
 
 /// Extreme dihedral angles of K <= 5 tets (see tests/quality_closed_forms.rs).
 const K5_DIHEDRAL_MIN: f64 = 16.098933951056782;
 const K5_DIHEDRAL_MAX: f64 = 148.4136619034721;
 
 fn settings(k: f64, boundary: BoundaryMode) -> ImproveOptions {
-    ImproveOptions { boundary, method: Some(Method::Qp), require_bijective: false, projection: Settings { k, ..Default::default() }, ..Default::default() }
+    ImproveOptions {
+        boundary,
+        method: Some(Method::Qp),
+        require_bijective: false,
+        projection: Settings { k, ..Default::default() },
+        ..Default::default()
+    }
 }
 
 /// Counts the QPs of a run.
@@ -31,7 +37,6 @@ impl Observer for Count {
         self.0 += 1;
     }
 }
-
 
 /// Asserts a certified output really is: K <= bound, no inversion, same connectivity.
 fn assert_certified(input: &Mesh, output: &Mesh, bound: f64) {
@@ -81,7 +86,12 @@ fn pinned_boundary_cgal_hand_reaches_a_bound_just_above_its_floor() {
     let on = Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len());
     for v in 0..mesh.vertices.len() {
         if on[v] {
-            assert_eq!(mesh.vertices[v].map(f64::to_bits), run.mesh.vertices[v].map(f64::to_bits), "boundary vertex {} moved", v);
+            assert_eq!(
+                mesh.vertices[v].map(f64::to_bits),
+                run.mesh.vertices[v].map(f64::to_bits),
+                "boundary vertex {} moved",
+                v
+            );
         }
     }
 }
@@ -126,7 +136,17 @@ fn same_output_bit_for_bit_with_one_and_two_threads() {
     let mut outputs = Vec::new();
     for threads in ["1", "2"] {
         let out = dir.join(format!("out{}.mesh", threads));
-        let (code, err) = tetbound(&["--threads", threads, "improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "5", "-q"]);
+        let (code, err) = tetbound(&[
+            "--threads",
+            threads,
+            "improve",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "-K",
+            "5",
+            "-q",
+        ]);
         assert_eq!(code, Some(0), "{}", err);
         outputs.push(std::fs::read(&out).unwrap());
     }
@@ -139,20 +159,41 @@ fn infeasible_requests_fail_quickly_with_exit_3_and_no_output() {
     let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/hand-odt.mesh");
     let out = dir.join("out.mesh");
     let log = dir.join("log.csv");
-    let (code, err) = tetbound(&["improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "1.2", "-q", "--log", log.to_str().unwrap()]);
+    let (code, err) = tetbound(&[
+        "improve",
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-K",
+        "1.2",
+        "-q",
+        "--log",
+        log.to_str().unwrap(),
+    ]);
     assert_eq!(code, Some(3), "{}", err);
     assert!(err.contains("not certified"), "{}", err);
     assert!(!out.exists(), "an uncertified mesh was written");
     let iterations = std::fs::read_to_string(&log).unwrap().lines().count() - 1;
     assert!(iterations <= 12, "gave up only after {} QPs", iterations);
     // pinned with a floor above the bound: refused before any QP
-    let (code, err) = tetbound(&["improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "5", "--pin-boundary"]);
+    let (code, err) =
+        tetbound(&["improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "5", "--pin-boundary"]);
     assert_eq!(code, Some(3));
     assert!(err.contains("below the floor") && !err.contains("iter"), "{}", err);
     assert!(!out.exists());
     // --best writes the best iterate, still with exit code 3
     let best = dir.join("best.vtk");
-    let (code, _) = tetbound(&["improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "1.2", "-q", "--best", best.to_str().unwrap()]);
+    let (code, _) = tetbound(&[
+        "improve",
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-K",
+        "1.2",
+        "-q",
+        "--best",
+        best.to_str().unwrap(),
+    ]);
     assert_eq!(code, Some(3));
     assert!(best.exists() && !out.exists());
 }

@@ -28,7 +28,6 @@ fn run(mesh: &Mesh, method: Method, finish: bool) -> (Mesh, f64, usize) {
     (run.mesh, run.outcome.dist_to_source, run.outcome.history.len())
 }
 
-
 #[test]
 fn fast_and_finished_results_are_certified_and_close_to_algorithm_1() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/femur-default.mesh");
@@ -54,7 +53,19 @@ fn fast_method_gives_the_same_bits_with_one_and_two_threads() {
     for threads in ["1", "2"] {
         let out = dir.join(format!("out{}.mesh", threads));
         let status = Command::new(env!("CARGO_BIN_EXE_tetbound"))
-            .args(["--threads", threads, "improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "5", "-q", "--method", "fast"])
+            .args([
+                "--threads",
+                threads,
+                "improve",
+                input.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "-K",
+                "5",
+                "-q",
+                "--method",
+                "fast",
+            ])
             .status()
             .unwrap();
         assert!(status.success());

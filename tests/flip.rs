@@ -7,9 +7,9 @@ mod common;
 
 use std::collections::{HashMap, HashSet};
 use std::process::Command;
-use tetbound::remesh::flip::flip_valence3_edges;
 use tetbound::io;
 use tetbound::measure::quality::signed_volume;
+use tetbound::remesh::flip::flip_valence3_edges;
 use tetbound::Mesh;
 
 fn sorted<const N: usize>(mut a: [u32; N]) -> [u32; N] {
@@ -36,7 +36,8 @@ fn boundary_faces(m: &Mesh) -> HashSet<[u32; 3]> {
 
 /// Interior edges (not edges of a boundary triangle) shared by exactly three tets.
 fn interior_valence3(m: &Mesh) -> usize {
-    let surface: HashSet<[u32; 2]> = boundary_faces(m).iter().flat_map(|f| [[f[0], f[1]], [f[0], f[2]], [f[1], f[2]]]).collect();
+    let surface: HashSet<[u32; 2]> =
+        boundary_faces(m).iter().flat_map(|f| [[f[0], f[1]], [f[0], f[2]], [f[1], f[2]]]).collect();
     let mut valence: HashMap<[u32; 2], usize> = HashMap::new();
     for t in &m.tets {
         for i in 0..4 {
@@ -62,7 +63,13 @@ fn bipyramid(offset: f64) -> Mesh {
 /// 2 sqrt(2) h (8.49 at h = 3) and the two of the flipped mesh 1.41 for h <= 2, 2.12 at 3.
 fn tall_bipyramid(offset: f64, h: f64) -> Mesh {
     let s3 = 3f64.sqrt() / 2.0;
-    let vertices = vec![[0.0, 0.0, h], [0.0, 0.0, -h], [1.0 + offset, 0.0, 0.0], [-0.5 + offset, s3, 0.0], [-0.5 + offset, -s3, 0.0]];
+    let vertices = vec![
+        [0.0, 0.0, h],
+        [0.0, 0.0, -h],
+        [1.0 + offset, 0.0, 0.0],
+        [-0.5 + offset, s3, 0.0],
+        [-0.5 + offset, -s3, 0.0],
+    ];
     let mut tets = vec![[0, 1, 2, 3], [0, 1, 3, 4], [0, 1, 4, 2]];
     for t in tets.iter_mut() {
         let p = t.map(|v| vertices[v as usize]);
@@ -156,7 +163,8 @@ fn a_run_that_stops_over_the_bound_names_the_valence3_remedy() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(3), "{}", stderr);
     assert!(!out.exists());
-    let line = stderr.lines().find(|l| l.contains("--flip-valence3")).unwrap_or_else(|| panic!("no hint in: {}", stderr));
+    let line =
+        stderr.lines().find(|l| l.contains("--flip-valence3")).unwrap_or_else(|| panic!("no hint in: {}", stderr));
     // "N of the M tets still over the bound ...": N > 0 and N <= M
     let nums: Vec<usize> = line.split_whitespace().filter_map(|w| w.parse().ok()).take(2).collect();
     assert!(nums.len() == 2 && nums[0] > 0 && nums[0] <= nums[1], "{}", line);
@@ -261,7 +269,19 @@ fn fewest_flips_certifies_tetgen_fandisk_pq12y_changing_only_a_few_edges() {
     let after: HashSet<[u32; 4]> = m.tets.iter().map(|&t| sorted(t)).collect();
     let (gone, new) = (before.difference(&after).count(), after.difference(&before).count());
     // each kept flip replaces three input tets by two
-    assert!(gone <= 15 && gone == 3 * (gone / 3) && new == 2 * gone / 3, "{} input tets gone, {} new: {}", gone, new, stderr);
+    assert!(
+        gone <= 15 && gone == 3 * (gone / 3) && new == 2 * gone / 3,
+        "{} input tets gone, {} new: {}",
+        gone,
+        new,
+        stderr
+    );
     assert_eq!(m.tets.len(), input.tets.len() - gone / 3);
-    assert!(m.tets[..input.tets.len() - gone].iter().zip(input.tets.iter().filter(|t| after.contains(&sorted(**t)))).all(|(a, b)| a == b), "the input's tets keep their order");
+    assert!(
+        m.tets[..input.tets.len() - gone]
+            .iter()
+            .zip(input.tets.iter().filter(|t| after.contains(&sorted(**t))))
+            .all(|(a, b)| a == b),
+        "the input's tets keep their order"
+    );
 }

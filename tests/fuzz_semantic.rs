@@ -29,10 +29,7 @@ fn every_mutation_of_valid_meshes_gives_its_documented_outcome() {
     // that costs nothing, on disk it triples the run time
     let shm = std::path::Path::new("/dev/shm");
     let dir = if shm.is_dir() {
-        let d = shm.join(format!(
-            "tetbound-fuzz-semantic-test-{}",
-            std::process::id()
-        ));
+        let d = shm.join(format!("tetbound-fuzz-semantic-test-{}", std::process::id()));
         std::fs::create_dir_all(&d).expect("scratch dir");
         d
     } else {
@@ -41,28 +38,10 @@ fn every_mutation_of_valid_meshes_gives_its_documented_outcome() {
     let mut tally = Tally::default();
     let mut seeds = common::Rng(2026);
     // one tiny mesh with every line-boundary cut, then larger ones with sampled cuts
-    run_mesh(
-        seeds.next_u64(),
-        [1, 1, 2],
-        &dir,
-        &Budget {
-            line_cuts: None,
-            inside_cuts: 60,
-        },
-        &mut tally,
-    );
+    run_mesh(seeds.next_u64(), [1, 1, 2], &dir, &Budget { line_cuts: None, inside_cuts: 60 }, &mut tally);
     for _ in 0..6 {
         let dims = [1 + seeds.below(4), 1 + seeds.below(4), 1 + seeds.below(4)];
-        run_mesh(
-            seeds.next_u64(),
-            dims,
-            &dir,
-            &Budget {
-                line_cuts: Some(40),
-                inside_cuts: 40,
-            },
-            &mut tally,
-        );
+        run_mesh(seeds.next_u64(), dims, &dir, &Budget { line_cuts: Some(40), inside_cuts: 40 }, &mut tally);
     }
     if dir.starts_with(shm) {
         let _ = std::fs::remove_dir_all(&dir);

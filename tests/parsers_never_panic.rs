@@ -27,7 +27,8 @@ fn parse_all(text: &str) {
 /// or a truncation.
 fn mutate(rng: &mut Rng, seed: &str) -> String {
     let mut b: Vec<u8> = seed.as_bytes().to_vec();
-    const PIECES: [&str; 12] = ["-1", "0", "4294967296", "1e308", "nan", "inf", "\n", " ", "#", "99999999999", "$EndNodes", "Tetrahedra"];
+    const PIECES: [&str; 12] =
+        ["-1", "0", "4294967296", "1e308", "nan", "inf", "\n", " ", "#", "99999999999", "$EndNodes", "Tetrahedra"];
     for _ in 0..1 + rng.below(4) {
         if b.is_empty() {
             break;
@@ -96,7 +97,9 @@ fn seeds_are_valid_so_mutations_explore_real_structure() {
     assert_eq!(tetgen::parse(p, NODE, p, ELE, Some((p, FACE)), &mut Vec::new()).unwrap().tets.len(), 2);
     assert_eq!(medit::read(p, MEDIT, &mut Vec::new()).unwrap().tets.len(), 2);
     for s in written_seeds() {
-        let ok = vtk::read(p, &s, &mut Vec::new()).map(|m| m.tets.len()).or_else(|_| gmsh::read(p, &s, &mut Vec::new()).map(|m| m.tets.len()));
+        let ok = vtk::read(p, &s, &mut Vec::new())
+            .map(|m| m.tets.len())
+            .or_else(|_| gmsh::read(p, &s, &mut Vec::new()).map(|m| m.tets.len()));
         assert_eq!(ok.unwrap(), 2);
     }
 }

@@ -46,8 +46,7 @@ fn small_pipeline_table_is_complete_and_honest() {
         .filter(|l| !l.trim().is_empty())
         .map(|l| header.iter().cloned().zip(split_csv_line(l)).collect())
         .collect();
-    let by_case: HashMap<&str, &HashMap<String, String>> =
-        rows.iter().map(|r| (r["case"].as_str(), r)).collect();
+    let by_case: HashMap<&str, &HashMap<String, String>> = rows.iter().map(|r| (r["case"].as_str(), r)).collect();
     for s in ["hand", "femur"] {
         for g in ["tg-pq12Y", "tg-p", "cgal-odt", "cgal-default"] {
             let case = format!("{s}__{g}");
@@ -71,7 +70,11 @@ fn small_pipeline_table_is_complete_and_honest() {
             assert!(num("k_after") <= num("bound"), "{}: K after {} > bound", r["case"], r["k_after"]);
             assert!(num("inverted_after") == 0.0, "{}: inverted tets", r["case"]);
             if num("bound") <= 5.0 {
-                assert!(num("dihedral_min_after") >= 16.09 && num("dihedral_max_after") <= 148.42, "{}: dihedral range", r["case"]);
+                assert!(
+                    num("dihedral_min_after") >= 16.09 && num("dihedral_max_after") <= 148.42,
+                    "{}: dihedral range",
+                    r["case"]
+                );
             }
         }
     }

@@ -9,11 +9,11 @@ use std::process::Command;
 use tetbound::io;
 use tetbound::linalg::bounded::closest_bounded;
 use tetbound::linalg::ssvd::ssvd;
+use tetbound::measure::quality::edge_matrix;
 use tetbound::mesh::Point;
 use tetbound::projection::qp::Constraints;
 use tetbound::projection::reference::Reference;
 use tetbound::projection::{project, Ending, Problem, Settings};
-use tetbound::measure::quality::edge_matrix;
 
 const BOX_OFF: &str = "OFF\n8 12 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n\
 3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
@@ -112,7 +112,8 @@ fn unit_cube_grid_is_positive_and_fills_the_cube() {
         let mesh = tetbound::Mesh::unit_cube(n);
         assert_eq!(mesh.vertices.len(), (n + 1).pow(3));
         assert_eq!(mesh.tets.len(), 6 * n.pow(3));
-        let vols: Vec<f64> = (0..mesh.tets.len()).map(|t| tetbound::measure::quality::signed_volume(&mesh.tet_points(t))).collect();
+        let vols: Vec<f64> =
+            (0..mesh.tets.len()).map(|t| tetbound::measure::quality::signed_volume(&mesh.tet_points(t))).collect();
         assert!(vols.iter().all(|&v| v > 0.0), "a negative Kuhn tet");
         assert!((vols.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         let topo = mesh.topology();

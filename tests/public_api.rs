@@ -23,7 +23,10 @@ fn a_pinned_boundary_below_its_floor_is_refused_and_above_it_certified() {
     let run = improve(&mesh, &above, &mut ()).unwrap();
     assert_eq!(run.outcome.ending, Ending::Certified);
     let on = tetbound::Mesh::boundary_vertices(&run.topology.boundary, mesh.vertices.len());
-    assert!((0..mesh.vertices.len()).filter(|&v| on[v]).all(|v| run.mesh.vertices[v] == mesh.vertices[v]), "a pinned vertex moved");
+    assert!(
+        (0..mesh.vertices.len()).filter(|&v| on[v]).all(|v| run.mesh.vertices[v] == mesh.vertices[v]),
+        "a pinned vertex moved"
+    );
     let after = summarize(&mesh_quality(&run.mesh));
     assert!(after.k_max <= 16.0 && after.inverted == 0);
 }

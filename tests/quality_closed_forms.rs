@@ -5,8 +5,10 @@ mod common;
 
 use common::Rng;
 use nalgebra::{Matrix3, Rotation3, Vector3};
+use tetbound::measure::quality::{
+    aspect_ratio_distortion, dihedral_angles, regular_edges, regular_edges_inverse, tet_quality,
+};
 use tetbound::mesh::Point;
-use tetbound::measure::quality::{aspect_ratio_distortion, dihedral_angles, regular_edges, regular_edges_inverse, tet_quality};
 
 /// The tet with corners 0 and the columns of `m` (so its edge matrix is `m`).
 fn tet_from_edges(m: &Matrix3<f64>) -> [Point; 4] {
@@ -132,7 +134,11 @@ fn k_at_most_5_implies_dihedrals_within_16_1_and_148_4_degrees() {
         // singular values with s1 / s3 <= 5, biased towards the extremes of the bound
         let s1 = 1.0;
         let s3 = if i % 4 == 0 { 0.2 } else { rng.range(0.2, 1.0) };
-        let s2 = match i % 3 { 0 => s1, 1 => s3, _ => rng.range(s3, s1) };
+        let s2 = match i % 3 {
+            0 => s1,
+            1 => s3,
+            _ => rng.range(s3, s1),
+        };
         let (u, v) = (random_rotation(&mut rng), random_rotation(&mut rng));
         let a = u * Matrix3::from_diagonal(&Vector3::new(s1, s2, s3)) * v.transpose();
         let p = tet_from_edges(&(a * regular_edges()));

@@ -5,8 +5,8 @@ mod common;
 
 use std::path::Path;
 use tetbound::io::{self, Format};
-use tetbound::mesh::Mesh;
 use tetbound::measure::quality;
+use tetbound::mesh::Mesh;
 
 /// The first line of a TetGen file: its declared counts.
 fn header_counts(path: &Path) -> Vec<usize> {

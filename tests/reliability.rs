@@ -175,7 +175,8 @@ fn a_signal_during_the_write_leaves_no_temporary_file_and_no_partial_output() {
     let cube = dir.join("cube12.mesh");
     io::write(&cube, &Mesh::unit_cube(12), None, None).unwrap();
     let convert = |out: &Path| vec!["convert".into(), hand().into_os_string(), out.into()];
-    let improve = |out: &Path| vec!["improve".into(), cube.clone().into_os_string(), "-o".into(), out.into(), "-q".into()];
+    let improve =
+        |out: &Path| vec!["improve".into(), cube.clone().into_os_string(), "-o".into(), out.into(), "-q".into()];
     type Args<'a> = &'a dyn Fn(&Path) -> Vec<std::ffi::OsString>;
     let commands: [(&str, Args); 2] = [("convert", &convert), ("improve", &improve)];
     for (name, args) in commands {
@@ -218,16 +219,19 @@ fn outputs_are_validated_before_any_work() {
     let input = hand();
     let input = input.to_str().unwrap();
     std::fs::create_dir_all(dir.join("adir.vtk")).unwrap();
-    for (out, fragment) in [
-        ("missing/dir/out.vtk", "does not exist"),
-        ("out.unknown", "--to FORMAT"),
-        ("adir.vtk", "is a directory"),
-    ] {
+    for (out, fragment) in
+        [("missing/dir/out.vtk", "does not exist"), ("out.unknown", "--to FORMAT"), ("adir.vtk", "is a directory")]
+    {
         let o = tetbound(&["improve", input, "-o", out], &dir);
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{}: {}", out, e);
         assert!(e.contains(fragment) && e.contains(out), "{}: {}", out, e);
-        assert!(!e.contains("iter") && !e.contains("tetbound-tmp") && !e.contains("--format"), "{}: work was done first: {}", out, e);
+        assert!(
+            !e.contains("iter") && !e.contains("tetbound-tmp") && !e.contains("--format"),
+            "{}: work was done first: {}",
+            out,
+            e
+        );
     }
     let o = tetbound(&["improve", input, "-o", "ok.vtk", "--report", "missing/r.csv"], &dir);
     assert_eq!(o.status.code(), Some(2));
@@ -242,7 +246,9 @@ fn outputs_are_validated_before_any_work() {
 fn flags_out_of_range_are_usage_errors() {
     let dir = common::scratch("rel_flags");
     cube(&dir);
-    for bad in [&["--screen", "-1"][..], &["--screen", "2"], &["--dist-tolerance", "-1"], &["-K", "1e308"], &["-K", "1"]] {
+    for bad in
+        [&["--screen", "-1"][..], &["--screen", "2"], &["--dist-tolerance", "-1"], &["-K", "1e308"], &["-K", "1"]]
+    {
         let mut args = vec!["improve", "cube.mesh", "-o", "out.vtk", "-q"];
         args.extend_from_slice(bad);
         let o = tetbound(&args, &dir);

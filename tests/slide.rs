@@ -9,13 +9,13 @@
 mod common;
 
 use std::process::Command;
+use tetbound::boundary::slide::SlideSettings;
 use tetbound::boundary::BoundaryMode;
 use tetbound::improve::{improve, ImproveOptions, Method};
-use tetbound::projection::fast::FastSettings;
 use tetbound::io;
 use tetbound::mesh::{Mesh, Point};
+use tetbound::projection::fast::FastSettings;
 use tetbound::projection::{Ending, Settings};
-use tetbound::boundary::slide::SlideSettings;
 
 fn sub(a: &Point, b: &Point) -> Point {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
@@ -60,7 +60,11 @@ fn max_deviation(input: &Mesh, output: &Mesh, boundary: &[[u32; 3]]) -> f64 {
     let tri: Vec<[Point; 3]> = boundary.iter().map(|f| f.map(|v| input.vertices[v as usize])).collect();
     (0..output.vertices.len())
         .filter(|&v| on[v])
-        .map(|v| tri.iter().map(|t| triangle_distance(&output.vertices[v], &t[0], &t[1], &t[2])).fold(f64::INFINITY, f64::min))
+        .map(|v| {
+            tri.iter()
+                .map(|t| triangle_distance(&output.vertices[v], &t[0], &t[1], &t[2]))
+                .fold(f64::INFINITY, f64::min)
+        })
         .fold(0.0, f64::max)
 }
 
@@ -88,7 +92,13 @@ fn slide_and_check(path: &std::path::Path, deviation: f64) -> (Mesh, Mesh, Vec<[
     assert!(k <= 5.0 * (1.0 + 1e-12), "{}: independent max K {}", path.display(), k);
     let bound = deviation * mesh.bbox_diagonal();
     let worst = max_deviation(&mesh, &run.mesh, &topo.boundary);
-    assert!(worst <= bound, "{}: a boundary vertex ended {:.3e} from the input surface (bound {:.3e})", path.display(), worst, bound);
+    assert!(
+        worst <= bound,
+        "{}: a boundary vertex ended {:.3e} from the input surface (bound {:.3e})",
+        path.display(),
+        worst,
+        bound
+    );
     // the reported fidelity agrees with the brute force
     let reported = run.fidelity.max_deviation * mesh.bbox_diagonal();
     assert!((reported - worst).abs() <= 1e-9 * mesh.bbox_diagonal(), "reported {} brute force {}", reported, worst);
@@ -149,7 +159,11 @@ fn fandisk_keeps_flat_faces_flat_and_edges_on_their_lines() {
     assert!(flat > 100, "fandisk should have many vertices inside flat faces, found {}", flat);
     // sharp edges: faces meeting at more than 75 degrees (the default feature angle)
     let cos = 75f64.to_radians().cos();
-    let sharp: Vec<(u32, u32)> = edge_faces.iter().filter(|(_, fs)| fs.len() == 2 && dot(&normals[fs[0]], &normals[fs[1]]) < cos).map(|(e, _)| *e).collect();
+    let sharp: Vec<(u32, u32)> = edge_faces
+        .iter()
+        .filter(|(_, fs)| fs.len() == 2 && dot(&normals[fs[0]], &normals[fs[1]]) < cos)
+        .map(|(e, _)| *e)
+        .collect();
     let mut degree = vec![0usize; n];
     for &(a, b) in &sharp {
         degree[a as usize] += 1;
@@ -184,16 +198,35 @@ fn cli_slide_writes_its_fidelity_and_bijectivity() {
     let out = dir.join("hand.vtk");
     let report = dir.join("table1.csv");
     let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
-        .args(["improve", hand.to_str().unwrap(), "-o", out.to_str().unwrap(), "--boundary", "slide", "--max-deviation", "0.005", "--report", report.to_str().unwrap()])
+        .args([
+            "improve",
+            hand.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--boundary",
+            "slide",
+            "--max-deviation",
+            "0.005",
+            "--report",
+            report.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "{}", stderr);
-    assert!(stderr.contains("have all four vertices on the boundary") && stderr.contains("bijective=true"), "{}", stderr);
+    assert!(
+        stderr.contains("have all four vertices on the boundary") && stderr.contains("bijective=true"),
+        "{}",
+        stderr
+    );
     let mut rd = csv::Reader::from_path(&report).unwrap();
     let header = rd.headers().unwrap().clone();
     let row = rd.records().next().unwrap().unwrap();
-    let col = |name: &str| row.get(header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {}", name))).unwrap().to_string();
+    let col = |name: &str| {
+        row.get(header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {}", name)))
+            .unwrap()
+            .to_string()
+    };
     assert_eq!(col("boundary"), "slide");
     assert_eq!(col("status"), "certified");
     assert_eq!(col("bijective"), "true");
@@ -244,7 +277,17 @@ fn slide_output_is_bit_identical_with_one_and_two_threads() {
     let run = |threads: &str| {
         let out = dir.join(format!("hand-{}.mesh", threads));
         let st = Command::new(env!("CARGO_BIN_EXE_tetbound"))
-            .args(["--threads", threads, "improve", hand.to_str().unwrap(), "-o", out.to_str().unwrap(), "--boundary", "slide", "-q"])
+            .args([
+                "--threads",
+                threads,
+                "improve",
+                hand.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "--boundary",
+                "slide",
+                "-q",
+            ])
             .status()
             .unwrap();
         assert!(st.success());

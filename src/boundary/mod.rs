@@ -11,9 +11,9 @@
 pub mod slide;
 pub mod surface;
 
-use crate::mesh::{Mesh, Topology};
-use crate::measure::quality::TetQuality;
 use crate::boundary::slide::Slide;
+use crate::measure::quality::TetQuality;
+use crate::mesh::{Mesh, Topology};
 
 /// How the boundary may move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]

@@ -26,8 +26,8 @@ use std::sync::Arc;
 
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
-use crate::mesh::{Mesh, Point, Topology};
 use crate::boundary::surface::{self, closest_on_segment, dist2, dot, normal, sub, Surface};
+use crate::mesh::{Mesh, Point, Topology};
 
 /// Settings of the sliding boundary.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -116,7 +116,15 @@ impl Slide {
     }
 
     /// Assigns each boundary vertex its constraint and builds the feature chains.
-    fn classify(&mut self, v: &[Point], faces: &[[u32; 3]], patches: &[u32], feature: &[[u32; 2]], cos_limit: f64, diagonal: f64) {
+    fn classify(
+        &mut self,
+        v: &[Point],
+        faces: &[[u32; 3]],
+        patches: &[u32],
+        feature: &[[u32; 2]],
+        cos_limit: f64,
+        diagonal: f64,
+    ) {
         let mut incident: Vec<Vec<u32>> = vec![Vec::new(); v.len()];
         for e in feature {
             incident[e[0] as usize].push(e[1]);
@@ -196,7 +204,11 @@ impl Slide {
             }
         }
         self.census.chains = ids.len();
-        let segments = feature.iter().zip(&chain_of).map(|(e, &chain)| Segment { ends: [v[e[0] as usize], v[e[1] as usize]], chain }).collect();
+        let segments = feature
+            .iter()
+            .zip(&chain_of)
+            .map(|(e, &chain)| Segment { ends: [v[e[0] as usize], v[e[1] as usize]], chain })
+            .collect();
         self.segments = Arc::new(RTree::bulk_load(segments));
     }
 
@@ -219,7 +231,10 @@ impl Slide {
 
     /// Vertices that slide (a Line, Plane or Band constraint).
     pub fn sliding(&self) -> Vec<bool> {
-        self.constraint.iter().map(|c| matches!(c, Some(Constraint::Line { .. } | Constraint::Plane { .. } | Constraint::Band))).collect()
+        self.constraint
+            .iter()
+            .map(|c| matches!(c, Some(Constraint::Line { .. } | Constraint::Plane { .. } | Constraint::Band)))
+            .collect()
     }
 
     /// The point of vertex x's admissible set nearest to p, with the band narrowed to
@@ -272,9 +287,15 @@ impl Slide {
     pub fn linearise(&self, x: usize, p: &Point) -> Linearised {
         match self.constraint[x] {
             None | Some(Constraint::Fixed) => Linearised::None,
-            Some(Constraint::Plane { origin, normal }) => Linearised::Fix { normals: [normal, [0.0; 3]], offsets: [dot(&sub(p, &origin), &normal), 0.0], count: 1 },
+            Some(Constraint::Plane { origin, normal }) => Linearised::Fix {
+                normals: [normal, [0.0; 3]],
+                offsets: [dot(&sub(p, &origin), &normal), 0.0],
+                count: 1,
+            },
             Some(Constraint::Line { chain }) => {
-                let Some(seg) = self.segments.nearest_neighbor_iter(p).find(|s| s.chain == chain) else { return Linearised::None };
+                let Some(seg) = self.segments.nearest_neighbor_iter(p).find(|s| s.chain == chain) else {
+                    return Linearised::None;
+                };
                 let c = closest_on_segment(p, &seg.ends[0], &seg.ends[1]);
                 let t = sub(&seg.ends[1], &seg.ends[0]);
                 if !(dot(&t, &t) > 0.0) {
@@ -285,7 +306,8 @@ impl Slide {
             }
             Some(Constraint::Band) => {
                 let Some(n) = self.surface.nearest(p) else { return Linearised::None };
-                let normal = if n.distance > 1e-9 * self.delta { sub(p, &n.point).map(|c| c / n.distance) } else { n.normal };
+                let normal =
+                    if n.distance > 1e-9 * self.delta { sub(p, &n.point).map(|c| c / n.distance) } else { n.normal };
                 Linearised::Band { normal, offset: dot(&sub(p, &n.point), &normal) }
             }
         }
@@ -363,8 +385,11 @@ fn edge_faces(faces: &[[u32; 3]]) -> Vec<([u32; 2], Vec<usize>)> {
 fn sharp_edges(mesh: &Mesh, faces: &[[u32; 3]], edges: &[([u32; 2], Vec<usize>)], cos_limit: f64) -> Vec<[u32; 2]> {
     let v = &mesh.vertices;
     let labels = face_labels(mesh, faces);
-    let normals: Vec<Point> = faces.iter().map(|f| normal(&v[f[0] as usize], &v[f[1] as usize], &v[f[2] as usize]).0).collect();
-    let sharp = |fs: &[usize]| fs.len() != 2 || labels[fs[0]] != labels[fs[1]] || dot(&normals[fs[0]], &normals[fs[1]]) < cos_limit;
+    let normals: Vec<Point> =
+        faces.iter().map(|f| normal(&v[f[0] as usize], &v[f[1] as usize], &v[f[2] as usize]).0).collect();
+    let sharp = |fs: &[usize]| {
+        fs.len() != 2 || labels[fs[0]] != labels[fs[1]] || dot(&normals[fs[0]], &normals[fs[1]]) < cos_limit
+    };
     edges.iter().filter(|(_, fs)| sharp(fs)).map(|(e, _)| *e).collect()
 }
 

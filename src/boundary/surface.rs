@@ -177,7 +177,15 @@ mod tests {
     #[test]
     fn nearest_on_a_surface_is_the_nearest_triangle() {
         // two triangles of the unit square z = 0, and one far away
-        let v = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [5.0, 5.0, 5.0], [6.0, 5.0, 5.0], [5.0, 6.0, 5.0]];
+        let v = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [5.0, 5.0, 5.0],
+            [6.0, 5.0, 5.0],
+            [5.0, 6.0, 5.0],
+        ];
         let s = Surface::new(&v, &[[0, 1, 2], [0, 2, 3], [4, 5, 6]]);
         let n = s.nearest(&[0.25, 0.75, 0.3]).unwrap();
         assert_eq!(n.triangle, 1);

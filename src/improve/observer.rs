@@ -2,11 +2,11 @@
 //! the stages around it. The binary prints them; a library caller may ignore them (`()`
 //! is an observer that does nothing).
 
+use crate::boundary::slide::Census;
 use crate::boundary::Floor;
-use crate::remesh::flip::Flips;
 use crate::mesh::Topology;
 use crate::projection::Iteration;
-use crate::boundary::slide::Census;
+use crate::remesh::flip::Flips;
 use crate::remesh::split::Split;
 use crate::remesh::unflip::Round;
 

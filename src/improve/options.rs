@@ -5,10 +5,10 @@
 //! fast method's aim) are left `None` and resolved by `method()` and `fast()`.
 //! `validate()` refuses what cannot be done as asked, before any mesh is read.
 
+use crate::boundary::slide::SlideSettings;
 use crate::boundary::BoundaryMode;
 use crate::error::{Error, Result};
 use crate::projection::{self, fast::FastSettings};
-use crate::boundary::slide::SlideSettings;
 
 /// Which projection runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -88,7 +88,11 @@ impl ImproveOptions {
 
     /// The fast method's settings with the aim resolved for the boundary mode.
     pub fn fast(&self) -> FastSettings {
-        let aim = self.fast.aim.unwrap_or(if self.boundary == BoundaryMode::Slide { projection::fast::DEFAULT_AIM } else { AIM_FREE_OR_PINNED });
+        let aim = self.fast.aim.unwrap_or(if self.boundary == BoundaryMode::Slide {
+            projection::fast::DEFAULT_AIM
+        } else {
+            AIM_FREE_OR_PINNED
+        });
         FastSettings { aim: Some(aim), ..self.fast.clone() }
     }
 

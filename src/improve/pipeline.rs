@@ -3,8 +3,8 @@
 //! (`--fewest-flips`), and map back to the input's frame.
 
 use crate::error::Result;
-use crate::mesh::{scale_pow2, Mesh, Topology};
 use crate::measure::quality;
+use crate::mesh::{scale_pow2, Mesh, Topology};
 
 use super::observer::{Event, Observer};
 use super::options::ImproveOptions;
@@ -35,9 +35,14 @@ pub fn improve(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observ
     observer.event(&Event::Planned { boundary_tets: &plan.boundary_tets, slide: plan.slide() });
     let mut run = run::run(plan, options, |it| observer.iteration(it));
     if let (Some((input, input_topo)), Some(flips)) = (&input, &flips) {
-        let restored = restore_connectivity(&mut run, input, input_topo, flips, options, |r| observer.event(&Event::UndoRound(r)));
+        let restored =
+            restore_connectivity(&mut run, input, input_topo, flips, options, |r| observer.event(&Event::UndoRound(r)));
         if let Some(r) = &restored {
-            observer.event(&Event::Restored { restoration: r, tets: run.mesh.tets.len(), input_tets: input.tets.len() });
+            observer.event(&Event::Restored {
+                restoration: r,
+                tets: run.mesh.tets.len(),
+                input_tets: input.tets.len(),
+            });
         }
         run.restoration = restored;
     }

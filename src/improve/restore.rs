@@ -3,12 +3,12 @@
 
 use std::time::Instant;
 
-use crate::measure::bijectivity::{self, Bijectivity};
 use crate::boundary::{self, BoundaryMode};
+use crate::measure::bijectivity::{self, Bijectivity};
 use crate::measure::fidelity;
+use crate::measure::quality;
 use crate::mesh::{Mesh, Topology};
 use crate::projection::{self, Problem};
-use crate::measure::quality;
 use crate::remesh::unflip::{self, Round};
 
 use super::options::ImproveOptions;
@@ -33,13 +33,21 @@ pub struct Restoration {
 /// and makes the result the run's output. A sliding boundary is not supported (the run
 /// is left as it is). `topo` is the input's. The rounds' iterations join the run's
 /// history whether or not their result is used.
-pub fn restore_connectivity(run: &mut Improvement, input: &Mesh, topo: &Topology, flips: &crate::remesh::flip::Flips, settings: &ImproveOptions, progress: impl FnMut(&Round)) -> Option<Restoration> {
+pub fn restore_connectivity(
+    run: &mut Improvement,
+    input: &Mesh,
+    topo: &Topology,
+    flips: &crate::remesh::flip::Flips,
+    settings: &ImproveOptions,
+    progress: impl FnMut(&Round),
+) -> Option<Restoration> {
     if !run.certified() || settings.boundary == BoundaryMode::Slide {
         return None;
     }
     let start = Instant::now();
     let pinned = boundary::pinned(input, topo, settings.boundary, None);
-    let u = unflip::undo_flips(input, &run.mesh, &flips.made, &pinned, &settings.projection, &settings.fast(), progress);
+    let u =
+        unflip::undo_flips(input, &run.mesh, &flips.made, &pinned, &settings.projection, &settings.fast(), progress);
     let reference = unflip::reference(input, &u.tets, &u.regions);
     let out = Mesh { vertices: u.vertices, tets: u.tets, regions: u.regions, ..input.clone() };
     let certificate = projection::certificate::certify(&out.vertices, &out.tets, &reference, settings.projection.k);
@@ -69,4 +77,3 @@ fn remeasure(run: &mut Improvement, input: &Mesh, topo: &Topology, out: Mesh, bi
     run.topology = topo.clone();
     run.mesh = out;
 }
-

@@ -5,14 +5,14 @@
 
 use std::time::Instant;
 
+use crate::boundary::slide::{Census, Slide};
 use crate::boundary::{self, BoundaryMode, Floor};
-use crate::measure::bijectivity::{self, Bijectivity};
 use crate::error::{Error, Result};
+use crate::measure::bijectivity::{self, Bijectivity};
 use crate::measure::fidelity::{self, Fidelity};
+use crate::measure::quality::{self, Summary};
 use crate::mesh::{Mesh, Topology};
 use crate::projection::{self, reference::Reference, Ending, Iteration, Outcome, Problem};
-use crate::measure::quality::{self, Summary};
-use crate::boundary::slide::{Census, Slide};
 
 use super::options::{ImproveOptions, Method};
 use super::restore::Restoration;
@@ -105,7 +105,8 @@ pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveOptions) -
 /// bound of the input surface.
 pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteration)) -> Improvement {
     let (mesh, topo, k) = (plan.mesh, plan.topo, settings.projection.k);
-    let problem = Problem { tets: &mesh.tets, reference: &plan.reference, pinned: &plan.pinned, slide: plan.slide.as_ref() };
+    let problem =
+        Problem { tets: &mesh.tets, reference: &plan.reference, pinned: &plan.pinned, slide: plan.slide.as_ref() };
     let mut outcome = match check_floor(&plan.floor, k, plan.slide.is_some()) {
         Err(why) => refused(&problem, &mesh.vertices, k, why),
         Ok(()) => match settings.method() {
@@ -114,7 +115,13 @@ pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteratio
                 snap_qp_result(&problem, k, &mut o);
                 o
             }
-            Method::Fast => projection::fast::project_fast(&problem, &mesh.vertices, &settings.projection, &settings.fast(), progress),
+            Method::Fast => projection::fast::project_fast(
+                &problem,
+                &mesh.vertices,
+                &settings.projection,
+                &settings.fast(),
+                progress,
+            ),
         },
     };
     if settings.finish && settings.method() == Method::Fast && outcome.ending == Ending::Certified {
@@ -173,9 +180,13 @@ fn check_deviation(slide: &Slide, out: &Mesh, topo: &Topology, outcome: &mut Out
         return;
     }
     let on = Mesh::boundary_vertices(&topo.boundary, out.vertices.len());
-    let worst = (0..out.vertices.len()).filter(|&v| on[v]).map(|v| slide.deviation(&out.vertices[v])).fold(0.0, f64::max);
+    let worst =
+        (0..out.vertices.len()).filter(|&v| on[v]).map(|v| slide.deviation(&out.vertices[v])).fold(0.0, f64::max);
     if worst > slide.delta {
-        outcome.ending = Ending::NotReached(format!("a boundary vertex ended {:.3e} from the input surface, beyond the deviation bound {:.3e}", worst, slide.delta));
+        outcome.ending = Ending::NotReached(format!(
+            "a boundary vertex ended {:.3e} from the input surface, beyond the deviation bound {:.3e}",
+            worst, slide.delta
+        ));
     }
 }
 
@@ -185,7 +196,8 @@ fn check_deviation(slide: &Slide, out: &Mesh, topo: &Topology, outcome: &mut Out
 fn check_bijective(problem: &Problem, b: &Bijectivity, k: f64, outcome: &mut Outcome) {
     if outcome.ending == Ending::Certified && !b.bijective {
         outcome.best = outcome.vertices.clone();
-        outcome.best_certificate = projection::certificate::certify(&outcome.vertices, problem.tets, problem.reference, k);
+        outcome.best_certificate =
+            projection::certificate::certify(&outcome.vertices, problem.tets, problem.reference, k);
         outcome.ending = Ending::SelfIntersecting { crossings: b.crossings.len() };
     }
 }
@@ -195,8 +207,11 @@ fn check_bijective(problem: &Problem, b: &Bijectivity, k: f64, outcome: &mut Out
 fn snap_qp_result(problem: &Problem, k: f64, outcome: &mut Outcome) {
     let Some(slide) = problem.slide else { return };
     outcome.vertices = slide.snap(&outcome.vertices, SNAP_BAND);
-    if outcome.ending == Ending::Certified && !projection::certificate::certify(&outcome.vertices, problem.tets, problem.reference, k).holds() {
-        outcome.ending = Ending::NotReached("the map snapped onto the sliding boundary's sets fails its certificate".into());
+    if outcome.ending == Ending::Certified
+        && !projection::certificate::certify(&outcome.vertices, problem.tets, problem.reference, k).holds()
+    {
+        outcome.ending =
+            Ending::NotReached("the map snapped onto the sliding boundary's sets fails its certificate".into());
     }
 }
 
@@ -220,7 +235,10 @@ fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, why: String)
 /// `sliding`: the frozen vertices are the corners of a sliding boundary.
 fn check_floor(floor: &Floor, k: f64, sliding: bool) -> std::result::Result<(), String> {
     let (which, remedy) = if sliding {
-        ("fixed corners of the sliding boundary", "raise --feature-angle so fewer corners are detected, or free the boundary")
+        (
+            "fixed corners of the sliding boundary",
+            "raise --feature-angle so fewer corners are detected, or free the boundary",
+        )
     } else {
         ("on the pinned boundary", "free the boundary")
     };

@@ -62,7 +62,11 @@ fn destination(path: &Path) -> Result<Option<PathBuf>> {
             };
             let dir = parent(&target);
             if !dir.is_dir() {
-                return Err(Error::Usage(format!("{}: the directory {} does not exist", path.display(), dir.display())));
+                return Err(Error::Usage(format!(
+                    "{}: the directory {} does not exist",
+                    path.display(),
+                    dir.display()
+                )));
             }
             Ok(Some(target))
         }
@@ -92,7 +96,10 @@ fn temporary(path: &Path, target: &Path) -> Result<tempfile::NamedTempFile> {
     let prefix = format!(".{}.tetbound-tmp-{}-", name, std::process::id());
     let mut staged = STAGED.lock().unwrap_or_else(|e| e.into_inner());
     let tmp = tempfile::Builder::new().prefix(&prefix).rand_bytes(6).tempfile_in(parent(target)).map_err(|e| {
-        Error::io(path, std::io::Error::new(e.kind(), format!("cannot create a file in {}: {}", parent(target).display(), e)))
+        Error::io(
+            path,
+            std::io::Error::new(e.kind(), format!("cannot create a file in {}: {}", parent(target).display(), e)),
+        )
     })?;
     staged.push(tmp.path().to_path_buf());
     Ok(tmp)

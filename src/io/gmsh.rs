@@ -102,7 +102,9 @@ fn check_others(path: &Path, elements: &Elements, warnings: &mut Vec<String>) ->
         let parts: Vec<String> = picked
             .iter()
             .enumerate()
-            .map(|(j, (ty, f, k))| format!("{} ({}type {})", count_of(f.0, k.1, k.2), if j == 0 { "Gmsh " } else { "" }, ty))
+            .map(|(j, (ty, f, k))| {
+                format!("{} ({}type {})", count_of(f.0, k.1, k.2), if j == 0 { "Gmsh " } else { "" }, ty)
+            })
             .collect();
         (and_list(&parts), picked.iter().map(|p| p.1 .1).min())
     };
@@ -636,7 +638,8 @@ $EndElements
     #[test]
     fn reads_msh41() {
         let m = parse(V41).unwrap();
-        let v = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0], [2.0, 2.0, 2.0]];
+        let v =
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0], [2.0, 2.0, 2.0]];
         assert_eq!(m.vertices, v);
         assert_eq!(m.vertex_refs, vec![0; 6]);
         assert_eq!(m.tets, vec![[2, 1, 3, 4], [2, 1, 3, 5], [0, 2, 1, 3]]);
@@ -670,7 +673,10 @@ $EndElements
     #[test]
     fn reads_msh22() {
         let m = parse(V22).unwrap();
-        assert_eq!(m.vertices, vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]]);
+        assert_eq!(
+            m.vertices,
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]]
+        );
         assert_eq!(m.vertex_refs, vec![0; 5]);
         assert_eq!(m.tets, vec![[0, 1, 2, 3], [1, 2, 3, 4]]);
         assert_eq!(m.regions, vec![4, 6]);
@@ -723,7 +729,8 @@ $EndElements
         assert!(text.contains("\n1 -1 -2 -7.25 9 123456.789 1000"), "{}", text);
         assert!(text.contains(" 1 -3 0\n2 ") && text.contains(" 1 0 0\n3 ") && text.contains(" 1 5 0\n$EndEntities"));
         assert!(text.contains("$Nodes\n1 6 1 6\n3 1 0 6\n1\n2\n"));
-        let tets = "$Elements\n5 8 1 8\n3 1 4 2\n2 2 3 4 5\n5 1 2 4 6\n3 2 4 2\n1 1 2 3 4\n3 3 4 5 6\n3 3 4 1\n4 1 3 5 6\n";
+        let tets =
+            "$Elements\n5 8 1 8\n3 1 4 2\n2 2 3 4 5\n5 1 2 4 6\n3 2 4 2\n1 1 2 3 4\n3 3 4 5 6\n3 3 4 1\n4 1 3 5 6\n";
         assert!(text.contains(tets), "{}", text);
         assert!(text.contains("2 1 2 1\n7 3 4 5\n2 2 2 2\n6 1 2 3\n8 4 5 6\n$EndElements\n"));
     }
@@ -789,8 +796,29 @@ $EndElements
                 let _ = parse(&input[..end]);
             }
         }
-        let words = ["$Nodes", "$EndNodes", "$Elements", "$EndElements", "$Entities", "$EndEntities", "$Foo", "\n",
-            "0", "1", "2", "3", "4", "11", "15", "-1", "1.5", "99999999999999999999", "x", "92", "100"];
+        let words = [
+            "$Nodes",
+            "$EndNodes",
+            "$Elements",
+            "$EndElements",
+            "$Entities",
+            "$EndEntities",
+            "$Foo",
+            "\n",
+            "0",
+            "1",
+            "2",
+            "3",
+            "4",
+            "11",
+            "15",
+            "-1",
+            "1.5",
+            "99999999999999999999",
+            "x",
+            "92",
+            "100",
+        ];
         let mut seed = 987654321u64;
         for round in 0..3000 {
             let head = if round % 2 == 0 { "4.1" } else { "2.2" };

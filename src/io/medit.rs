@@ -124,7 +124,9 @@ fn check_others(path: &Path, others: &Others, n_tets: usize, warnings: &mut Vec<
         let picked: Vec<_> = others.iter().filter(|o| OTHER_CELLS[o.0].3 == volume).collect();
         let parts = picked
             .iter()
-            .map(|&&(k, n, _)| format!("{} (section {})", count_of(n, OTHER_CELLS[k].1, OTHER_CELLS[k].2), OTHER_CELLS[k].0))
+            .map(|&&(k, n, _)| {
+                format!("{} (section {})", count_of(n, OTHER_CELLS[k].1, OTHER_CELLS[k].2), OTHER_CELLS[k].0)
+            })
             .collect();
         (parts, picked.first().map(|o| o.2))
     };

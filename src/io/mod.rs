@@ -97,7 +97,10 @@ impl Format {
         if let Some(f) = format.or_else(|| Format::from_path(path)) {
             return Ok(f);
         }
-        let numbered = path.extension().and_then(|e| e.to_str()).is_some_and(|e| !e.is_empty() && e.bytes().all(|b| b.is_ascii_digit()));
+        let numbered = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| !e.is_empty() && e.bytes().all(|b| b.is_ascii_digit()));
         if numbered {
             return Ok(Format::Tetgen);
         }

@@ -95,10 +95,10 @@ fn truncated(file: &Path, text: &str, got: usize, want: usize, what: &str) -> Er
 fn no_surplus<'a>(rows: &mut impl Iterator<Item = Row<'a>>, header_line: usize, n: usize, what: &str) -> Result<()> {
     match rows.next() {
         None => Ok(()),
-        Some(r) => Err(r.err(format!(
-            "a row after the last record: the header (line {}) declares {} {}",
-            header_line, n, what
-        ))),
+        Some(r) => {
+            Err(r
+                .err(format!("a row after the last record: the header (line {}) declares {} {}", header_line, n, what)))
+        }
     }
 }
 
@@ -144,7 +144,11 @@ fn read_ele(file: &Path, text: &str, base: i64, mesh: &mut Mesh) -> Result<()> {
     let n = h.count("the number of tetrahedra", u32::MAX as usize)?;
     let per = h.i64("the number of nodes per tetrahedron")?;
     if per != 4 {
-        let what = if per == 10 { "second-order (10-node) tets are not supported".to_string() } else { format!("{} nodes per tetrahedron: expected 4", per) };
+        let what = if per == 10 {
+            "second-order (10-node) tets are not supported".to_string()
+        } else {
+            format!("{} nodes per tetrahedron: expected 4", per)
+        };
         return Err(h.err(what));
     }
     let n_attr = h.count("the number of attributes", 1 << 16)?;

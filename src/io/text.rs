@@ -19,7 +19,14 @@ pub struct Tokens<'a> {
 impl<'a> Tokens<'a> {
     /// Starts reading `text`, which came from `file`.
     pub fn new(file: &'a Path, text: &'a str, comment: Option<char>) -> Tokens<'a> {
-        Tokens { file, lines: text.lines().enumerate(), current: "".split_ascii_whitespace(), line: 0, comment, peeked: None }
+        Tokens {
+            file,
+            lines: text.lines().enumerate(),
+            current: "".split_ascii_whitespace(),
+            line: 0,
+            comment,
+            peeked: None,
+        }
     }
 
     /// The file being read, for error messages.
@@ -172,9 +179,9 @@ impl<'a> Row<'a> {
     /// The next field; `what` names it in the error if the line ends first.
     pub fn next(&mut self, what: &str) -> Result<&'a str> {
         self.taken += 1;
-        self.fields.next().ok_or_else(|| {
-            self.err(format!("line ends after {} field(s): expected {}", self.taken - 1, what))
-        })
+        self.fields
+            .next()
+            .ok_or_else(|| self.err(format!("line ends after {} field(s): expected {}", self.taken - 1, what)))
     }
 
     /// The next field as a finite real number.
@@ -214,10 +221,9 @@ impl<'a> Row<'a> {
     pub fn vertex(&mut self, base: i64, n: usize) -> Result<u32> {
         let v = self.i64("a vertex index")?;
         if v < base || v - base >= n as i64 {
-            return Err(self.err(format!(
-                "vertex index {} is out of range ({} vertices, numbered from {})",
-                v, n, base
-            )));
+            return Err(
+                self.err(format!("vertex index {} is out of range ({} vertices, numbered from {})", v, n, base))
+            );
         }
         Ok((v - base) as u32)
     }

@@ -117,9 +117,26 @@ pub fn read(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Mesh>
 /// Tracks attribute sections (`CELL_DATA n`, `POINT_DATA n`) that no array follows:
 /// `open` is the last such section while no array came after it, `word` the keyword just
 /// read (at `line`). Returns what stays open, pushing a warning for a section closed empty.
-fn no_array(path: &Path, open: Option<(String, usize)>, word: &str, line: usize, warnings: &mut Vec<String>) -> Option<(String, usize)> {
-    const ARRAYS: [&str; 11] = ["SCALARS", "FIELD", "VECTORS", "NORMALS", "TENSORS", "TENSORS6",
-        "TEXTURE_COORDINATES", "COLOR_SCALARS", "LOOKUP_TABLE", "GLOBAL_IDS", "PEDIGREE_IDS"];
+fn no_array(
+    path: &Path,
+    open: Option<(String, usize)>,
+    word: &str,
+    line: usize,
+    warnings: &mut Vec<String>,
+) -> Option<(String, usize)> {
+    const ARRAYS: [&str; 11] = [
+        "SCALARS",
+        "FIELD",
+        "VECTORS",
+        "NORMALS",
+        "TENSORS",
+        "TENSORS6",
+        "TEXTURE_COORDINATES",
+        "COLOR_SCALARS",
+        "LOOKUP_TABLE",
+        "GLOBAL_IDS",
+        "PEDIGREE_IDS",
+    ];
     if ARRAYS.contains(&word) {
         return None;
     }
@@ -317,7 +334,9 @@ fn cells_51(t: &mut Tokens, n_offsets: usize, n_conn: usize, n_points: Option<us
     }
     let end = cells.offsets.last().copied().unwrap_or(0);
     if end != n_conn {
-        return Err(t.err(format!("the last cell offset is {} but CELLS declares {} connectivity entries", end, n_conn)));
+        return Err(
+            t.err(format!("the last cell offset is {} but CELLS declares {} connectivity entries", end, n_conn))
+        );
     }
     if cells.offsets.is_empty() {
         cells.offsets.push(0);
@@ -408,7 +427,15 @@ fn read_scalars(t: &mut Tokens, grid: &mut Grid, len: usize) -> Result<()> {
 
 /// Reads or skips one attribute array of `n` tuples of `ncomp` values, keeping it
 /// when it is the cell `label` or point `vertex_ref` array.
-fn array(t: &mut Tokens, grid: &mut Grid, at: (Attr, usize), name: &str, ty: &str, ncomp: usize, len: usize) -> Result<()> {
+fn array(
+    t: &mut Tokens,
+    grid: &mut Grid,
+    at: (Attr, usize),
+    name: &str,
+    ty: &str,
+    ncomp: usize,
+    len: usize,
+) -> Result<()> {
     let (attr, n) = at;
     let wanted = match (attr, name) {
         (Attr::Cell, "label") => grid.cell_labels.is_none(),
@@ -454,7 +481,10 @@ fn skip_values(t: &mut Tokens, count: Option<usize>, ty: &str) -> Result<()> {
             t.skip_line();
         } else if tok.parse::<f64>().is_err() && parse_f64(tok).is_none() {
             // a keyword where a number belongs: the array is shorter than declared
-            let msg = format!("expected an array value (a number), found '{}': the array holds fewer values than it declares", excerpt(tok));
+            let msg = format!(
+                "expected an array value (a number), found '{}': the array holds fewer values than it declares",
+                excerpt(tok)
+            );
             return Err(t.err(msg));
         }
     }
@@ -513,7 +543,13 @@ impl Grid {
     /// Builds the mesh: keeps tets and triangles, attaches labels, checks counts.
     /// Missing sections are named at `last`, the file's last line: a file cut between
     /// sections ends there.
-    fn into_mesh(self, path: &Path, generator: Option<String>, last: usize, warnings: &mut Vec<String>) -> Result<Mesh> {
+    fn into_mesh(
+        self,
+        path: &Path,
+        generator: Option<String>,
+        last: usize,
+        warnings: &mut Vec<String>,
+    ) -> Result<Mesh> {
         let missing = |what: &str| Error::parse(path, last, format!("{} before the end of the file", what));
         let points = self.points.ok_or_else(|| missing("no POINTS section"))?;
         let cells = self.cells.ok_or_else(|| missing("no CELLS section"))?;
@@ -525,7 +561,8 @@ impl Grid {
         check_types(path, &cells, &types, warnings)?;
         let labels = check_len(path, self.cell_labels, n, "cell array 'label'")?;
         let refs = check_len(path, self.point_refs, points.len(), "point array 'vertex_ref'")?;
-        let mut mesh = Mesh { vertex_refs: refs.unwrap_or_else(|| vec![0; points.len()]), generator, ..Mesh::default() };
+        let mut mesh =
+            Mesh { vertex_refs: refs.unwrap_or_else(|| vec![0; points.len()]), generator, ..Mesh::default() };
         mesh.vertices = points;
         for (i, &(ty, line)) in types.iter().enumerate() {
             let label = labels.as_ref().and_then(|l| l.get(i)).copied().unwrap_or(0);
@@ -590,7 +627,11 @@ fn check_types(path: &Path, cells: &Cells, types: &[(i64, usize)], warnings: &mu
     let mut found: std::collections::BTreeMap<i64, (usize, usize)> = Default::default();
     for (i, &(ty, line)) in types.iter().enumerate() {
         let k = kind(ty).ok_or_else(|| {
-            Error::parse(path, line, format!("cell {} has type {}, which VTK does not define: tetbound cannot tell what it holds", i, ty))
+            Error::parse(
+                path,
+                line,
+                format!("cell {} has type {}, which VTK does not define: tetbound cannot tell what it holds", i, ty),
+            )
         })?;
         let npts = cells.offsets[i + 1] - cells.offsets[i];
         if k.points.is_some_and(|p| p != npts) && ty != VTK_TETRA && ty != VTK_TRIANGLE {
@@ -627,7 +668,9 @@ fn check_types(path: &Path, cells: &Cells, types: &[(i64, usize)], warnings: &mu
 /// Checks that an optional array read has `n` values.
 fn check_len(path: &Path, values: Option<Vec<i32>>, n: usize, what: &str) -> Result<Option<Vec<i32>>> {
     match values {
-        Some(v) if v.len() != n => Err(Error::parse(path, 0, format!("{} has {} values, expected {}", what, v.len(), n))),
+        Some(v) if v.len() != n => {
+            Err(Error::parse(path, 0, format!("{} has {} values, expected {}", what, v.len(), n)))
+        }
         other => Ok(other),
     }
 }
@@ -642,7 +685,8 @@ fn cell<const N: usize>(path: &Path, cells: &Cells, i: usize, line: usize) -> Re
     })?;
     if let Some(k) = out.iter().position(|&v| v == BAD_INDEX) {
         let (line, v) = bad_entry(cells, start + k);
-        let msg = format!("cell {}, a {}, refers to point {}, which does not exist (points are numbered from 0)", i, kind, v);
+        let msg =
+            format!("cell {}, a {}, refers to point {}, which does not exist (points are numbered from 0)", i, kind, v);
         return Err(Error::parse(path, line, msg));
     }
     let at = cells.lines.get(i).copied().unwrap_or(line);
@@ -681,9 +725,9 @@ pub fn write(w: &mut dyn Write, mesh: &Mesh, cells: Option<&CellData>) -> std::i
 fn check_cell_data(mesh: &Mesh, cells: Option<&CellData>) -> std::io::Result<()> {
     let n = mesh.tets.len();
     match cells {
-        Some(c) if [c.k.len(), c.dihedral_min.len(), c.dihedral_max.len(), c.inverted.len()] != [n; 4] => {
-            Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "per-tet quality arrays do not match the tet count"))
-        }
+        Some(c) if [c.k.len(), c.dihedral_min.len(), c.dihedral_max.len(), c.inverted.len()] != [n; 4] => Err(
+            std::io::Error::new(std::io::ErrorKind::InvalidInput, "per-tet quality arrays do not match the tet count"),
+        ),
         _ => Ok(()),
     }
 }
@@ -827,7 +871,10 @@ vertex_ref 1 5 int
     #[test]
     fn reads_classic_layout() {
         let m = parse(CLASSIC).unwrap();
-        assert_eq!(m.vertices, vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.5]]);
+        assert_eq!(
+            m.vertices,
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.5]]
+        );
         assert_eq!(m.vertex_refs, vec![1, 2, 3, 4, 5]);
         assert_eq!(m.tets, vec![[0, 1, 2, 3], [1, 2, 3, 4]]);
         assert_eq!(m.regions, vec![7, -2]);
@@ -923,7 +970,8 @@ label 1 2 vtktypeint32
     #[test]
     fn writes_quality_arrays_readable_by_vtk() {
         let text = written(&sample(), true);
-        assert!(text.starts_with("# vtk DataFile Version 3.0\ntetbound\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 5 double\n"));
+        assert!(text
+            .starts_with("# vtk DataFile Version 3.0\ntetbound\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 5 double\n"));
         assert!(text.contains("CELLS 4 18\n4 0 1 2 3\n"));
         assert!(text.contains("FIELD quality 4\nK 1 4 double\n1.5\n1.7976931348623157e308\n0\n0\n"));
         assert!(text.contains("dihedral_min 1 4 double\n30\n1.7976931348623157e308\n0\n0\n"));
@@ -1000,9 +1048,37 @@ label 1 2 vtktypeint32
                 let _ = parse(&inputs[..end]);
             }
         }
-        let words = ["POINTS", "CELLS", "CELL_TYPES", "CELL_DATA", "POINT_DATA", "SCALARS", "FIELD", "OFFSETS",
-            "CONNECTIVITY", "LOOKUP_TABLE", "label", "vertex_ref", "METADATA", "\n", "\n\n", "0", "1", "4", "10", "5",
-            "-1", "3", "99999999999", "int", "1.5", "NULL_ARRAY", "string", "VECTORS", "COLOR_SCALARS"];
+        let words = [
+            "POINTS",
+            "CELLS",
+            "CELL_TYPES",
+            "CELL_DATA",
+            "POINT_DATA",
+            "SCALARS",
+            "FIELD",
+            "OFFSETS",
+            "CONNECTIVITY",
+            "LOOKUP_TABLE",
+            "label",
+            "vertex_ref",
+            "METADATA",
+            "\n",
+            "\n\n",
+            "0",
+            "1",
+            "4",
+            "10",
+            "5",
+            "-1",
+            "3",
+            "99999999999",
+            "int",
+            "1.5",
+            "NULL_ARRAY",
+            "string",
+            "VECTORS",
+            "COLOR_SCALARS",
+        ];
         let mut seed = 12345u64;
         for _ in 0..3000 {
             let mut text = String::from("# vtk DataFile Version 5.1\nx\nASCII\nDATASET UNSTRUCTURED_GRID\n");

@@ -122,7 +122,12 @@ mod tests {
     /// (all subsets of the facet normals, including y_3 >= 0), keep feasible candidates,
     /// return the nearest. Exact for a polyhedral cone.
     fn project_by_face_enumeration(sigma: &Vector3<f64>, k: f64) -> Vector3<f64> {
-        let normals = [Vector3::new(-1.0, 1.0, 0.0), Vector3::new(0.0, -1.0, 1.0), Vector3::new(1.0, 0.0, -k), Vector3::new(0.0, 0.0, -1.0)];
+        let normals = [
+            Vector3::new(-1.0, 1.0, 0.0),
+            Vector3::new(0.0, -1.0, 1.0),
+            Vector3::new(1.0, 0.0, -k),
+            Vector3::new(0.0, 0.0, -1.0),
+        ];
         let mut best = Vector3::zeros();
         for mask in 0u32..16 {
             let n: Vec<_> = (0..4).filter(|i| mask >> i & 1 == 1).map(|i| normals[i]).collect();
@@ -153,7 +158,8 @@ mod tests {
     /// x = a (1,1,1) + b (K,K,1) + c (K,1,1), a,b,c in [0, |sigma|], then compass search
     /// (coordinate steps, halving) in (a, b, c) >= 0. Independent of the closed form.
     fn project_by_brute_force(sigma: &Vector3<f64>, k: f64) -> Vector3<f64> {
-        let e = Matrix3::from_columns(&[Vector3::new(1.0, 1.0, 1.0), Vector3::new(k, k, 1.0), Vector3::new(k, 1.0, 1.0)]);
+        let e =
+            Matrix3::from_columns(&[Vector3::new(1.0, 1.0, 1.0), Vector3::new(k, k, 1.0), Vector3::new(k, 1.0, 1.0)]);
         let f = |l: &Vector3<f64>| (e * l - sigma).norm_squared();
         let big = sigma.norm();
         let n = 16;
@@ -362,7 +368,8 @@ mod tests {
     /// assuming, as Theorem 1 concludes, that the optimal frames are those of A.
     fn frame_param(r: &(Matrix3<f64>, Matrix3<f64>), k: f64, p: &[f64; 9]) -> Matrix3<f64> {
         let rot = |o: usize| *nalgebra::Rotation3::new(Vector3::new(p[o], p[o + 1], p[o + 2])).matrix();
-        let e = Matrix3::from_columns(&[Vector3::new(1.0, 1.0, 1.0), Vector3::new(k, k, 1.0), Vector3::new(k, 1.0, 1.0)]);
+        let e =
+            Matrix3::from_columns(&[Vector3::new(1.0, 1.0, 1.0), Vector3::new(k, k, 1.0), Vector3::new(k, 1.0, 1.0)]);
         let x = e * Vector3::new(p[6], p[7], p[8]);
         r.0 * rot(0) * Matrix3::from_diagonal(&x) * (r.1 * rot(3)).transpose()
     }

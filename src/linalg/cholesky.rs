@@ -13,7 +13,9 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::perm::Perm;
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par, Side};
 
@@ -31,18 +33,35 @@ impl Cholesky {
     pub fn new(upper: &[(u32, u32, f64)], points: &[Point]) -> Result<Cholesky, String> {
         let n = points.len();
         // faer reads the lower triangle: transpose the upper-triangle entries
-        let lower: Vec<Triplet<usize, usize, f64>> = upper.iter().map(|&(i, j, v)| Triplet::new(j as usize, i as usize, v)).collect();
+        let lower: Vec<Triplet<usize, usize, f64>> =
+            upper.iter().map(|&(i, j, v)| Triplet::new(j as usize, i as usize, v)).collect();
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &lower).map_err(|e| format!("{:?}", e))?;
-        let analyse = |ordering: SymmetricOrdering<'_, usize>| factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ordering, CholeskySymbolicParams::default()).map_err(|e| format!("{:?}", e));
+        let analyse = |ordering: SymmetricOrdering<'_, usize>| {
+            factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ordering, CholeskySymbolicParams::default())
+                .map_err(|e| format!("{:?}", e))
+        };
         // the two candidates side by side (each sequential: the choice and the bits do
         // not depend on the thread count)
-        let (amd, dissection) = rayon::join(|| analyse(SymmetricOrdering::Amd), || analyse(SymmetricOrdering::Custom(dissection_order(upper, points).as_ref())));
+        let (amd, dissection) = rayon::join(
+            || analyse(SymmetricOrdering::Amd),
+            || analyse(SymmetricOrdering::Custom(dissection_order(upper, points).as_ref())),
+        );
         let (amd, dissection) = (amd?, dissection?);
         let symbolic = if dissection.len_val() < amd.len_val() { dissection } else { amd };
         let mut values = vec![0.0; symbolic.len_val()];
-        let mut scratch = MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())).map_err(|e| format!("{:?}", e))?;
+        let mut scratch =
+            MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()))
+                .map_err(|e| format!("{:?}", e))?;
         symbolic
-            .factorize_numeric_llt(&mut values, a.as_ref(), Side::Lower, LltRegularization::default(), Par::Seq, MemStack::new(&mut scratch), Default::default())
+            .factorize_numeric_llt(
+                &mut values,
+                a.as_ref(),
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut scratch),
+                Default::default(),
+            )
             .map_err(|e| format!("the matrix is not positive definite: {:?}", e))?;
         Ok(Cholesky { symbolic, values })
     }
@@ -50,9 +69,13 @@ impl Cholesky {
     /// Overwrites `rhs` (n x m) with A^-1 rhs.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
         let mut scratch = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), Par::Seq));
-        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut scratch));
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            rhs,
+            Par::Seq,
+            MemStack::new(&mut scratch),
+        );
     }
-
 }
 
 /// The nested-dissection order of the unknowns of the matrix with upper-triangle entries
@@ -106,7 +129,10 @@ mod tests {
                 }
             }
         }
-        let worst = (0..n).flat_map(|i| (0..3).map(move |k| (i, k))).map(|(i, k)| (ax[(i, k)] - b[(i, k)]).abs()).fold(0.0, f64::max);
+        let worst = (0..n)
+            .flat_map(|i| (0..3).map(move |k| (i, k)))
+            .map(|(i, k)| (ax[(i, k)] - b[(i, k)]).abs())
+            .fold(0.0, f64::max);
         assert!(worst < 1e-9, "residual {:e}", worst);
     }
 }

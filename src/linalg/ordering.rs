@@ -21,7 +21,15 @@ const LEAF: usize = 64;
 /// eliminated k-th. Deterministic: ties between equal coordinates go by index.
 pub fn nested_dissection(points: &[Point], edges: &[(u32, u32)]) -> Vec<usize> {
     let n = points.len();
-    let mut d = Dissection { points, neighbours: adjacency(n, edges), part: vec![0; n], seen: vec![0; n], level: vec![0; n], stamp: 0, order: Vec::with_capacity(n) };
+    let mut d = Dissection {
+        points,
+        neighbours: adjacency(n, edges),
+        part: vec![0; n],
+        seen: vec![0; n],
+        level: vec![0; n],
+        stamp: 0,
+        order: Vec::with_capacity(n),
+    };
     d.dissect((0..n).collect());
     d.order
 }
@@ -113,7 +121,15 @@ impl Dissection<'_> {
     fn level_cut(&self, part: &[usize], reached: &[usize], id: u32) -> Cut {
         let middle = self.level[reached[part.len() / 2]];
         let last = self.level[*reached.last().expect("non-empty")];
-        let separates = |v: usize| self.level[v] == middle && (middle == last || self.neighbours.of(v).iter().any(|&u| self.part[u as usize] == id && self.level[u as usize] == middle + 1));
+        let separates = |v: usize| {
+            self.level[v] == middle
+                && (middle == last
+                    || self
+                        .neighbours
+                        .of(v)
+                        .iter()
+                        .any(|&u| self.part[u as usize] == id && self.level[u as usize] == middle + 1))
+        };
         let (separator, sides): (Vec<usize>, Vec<usize>) = part.iter().partition(|&&v| separates(v));
         let (after, before) = sides.iter().partition(|&&v| self.level[v] > middle);
         Cut { before, separator, after }
@@ -128,7 +144,8 @@ impl Dissection<'_> {
         sorted.select_nth_unstable_by(mid, |&a, &b| points[a][axis].total_cmp(&points[b][axis]).then(a.cmp(&b)));
         let below = self.fresh();
         sorted[..mid].iter().for_each(|&v| self.seen[v] = below);
-        let separates = |v: usize| self.seen[v] != below && self.neighbours.of(v).iter().any(|&u| self.seen[u as usize] == below);
+        let separates =
+            |v: usize| self.seen[v] != below && self.neighbours.of(v).iter().any(|&u| self.seen[u as usize] == below);
         let (separator, sides): (Vec<usize>, Vec<usize>) = part.iter().partition(|&&v| separates(v));
         let (before, after) = sides.iter().partition(|&&v| self.seen[v] == below);
         Cut { before, separator, after }

@@ -122,11 +122,7 @@ fn jacobi_rotate(w: &mut Matrix3<f64>, v: &mut Matrix3<f64>, p: usize, q: usize)
     }
     let zeta = (beta - alpha) / (2.0 * gamma);
     // tan of the rotation angle, the smaller root of t^2 + 2 zeta t - 1 = 0 (|t| <= 1).
-    let t = if zeta.abs() < 1e150 {
-        zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt())
-    } else {
-        0.5 / zeta
-    };
+    let t = if zeta.abs() < 1e150 { zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt()) } else { 0.5 / zeta };
     let c = 1.0 / (1.0 + t * t).sqrt();
     let s = c * t;
     rotate_columns(w, p, q, c, s);

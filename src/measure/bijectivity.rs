@@ -46,8 +46,8 @@
 use rayon::prelude::*;
 use rstar::{RTree, RTreeObject, AABB};
 
-use crate::mesh::{Mesh, Point};
 use crate::geom::predicates::{orient2d, orient3d};
+use crate::mesh::{Mesh, Point};
 
 /// Two boundary triangles (indices into the triangle list) that intersect other than in what they share.
 /// A degenerate triangle `i` is reported as `(i, i)`.

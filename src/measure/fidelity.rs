@@ -13,8 +13,8 @@
 
 use rayon::prelude::*;
 
-use crate::mesh::Point;
 use crate::boundary::surface::{axpy, dist2, sub, Surface};
+use crate::mesh::Point;
 
 /// Target spacing of the Hausdorff samples, relative to the bounding-box diagonal.
 pub const SPACING: f64 = 1e-3;
@@ -51,7 +51,12 @@ pub fn fidelity(input: &[Point], output: &[Point], triangles: &[[u32; 3]], diago
     let (forward, r_out) = one_sided(output, input, triangles, &before, h, max);
     let (backward, r_in) = one_sided(input, output, triangles, &after, h, back_corners);
     let resolution = r_out.max(r_in);
-    Fidelity { max_deviation: max / diagonal, mean_deviation: mean / diagonal, hausdorff: forward.max(backward) / diagonal, resolution: resolution / diagonal }
+    Fidelity {
+        max_deviation: max / diagonal,
+        mean_deviation: mean / diagonal,
+        hausdorff: forward.max(backward) / diagonal,
+        resolution: resolution / diagonal,
+    }
 }
 
 /// Distance of every vertex of `triangles` (at `points`) to `surface`, in vertex order.
@@ -68,7 +73,14 @@ pub fn vertex_deviations(points: &[Point], triangles: &[[u32; 3]], surface: &Sur
 /// `other` cannot raise the maximum (each of its samples lies within that distance of the
 /// same barycentric point of its twin on `surface`), so its samples are not queried: the
 /// result is the same as querying them all.
-fn one_sided(points: &[Point], other: &[Point], triangles: &[[u32; 3]], surface: &Surface, h: f64, corners: f64) -> (f64, f64) {
+fn one_sided(
+    points: &[Point],
+    other: &[Point],
+    triangles: &[[u32; 3]],
+    surface: &Surface,
+    h: f64,
+    corners: f64,
+) -> (f64, f64) {
     triangles
         .par_iter()
         .map(|t| {
@@ -79,7 +91,10 @@ fn one_sided(points: &[Point], other: &[Point], triangles: &[[u32; 3]], surface:
             let far = if moved <= corners {
                 corners
             } else {
-                samples(&a, &b, &c, m).iter().map(|p| surface.nearest(p).map_or(0.0, |n| n.distance)).fold(corners, f64::max)
+                samples(&a, &b, &c, m)
+                    .iter()
+                    .map(|p| surface.nearest(p).map_or(0.0, |n| n.distance))
+                    .fold(corners, f64::max)
             };
             (far, longest / m as f64)
         })
@@ -172,7 +187,8 @@ mod tests {
         // a bumpy surface, every vertex moved a little at random and a few more: the
         // farthest sample need not be a corner
         let mut rng = crate::linalg::test_util::Rng::new(7);
-        let bumpy: Vec<Point> = a.iter().map(|p| [p[0], p[1], 0.05 * (9.0 * p[0]).sin() * (7.0 * p[1]).cos()]).collect();
+        let bumpy: Vec<Point> =
+            a.iter().map(|p| [p[0], p[1], 0.05 * (9.0 * p[0]).sin() * (7.0 * p[1]).cos()]).collect();
         let moved: Vec<Point> = bumpy
             .iter()
             .enumerate()

@@ -66,7 +66,11 @@ pub fn condition_number(a: &Matrix3<f64>) -> f64 {
         return f64::INFINITY;
     }
     let k = s1 * s12 / det;
-    if k.is_finite() { k.max(1.0) } else { f64::INFINITY }
+    if k.is_finite() {
+        k.max(1.0)
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// The cofactor matrix of A (det(A) A^-T when A is invertible); its singular values are

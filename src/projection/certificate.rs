@@ -8,8 +8,8 @@
 use rayon::prelude::*;
 
 use super::reference::Reference;
-use crate::mesh::Point;
 use crate::measure::quality::{condition_number, edge_matrix};
+use crate::mesh::Point;
 
 /// What the certificate measured on one map.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,6 +54,7 @@ pub fn certify(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference, bou
         over_bound: t.iter().filter(|x| x.1 || !(x.0 <= bound)).count(),
         inverted: t.iter().filter(|x| x.1).count(),
         bound,
-        volume_ratio: t.iter().zip(&reference.weight).map(|(x, w)| x.2 * w).sum::<f64>() / reference.weight.iter().sum::<f64>(),
+        volume_ratio: t.iter().zip(&reference.weight).map(|(x, w)| x.2 * w).sum::<f64>()
+            / reference.weight.iter().sum::<f64>(),
     }
 }

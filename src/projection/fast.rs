@@ -128,7 +128,12 @@ impl<'a> Global<'a> {
     /// Assembles and factors L_ff = sum_j w_j s^2 G_j G_j^T over the free vertices
     /// (sequentially, so the bits do not depend on the thread count), its fill-reducing
     /// order guided by the vertices' `positions`.
-    fn new(problem: &'a Problem<'a>, grads: Vec<Matrix4x3<f64>>, unknowns: Unknowns, positions: &[Point]) -> Result<Self, String> {
+    fn new(
+        problem: &'a Problem<'a>,
+        grads: Vec<Matrix4x3<f64>>,
+        unknowns: Unknowns,
+        positions: &[Point],
+    ) -> Result<Self, String> {
         let total: f64 = problem.reference.weight.iter().sum();
         let weight: Vec<f64> = problem.reference.weight.iter().map(|w| w / total).collect();
         let scale = (total / problem.tets.len().max(1) as f64).cbrt();
@@ -136,7 +141,15 @@ impl<'a> Global<'a> {
         // faer reads the lower triangle: transpose the upper-triangle triplets
         let mut upper = super::qp::laplacian_upper(problem.tets, &grads, &c, &unknowns);
         let mu = sliding_weights(problem, &upper, &unknowns);
-        upper.extend(unknowns.index.iter().zip(&mu).filter_map(|(i, &m)| Some((i.as_ref().copied()?, m))).filter(|&(_, m)| m > 0.0).map(|(i, m)| (i, i, m)));
+        upper.extend(
+            unknowns
+                .index
+                .iter()
+                .zip(&mu)
+                .filter_map(|(i, &m)| Some((i.as_ref().copied()?, m)))
+                .filter(|&(_, m)| m > 0.0)
+                .map(|(i, m)| (i, i, m)),
+        );
         let mut points = vec![[0.0; 3]; unknowns.count];
         for (p, i) in positions.iter().zip(&unknowns.index) {
             if let Some(i) = i {
@@ -162,7 +175,8 @@ impl<'a> Global<'a> {
                 local_projection(&b, a * k)
             })
             .collect();
-        let energy: f64 = per_tet.iter().zip(&self.weight).map(|((c, _, _), wt)| c.map_or(0.0, |c| wt * c.norm_squared())).sum();
+        let energy: f64 =
+            per_tet.iter().zip(&self.weight).map(|((c, _, _), wt)| c.map_or(0.0, |c| wt * c.norm_squared())).sum();
         let projected = per_tet.iter().filter(|p| p.0.is_some()).count();
         let over = per_tet.iter().filter(|p| !(p.2 > 0.0) || !(p.1 <= k)).count();
         let inverted = per_tet.iter().filter(|p| !(p.2 > 0.0)).count();
@@ -439,7 +453,13 @@ fn finish_limit(tets: usize) -> usize {
 /// are small, and they converge where alternating projection creeps. Returns the new map
 /// when every cluster is certified and then the whole map is (the certificate covers
 /// every tet).
-fn finish_locally(problem: &Problem, w: &[Point], source: &[Point], stubborn: &[bool], settings: &Settings) -> Option<Vec<Point>> {
+fn finish_locally(
+    problem: &Problem,
+    w: &[Point],
+    source: &[Point],
+    stubborn: &[bool],
+    settings: &Settings,
+) -> Option<Vec<Point>> {
     let mut out = w.to_vec();
     for part in finish_clusters(problem, w, source, stubborn, FINISH_RINGS, settings).moved {
         for (v, p) in part? {
@@ -466,7 +486,14 @@ pub struct Finished {
 /// bound whatever happens elsewhere: callers may keep some clusters and not others
 /// (`unflip` does, each cluster holding whole flips). Positions are not snapped onto a
 /// sliding boundary's sets (`finish_locally` does that).
-pub fn finish_clusters(problem: &Problem, w: &[Point], source: &[Point], stubborn: &[bool], rings: usize, settings: &Settings) -> Finished {
+pub fn finish_clusters(
+    problem: &Problem,
+    w: &[Point],
+    source: &[Point],
+    stubborn: &[bool],
+    rings: usize,
+    settings: &Settings,
+) -> Finished {
     let (label, count) = clusters(problem.tets, &moving_vertices(problem, stubborn, rings));
     // the QPs are small: every tet gets its row (no screening, so no re-solve rounds); and
     // any certified map will do, as the fast map it starts from minimises no Dist either,
@@ -477,7 +504,11 @@ pub fn finish_clusters(problem: &Problem, w: &[Point], source: &[Point], stubbor
     // the largest clusters first, one per task, so that the last one left running is small
     let mut by_size: Vec<usize> = (0..count).collect();
     by_size.sort_by_key(|&c| std::cmp::Reverse(groups[c].len()));
-    let parts: Vec<Option<Vec<(u32, Point)>>> = by_size.par_iter().with_max_len(1).map(|&c| finish_cluster(problem, w, source, &label, c, &groups[c], settings)).collect();
+    let parts: Vec<Option<Vec<(u32, Point)>>> = by_size
+        .par_iter()
+        .with_max_len(1)
+        .map(|&c| finish_cluster(problem, w, source, &label, c, &groups[c], settings))
+        .collect();
     let mut moved = vec![None; count];
     for (c, part) in by_size.into_iter().zip(parts) {
         moved[c] = part;
@@ -563,7 +594,15 @@ fn tets_by_cluster(tets: &[[u32; 4]], label: &[Option<usize>], count: usize) -> 
 /// map folded there and the folded tets stay inverted), a second run starts afresh from
 /// the map closest to the `source` map's differentials with the same vertices held. The
 /// new positions of the moving vertices when certified.
-fn finish_cluster(problem: &Problem, w: &[Point], source: &[Point], label: &[Option<usize>], c: usize, near: &[usize], settings: &Settings) -> Option<Vec<(u32, Point)>> {
+fn finish_cluster(
+    problem: &Problem,
+    w: &[Point],
+    source: &[Point],
+    label: &[Option<usize>],
+    c: usize,
+    near: &[usize],
+    settings: &Settings,
+) -> Option<Vec<(u32, Point)>> {
     let part = super::Part::new(problem, near, |v| label[v as usize] == Some(c));
     let sub = part.problem();
     let start = part.positions(w);
@@ -583,14 +622,22 @@ fn closest_to(problem: &Problem, w: &[Point], target: &[Point]) -> Option<Vec<Po
     let global = Global::new(problem, grads, super::unknowns(problem), w).ok()?;
     let b = super::differentials(w, problem.tets, &global.grads);
     let b_target = super::differentials(target, problem.tets, &global.grads);
-    let correction: Vec<(Option<Matrix3<f64>>, f64, f64)> = b.iter().zip(&b_target).map(|(b, t)| (Some(t - b), 0.0, 0.0)).collect();
+    let correction: Vec<(Option<Matrix3<f64>>, f64, f64)> =
+        b.iter().zip(&b_target).map(|(b, t)| (Some(t - b), 0.0, 0.0)).collect();
     Some(global.step(w, global.rhs(&correction)))
 }
 
 /// Tries to end the run from map `w`: snaps a sliding boundary onto its exact sets, and
 /// when a few tets are then over the bound, runs Algorithm 1 on their neighbourhood
 /// (`finish_locally`). Returns a map whose certificate holds, or None.
-fn settle(problem: &Problem, global: &Global, w: &[Point], source: &[Point], aim: &[f64], settings: &Settings) -> Option<Vec<Point>> {
+fn settle(
+    problem: &Problem,
+    global: &Global,
+    w: &[Point],
+    source: &[Point],
+    aim: &[f64],
+    settings: &Settings,
+) -> Option<Vec<Point>> {
     let snapped = snap(problem, w);
     let c = certify(&snapped, problem.tets, problem.reference, settings.k);
     if c.holds() {
@@ -625,7 +672,13 @@ fn tighten(aim: &mut [f64], stubborn: &[bool]) -> bool {
 /// Projects `source` onto the K-bounded maps by accelerated alternating projection.
 /// Same contract as `project`: the ending is Certified only if the independent
 /// certificate holds at `settings.k` on the returned vertices.
-pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fast: &FastSettings, mut progress: impl FnMut(&Iteration)) -> Outcome {
+pub fn project_fast(
+    problem: &Problem,
+    source: &[Point],
+    settings: &Settings,
+    fast: &FastSettings,
+    mut progress: impl FnMut(&Iteration),
+) -> Outcome {
     let setup = Instant::now();
     let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(super::qp::gradient_operator).collect();
     let unknowns = super::unknowns(problem);
@@ -636,7 +689,14 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
     let mut state = LoopState::new(source, certify(source, problem.tets, problem.reference, k));
     let global = match Global::new(problem, grads.clone(), unknowns.clone(), source) {
         Ok(g) => g,
-        Err(e) => return state.finish(Ending::NotReached(format!("cannot factor the Laplacian: {}", e)), problem, source, &grads),
+        Err(e) => {
+            return state.finish(
+                Ending::NotReached(format!("cannot factor the Laplacian: {}", e)),
+                problem,
+                source,
+                &grads,
+            )
+        }
     };
     let setup_seconds = setup.elapsed().as_secs_f64();
     let mut anderson = Anderson::new(fast.window);
@@ -733,7 +793,10 @@ pub fn project_fast(problem: &Problem, source: &[Point], settings: &Settings, fa
         }
     }
     let c = state.certificate;
-    let why = format!("{} iterations reached without a certified map (max K {:.4}, {} tets over the bound, {} inverted)", fast.max_iterations, c.max_k, c.over_bound, c.inverted);
+    let why = format!(
+        "{} iterations reached without a certified map (max K {:.4}, {} tets over the bound, {} inverted)",
+        fast.max_iterations, c.max_k, c.over_bound, c.inverted
+    );
     state.finish(Ending::NotReached(why), problem, source, &grads)
 }
 
@@ -837,10 +900,19 @@ mod tests {
         let target: Vec<[f64; 3]> = mesh.vertices.iter().map(f).collect();
         let held: Vec<bool> = mesh.vertices.iter().map(|p| p.iter().any(|&c| c == 0.0 || c == 1.0)).collect();
         let mut rng = Rng::new(3);
-        let w: Vec<[f64; 3]> = target.iter().zip(&held).map(|(p, &h)| if h { *p } else { [rng.range(-2.0, 2.0), rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)] }).collect();
-        let problem = crate::projection::Problem { tets: &mesh.tets, reference: &reference, pinned: &held, slide: None };
+        let w: Vec<[f64; 3]> = target
+            .iter()
+            .zip(&held)
+            .map(|(p, &h)| if h { *p } else { [rng.range(-2.0, 2.0), rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)] })
+            .collect();
+        let problem =
+            crate::projection::Problem { tets: &mesh.tets, reference: &reference, pinned: &held, slide: None };
         let out = super::closest_to(&problem, &w, &target).unwrap();
-        let worst = out.iter().zip(&target).map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
+        let worst = out
+            .iter()
+            .zip(&target)
+            .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
         assert!(worst < 1e-10, "the fresh start is {:e} away from the target", worst);
         assert!(held.iter().zip(&out).zip(&w).all(|((&h, a), b)| !h || a == b), "held vertices moved");
     }

@@ -18,7 +18,9 @@
 use clarabel::algebra::CscMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par, Side};
@@ -77,7 +79,9 @@ impl Normal {
             colptr[c + 1] += colptr[c];
         }
         let rowind: Vec<usize> = entries.iter().map(|&(_, r)| r).collect();
-        let slot = |c: usize, r: usize| colptr[c] + rowind[colptr[c]..colptr[c + 1]].binary_search(&r).expect("entry in the pattern");
+        let slot = |c: usize, r: usize| {
+            colptr[c] + rowind[colptr[c]..colptr[c + 1]].binary_search(&r).expect("entry in the pattern")
+        };
         let mut p_slot = Vec::with_capacity(p.nzval.len());
         for c in 0..p.n {
             for k in p.colptr[c]..p.colptr[c + 1] {
@@ -239,8 +243,12 @@ impl NewtonMatrix {
         let n = p.n;
         let normal = Normal::new(p, a);
         let pattern = SymbolicSparseColMat::new_checked(n, n, normal.colptr.clone(), None, normal.rowind.clone());
-        let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL, ..Default::default() };
-        let symbolic = factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, SymmetricOrdering::Amd, params).map_err(|e| format!("symbolic analysis failed: {:?}", e))?;
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+            ..Default::default()
+        };
+        let symbolic = factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, SymmetricOrdering::Amd, params)
+            .map_err(|e| format!("symbolic analysis failed: {:?}", e))?;
         let factor = vec![0.0; symbolic.len_val()];
         let scratch = MemBuffer::new(faer::dyn_stack::StackReq::any_of(&[
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
@@ -263,7 +271,19 @@ impl NewtonMatrix {
             }
             let matrix = SparseColMatRef::new(self.pattern.as_ref(), &values);
             let stack = MemStack::new(&mut self.scratch);
-            if self.symbolic.factorize_numeric_llt(&mut self.factor, matrix, Side::Lower, LltRegularization::default(), Par::Seq, stack, Default::default()).is_ok() {
+            if self
+                .symbolic
+                .factorize_numeric_llt(
+                    &mut self.factor,
+                    matrix,
+                    Side::Lower,
+                    LltRegularization::default(),
+                    Par::Seq,
+                    stack,
+                    Default::default(),
+                )
+                .is_ok()
+            {
                 return true;
             }
         }
@@ -274,7 +294,12 @@ impl NewtonMatrix {
     fn solve_in_place(&mut self, v: &mut [f64]) {
         let n = v.len();
         let stack = MemStack::new(&mut self.scratch);
-        LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(v, n, 1), Par::Seq, stack);
+        LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(v, n, 1),
+            Par::Seq,
+            stack,
+        );
     }
 
     /// The Newton direction (dx, ds, dz) at `pt` towards the complementarity target
@@ -336,14 +361,22 @@ const PENALTY: f64 = 1e4;
 /// residual test with every row satisfied and every multiplier non-negative.
 fn polish(qp: &Qp, pt: &Point, newton: &mut NewtonMatrix, tolerance: f64) -> Option<Vec<f64>> {
     let (n, m) = (qp.p.n, qp.b.len());
-    let p_diag = (0..n).map(|c| (qp.p.colptr[c]..qp.p.colptr[c + 1]).filter(|&k| qp.p.rowval[k] == c).map(|k| qp.p.nzval[k]).sum::<f64>()).fold(0.0, f64::max);
+    let p_diag = (0..n)
+        .map(|c| {
+            (qp.p.colptr[c]..qp.p.colptr[c + 1]).filter(|&k| qp.p.rowval[k] == c).map(|k| qp.p.nzval[k]).sum::<f64>()
+        })
+        .fold(0.0, f64::max);
     let penalty: Vec<f64> = newton
         .normal
         .rows
         .iter()
         .map(|row| {
             let norm2: f64 = row.iter().map(|&(_, v)| v * v).sum();
-            if norm2 > 0.0 { PENALTY * p_diag / norm2 } else { 0.0 }
+            if norm2 > 0.0 {
+                PENALTY * p_diag / norm2
+            } else {
+                0.0
+            }
         })
         .collect();
     let mut active: Vec<bool> = (0..m).map(|i| pt.z[i] > pt.s[i]).collect();
@@ -375,7 +408,14 @@ fn polish(qp: &Qp, pt: &Point, newton: &mut NewtonMatrix, tolerance: f64) -> Opt
 /// `r`, zero on the other rows), from and into the multipliers `y`: the last iterate as a
 /// point with the active rows tight (s = 0) and the others at their own slack with no
 /// multiplier, and its residual. None if the penalised matrix does not factor.
-fn multiplier_rounds(qp: &Qp, active: &[bool], r: Vec<f64>, y: &mut [f64], newton: &mut NewtonMatrix, tolerance: f64) -> Option<(Point, f64)> {
+fn multiplier_rounds(
+    qp: &Qp,
+    active: &[bool],
+    r: Vec<f64>,
+    y: &mut [f64],
+    newton: &mut NewtonMatrix,
+    tolerance: f64,
+) -> Option<(Point, f64)> {
     let (n, m) = (qp.p.n, qp.b.len());
     if !newton.factor(qp.p, r.clone()) {
         return None;
@@ -426,9 +466,22 @@ const ALMOST: f64 = 1e-9;
 /// complementarity mu below `gap`, in at most `max_iterations` Newton steps. A run that
 /// stalls first is polished by its active set (exact complementarity, `polish`) and is
 /// then Solved if the polished point passes the same residual test.
-pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], tolerance: f64, gap: f64, max_iterations: u32) -> QpSolution {
+pub fn solve(
+    p: &CscMatrix<f64>,
+    q: &[f64],
+    a: &CscMatrix<f64>,
+    b: &[f64],
+    tolerance: f64,
+    gap: f64,
+    max_iterations: u32,
+) -> QpSolution {
     let start = Instant::now();
-    let done = |x: Vec<f64>, status: QpStatus, iterations: u32| QpSolution { x, status, iterations, seconds: start.elapsed().as_secs_f64() };
+    let done = |x: Vec<f64>, status: QpStatus, iterations: u32| QpSolution {
+        x,
+        status,
+        iterations,
+        seconds: start.elapsed().as_secs_f64(),
+    };
     let fail = |why: String, iterations: u32| done(vec![0.0; p.n], QpStatus::Failed(why), iterations);
     let qp = Qp::new(p, q, a, b);
     let mut newton = match NewtonMatrix::analyse(p, a) {
@@ -449,7 +502,11 @@ pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], toler
             if let Some(x) = polish(&qp, &best.2, &mut newton, tolerance) {
                 return done(x, QpStatus::Solved, it);
             }
-            let status = if best.0 <= ALMOST { QpStatus::AlmostSolved } else { QpStatus::Failed(format!("stalled at residual {:.1e}", best.0)) };
+            let status = if best.0 <= ALMOST {
+                QpStatus::AlmostSolved
+            } else {
+                QpStatus::Failed(format!("stalled at residual {:.1e}", best.0))
+            };
             return done(best.2.x, status, it);
         }
         if !newton.factor(p, pt.s.iter().zip(&pt.z).map(|(s, z)| z / s).collect()) {
@@ -498,7 +555,13 @@ mod tests {
             row[i] = rng.range(0.5, 2.0);
             row[(i + 1) % n] = rng.range(-1.0, 1.0);
         }
-        let p: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| (0..n).map(|k| mm[k][i] * mm[k][j]).sum::<f64>() + if i == j { 1.0 } else { 0.0 }).collect()).collect();
+        let p: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| (0..n).map(|k| mm[k][i] * mm[k][j]).sum::<f64>() + if i == j { 1.0 } else { 0.0 })
+                    .collect()
+            })
+            .collect();
         let q: Vec<f64> = (0..n).map(|_| rng.range(-5.0, 5.0)).collect();
         let x0: Vec<f64> = (0..n).map(|_| rng.range(-0.1, 0.1)).collect();
         let mut a = vec![vec![0.0; n]; m];
@@ -507,7 +570,8 @@ mod tests {
                 row[(rng.uniform() * n as f64) as usize] = rng.range(-1.0, 1.0);
             }
         }
-        let b: Vec<f64> = a.iter().map(|row| row.iter().zip(&x0).map(|(a, x)| a * x).sum::<f64>() + rng.range(0.01, 0.5)).collect();
+        let b: Vec<f64> =
+            a.iter().map(|row| row.iter().zip(&x0).map(|(a, x)| a * x).sum::<f64>() + rng.range(0.01, 0.5)).collect();
         (p, q, a, b)
     }
 
@@ -528,16 +592,32 @@ mod tests {
             let (p, q, a, b) = random_qp(&mut rng, n, m);
             let (pc, ac) = (csc(&p, true), csc(&a, false));
             own += solve(&pc, &q, &ac, &b, 1e-12, 1e-20, 200).status.usable() as usize;
-            let ours = solver::solve(&pc, &q, &ac, &b, 0, &QpSettings { method: QpMethod::NormalEquations, ..Default::default() });
+            let ours = solver::solve(
+                &pc,
+                &q,
+                &ac,
+                &b,
+                0,
+                &QpSettings { method: QpMethod::NormalEquations, ..Default::default() },
+            );
             assert!(ours.status.usable(), "{:?}", ours.status);
-            let theirs = solver::solve(&pc, &q, &ac, &b, 0, &QpSettings { method: QpMethod::Clarabel, ..Default::default() });
+            let theirs =
+                solver::solve(&pc, &q, &ac, &b, 0, &QpSettings { method: QpMethod::Clarabel, ..Default::default() });
             assert!(theirs.status.usable());
             let gap = ours.x.iter().zip(&theirs.x).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
             assert!(gap < 1e-5, "minimisers differ by {:e}", gap);
             let (fo, ft) = (objective(&p, &q, &ours.x), objective(&p, &q, &theirs.x));
             assert!((fo - ft).abs() <= 1e-9 * (1.0 + ft.abs()), "objectives {} vs {}", fo, ft);
-            let rows: Vec<f64> = a.iter().zip(&b).map(|(row, bi)| row.iter().zip(&ours.x).map(|(a, x)| a * x).sum::<f64>() - bi).collect();
-            assert!(rows.iter().all(|&r| r <= 1e-9), "a row is violated by {:e}", rows.iter().cloned().fold(f64::MIN, f64::max));
+            let rows: Vec<f64> = a
+                .iter()
+                .zip(&b)
+                .map(|(row, bi)| row.iter().zip(&ours.x).map(|(a, x)| a * x).sum::<f64>() - bi)
+                .collect();
+            assert!(
+                rows.iter().all(|&r| r <= 1e-9),
+                "a row is violated by {:e}",
+                rows.iter().cloned().fold(f64::MIN, f64::max)
+            );
             assert!(rows.iter().any(|&r| r > -1e-7), "no row is active: the test QP is too easy");
         }
         // 19 of 20 measured (16 before the polish): the others stall short of the gap
@@ -559,7 +639,11 @@ mod tests {
         let qp = super::Qp::new(&p, &q, &a, &b);
         let exact: Vec<f64> = c.iter().map(|&v| v.min(0.0)).collect();
         // near the optimum: slack -x, multiplier max(c, 0); rows 2 and 5 misjudged
-        let mut pt = super::Point { x: exact.iter().map(|v| v - 1e-7).collect(), s: exact.iter().map(|v| 1e-7 - v).collect(), z: c.iter().map(|&v| v.max(1e-9)).collect() };
+        let mut pt = super::Point {
+            x: exact.iter().map(|v| v - 1e-7).collect(),
+            s: exact.iter().map(|v| 1e-7 - v).collect(),
+            z: c.iter().map(|&v| v.max(1e-9)).collect(),
+        };
         pt.s[2] = 1e-3;
         pt.z[2] = 1e-6;
         pt.z[5] = 1.0;
@@ -577,7 +661,8 @@ mod tests {
         let a = csc(&[vec![1.0, 0.0], vec![-1.0, 0.0]], false);
         let b = [-1.0, -1.0];
         assert!(!solve(&p, &[], &a, &b, 1e-12, 1e-20, 200).status.usable());
-        let fallback = solver::solve(&p, &[], &a, &b, 0, &QpSettings { method: QpMethod::NormalEquations, ..Default::default() });
+        let fallback =
+            solver::solve(&p, &[], &a, &b, 0, &QpSettings { method: QpMethod::NormalEquations, ..Default::default() });
         assert_eq!(fallback.status, QpStatus::Infeasible);
     }
 }

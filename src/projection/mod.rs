@@ -201,7 +201,12 @@ impl Part {
 
 /// Projects the map given by `source` vertex positions onto the K-bounded-distortion
 /// maps (Algorithm 1). `progress` is called after every iteration.
-pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut progress: impl FnMut(&Iteration)) -> Outcome {
+pub fn project(
+    problem: &Problem,
+    source: &[Point],
+    settings: &Settings,
+    mut progress: impl FnMut(&Iteration),
+) -> Outcome {
     let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(qp::gradient_operator).collect();
     let unknowns = unknowns(problem);
     let scale = (problem.reference.weight.iter().sum::<f64>() / problem.tets.len().max(1) as f64).cbrt();
@@ -214,7 +219,8 @@ pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut pro
         let b = differentials(&state.current, problem.tets, &grads);
         let svd = ssvd_all(&b);
         let ssvd_seconds = start.elapsed().as_secs_f64();
-        let step = Step { problem, grads: &grads, svd: &svd, unknowns: &unknowns, hessian: &hessian, aim, scale, free_gauge };
+        let step =
+            Step { problem, grads: &grads, svd: &svd, unknowns: &unknowns, hessian: &hessian, aim, scale, free_gauge };
         let (sol, next, rows, assembly_seconds) = step.solve(&state.current, settings);
         let mut report = Iteration {
             n,
@@ -251,7 +257,10 @@ pub fn project(problem: &Problem, source: &[Point], settings: &Settings, mut pro
         }
     }
     let last = state.certificate;
-    let why = format!("{} iterations reached without a certified map (max K {:.4}, {} tets over the bound, {} inverted)", settings.max_iterations, last.max_k, last.over_bound, last.inverted);
+    let why = format!(
+        "{} iterations reached without a certified map (max K {:.4}, {} tets over the bound, {} inverted)",
+        settings.max_iterations, last.max_k, last.over_bound, last.inverted
+    );
     let ending = if last.holds() { Ending::Certified } else { Ending::NotReached(why) };
     state.finish(ending, problem, source, &grads)
 }
@@ -280,7 +289,16 @@ impl Step<'_> {
         let mut round = 0;
         loop {
             let t = Instant::now();
-            let (a, rhs, _) = qp::constraints(tets, self.grads, self.svd, self.unknowns, self.aim, settings.constraints, self.scale, &active);
+            let (a, rhs, _) = qp::constraints(
+                tets,
+                self.grads,
+                self.svd,
+                self.unknowns,
+                self.aim,
+                settings.constraints,
+                self.scale,
+                &active,
+            );
             let (a, rhs, equalities) = with_slide_rows(self.problem, a, rhs, current, self.unknowns, self.scale);
             assembly += t.elapsed().as_secs_f64();
             let mut sol = solver::solve(self.hessian, &[], &a, &rhs, equalities, &settings.qp);
@@ -359,12 +377,16 @@ impl LoopState {
             let flips_stay = recent.iter().all(|r| r.certificate.inverted > 0)
                 && recent.last().map(|r| r.certificate.inverted) >= recent.first().map(|r| r.certificate.inverted);
             if flips_stay {
-                return Some(Ending::NotReached(format!("{} tets stay inverted after {} iterations", last.certificate.inverted, last.n)));
+                return Some(Ending::NotReached(format!(
+                    "{} tets stay inverted after {} iterations",
+                    last.certificate.inverted, last.n
+                )));
             }
             // stalled: Dist shrinks only linearly and the count of tets over the bound
             // has not reached a new low for PATIENCE iterations
             let linear = recent.windows(2).all(|w| w[1].dist > 0.5 * w[0].dist);
-            let best_before = h[..h.len() - PATIENCE].iter().map(|r| r.certificate.over_bound).min().unwrap_or(usize::MAX);
+            let best_before =
+                h[..h.len() - PATIENCE].iter().map(|r| r.certificate.over_bound).min().unwrap_or(usize::MAX);
             let no_new_low = recent.iter().all(|r| r.certificate.over_bound >= best_before);
             if linear && no_new_low && !last.certificate.holds() {
                 return Some(Ending::NotReached(format!(
@@ -384,7 +406,14 @@ impl LoopState {
             other => (self.current, other),
         };
         let dist_to_source = dist(source, &vertices, problem.tets, grads, &problem.reference.weight);
-        Outcome { ending, vertices, best: self.best, best_certificate: self.best_certificate, history: self.history, dist_to_source }
+        Outcome {
+            ending,
+            vertices,
+            best: self.best,
+            best_certificate: self.best_certificate,
+            history: self.history,
+            dist_to_source,
+        }
     }
 }
 
@@ -394,7 +423,14 @@ pub const SLIDE_BAND: f64 = 0.9;
 
 /// The QP rows A, b with a sliding boundary's rows appended (linearised at `current`),
 /// and how many of the last rows are equalities.
-fn with_slide_rows(problem: &Problem, a: CscMatrix<f64>, b: Vec<f64>, current: &[Point], u: &Unknowns, scale: f64) -> (CscMatrix<f64>, Vec<f64>, usize) {
+fn with_slide_rows(
+    problem: &Problem,
+    a: CscMatrix<f64>,
+    b: Vec<f64>,
+    current: &[Point],
+    u: &Unknowns,
+    scale: f64,
+) -> (CscMatrix<f64>, Vec<f64>, usize) {
     match problem.slide {
         Some(slide) => qp::with_slide_rows(a, b, slide, current, u, scale, SLIDE_BAND),
         None => (a, b, 0),
@@ -568,7 +604,10 @@ mod tests {
     #[test]
     fn a_part_renumbers_its_tets_and_holds_what_does_not_move() {
         let tets = [[0, 1, 2, 3], [1, 2, 3, 4], [2, 3, 4, 5]];
-        let reference = Reference { r_inv: (0..3).map(|j| Matrix3::identity() * (j + 1) as f64).collect(), weight: vec![1.0, 2.0, 3.0] };
+        let reference = Reference {
+            r_inv: (0..3).map(|j| Matrix3::identity() * (j + 1) as f64).collect(),
+            weight: vec![1.0, 2.0, 3.0],
+        };
         let pinned = [false, false, false, true, false, false];
         let problem = Problem { tets: &tets, reference: &reference, pinned: &pinned, slide: None };
         // vertex 3 would move but is pinned; vertex 0 moves but is in no tet of the part

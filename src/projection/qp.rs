@@ -137,7 +137,9 @@ pub fn linear_term(
     let n = u.count;
     let mut q = vec![0.0; 3 * n];
     for (j, t) in tets.iter().enumerate() {
-        let c = nalgebra::Matrix3x4::from_fn(|k, corner| target[t[corner] as usize][k] - current[t[corner] as usize][k]) * grads[j];
+        let c =
+            nalgebra::Matrix3x4::from_fn(|k, corner| target[t[corner] as usize][k] - current[t[corner] as usize][k])
+                * grads[j];
         let gc = grads[j] * c.transpose(); // 4x3: corner x coordinate
         for (corner, &v) in t.iter().enumerate() {
             if let Some(i) = u.index[v as usize] {
@@ -173,7 +175,15 @@ pub fn screened_tets(tets: &[[u32; 4]], svd: &[Ssvd], u: &Unknowns, k: f64, scre
 
 /// The tets outside `with_rows` whose rows the map `w` violates (x_a > K x_b on the
 /// diagonal of U_j^T B_j(w) V_j, with the frames of this iteration).
-pub fn violated(w: &[[f64; 3]], tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], svd: &[Ssvd], with_rows: &[u32], k: f64, which: Constraints) -> Vec<u32> {
+pub fn violated(
+    w: &[[f64; 3]],
+    tets: &[[u32; 4]],
+    grads: &[Matrix4x3<f64>],
+    svd: &[Ssvd],
+    with_rows: &[u32],
+    k: f64,
+    which: Constraints,
+) -> Vec<u32> {
     let mut has = vec![false; tets.len()];
     with_rows.iter().for_each(|&j| has[j as usize] = true);
     (0..tets.len() as u32)
@@ -249,7 +259,15 @@ fn row_coefficients(g: &Matrix4x3<f64>, sv: &Ssvd, a: usize, b: usize, k: f64) -
 /// (`Slide::linearise`): band rows join the inequalities, plane and line rows are
 /// equalities. Returns (A, b, equality count) for A d/s <= b (last rows = b) with these
 /// rows after the rows of `a`, `b`.
-pub fn with_slide_rows(a: CscMatrix<f64>, b: Vec<f64>, slide: &Slide, current: &[[f64; 3]], u: &Unknowns, s: f64, band: f64) -> (CscMatrix<f64>, Vec<f64>, usize) {
+pub fn with_slide_rows(
+    a: CscMatrix<f64>,
+    b: Vec<f64>,
+    slide: &Slide,
+    current: &[[f64; 3]],
+    u: &Unknowns,
+    s: f64,
+    band: f64,
+) -> (CscMatrix<f64>, Vec<f64>, usize) {
     let n = u.count as u32;
     let mut t = csc_triplets(&a);
     let mut rhs = b;
@@ -285,5 +303,7 @@ pub fn with_slide_rows(a: CscMatrix<f64>, b: Vec<f64>, slide: &Slide, current: &
 
 /// The entries of a CSC matrix as (row, col, value).
 fn csc_triplets(a: &CscMatrix<f64>) -> Triplets {
-    (0..a.n).flat_map(|c| (a.colptr[c]..a.colptr[c + 1]).map(move |k| (a.rowval[k] as u32, c as u32, a.nzval[k]))).collect()
+    (0..a.n)
+        .flat_map(|c| (a.colptr[c]..a.colptr[c + 1]).map(move |k| (a.rowval[k] as u32, c as u32, a.nzval[k])))
+        .collect()
 }

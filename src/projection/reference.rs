@@ -13,8 +13,8 @@
 use nalgebra::Matrix3;
 use rayon::prelude::*;
 
-use crate::mesh::{Mesh, Point};
 use crate::measure::quality::{edge_matrix, regular_edges, signed_volume};
+use crate::mesh::{Mesh, Point};
 
 /// Per-tet reference frames: R_j^-1 and the weights |t_j| (reference volumes).
 #[derive(Clone, Debug)]
@@ -28,7 +28,8 @@ pub struct Reference {
 impl Reference {
     /// Regular reference tets of the input tets' volumes (mesh improvement).
     pub fn regular(mesh: &Mesh) -> Reference {
-        let volume: Vec<f64> = (0..mesh.tets.len()).into_par_iter().map(|t| signed_volume(&mesh.tet_points(t))).collect();
+        let volume: Vec<f64> =
+            (0..mesh.tets.len()).into_par_iter().map(|t| signed_volume(&mesh.tet_points(t))).collect();
         let weight = fill_degenerate_volumes(mesh, &volume);
         let unit = regular_edges();
         let unit_volume = unit.determinant() / 6.0;

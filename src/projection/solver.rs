@@ -81,7 +81,14 @@ pub struct QpSolution {
 
 /// Solves min 1/2 x^T P x + q^T x subject to A x <= b, with the last `equalities` rows
 /// of A x = b instead (P upper triangular CSC; q empty for zero).
-pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], equalities: usize, s: &QpSettings) -> QpSolution {
+pub fn solve(
+    p: &CscMatrix<f64>,
+    q: &[f64],
+    a: &CscMatrix<f64>,
+    b: &[f64],
+    equalities: usize,
+    s: &QpSettings,
+) -> QpSolution {
     let mut spent = 0.0;
     if s.method == QpMethod::NormalEquations && equalities == 0 {
         let sol = super::ipm::solve(p, q, a, b, s.tolerance, s.gap_tolerance, s.max_iterations);
@@ -97,7 +104,14 @@ pub fn solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], equal
 }
 
 /// `solve` by clarabel.
-fn clarabel_solve(p: &CscMatrix<f64>, q: &[f64], a: &CscMatrix<f64>, b: &[f64], equalities: usize, s: &QpSettings) -> QpSolution {
+fn clarabel_solve(
+    p: &CscMatrix<f64>,
+    q: &[f64],
+    a: &CscMatrix<f64>,
+    b: &[f64],
+    equalities: usize,
+    s: &QpSettings,
+) -> QpSolution {
     let start = Instant::now();
     let n = p.n;
     let settings = DefaultSettingsBuilder::default()

@@ -20,9 +20,9 @@
 use rayon::prelude::*;
 use std::collections::HashSet;
 
-use crate::mesh::{Mesh, Point};
 use crate::geom::predicates::orient3d;
 use crate::measure::quality::{aspect_ratio_distortion, regular_edges_inverse};
+use crate::mesh::{Mesh, Point};
 
 /// One 3-2 flip, kept so that it can be undone (`unflip`): the three tets around the
 /// removed edge, the two that replaced them, and their region.
@@ -66,7 +66,8 @@ pub fn flip_valence3_edges(mesh: &Mesh) -> (Mesh, Flips) {
         if pass == 0 {
             summary.candidates = count;
         }
-        let made = if pass < MAX_PASSES { flip_pass(&mesh.vertices, edges, &mut tets, &mut regions) } else { Vec::new() };
+        let made =
+            if pass < MAX_PASSES { flip_pass(&mesh.vertices, edges, &mut tets, &mut regions) } else { Vec::new() };
         summary.flips += made.len();
         let none = made.is_empty();
         summary.made.extend(made);
@@ -95,13 +96,23 @@ pub fn around_valence3_edges(mesh: &Mesh) -> Vec<bool> {
 /// user about `--flip-valence3`).
 pub fn over_bound_around_valence3(mesh: &Mesh, k: f64) -> (usize, usize) {
     let around = around_valence3_edges(mesh);
-    let over: Vec<usize> = crate::measure::quality::mesh_quality(mesh).iter().enumerate().filter(|(_, q)| q.inverted() || !(q.k <= k)).map(|(j, _)| j).collect();
+    let over: Vec<usize> = crate::measure::quality::mesh_quality(mesh)
+        .iter()
+        .enumerate()
+        .filter(|(_, q)| q.inverted() || !(q.k <= k))
+        .map(|(j, _)| j)
+        .collect();
     (over.iter().filter(|&&j| around[j]).count(), over.len())
 }
 
 /// One pass over the valence-3 `edges` of `tets`: every valid, improving flip whose
 /// three tets no earlier flip of this pass touched. Returns the flips made.
-fn flip_pass(vertices: &[Point], edges: Vec<([u32; 2], [usize; 3])>, tets: &mut Vec<[u32; 4]>, regions: &mut Vec<i32>) -> Vec<Flip> {
+fn flip_pass(
+    vertices: &[Point],
+    edges: Vec<([u32; 2], [usize; 3])>,
+    tets: &mut Vec<[u32; 4]>,
+    regions: &mut Vec<i32>,
+) -> Vec<Flip> {
     let mut touched = vec![false; tets.len()];
     let mut removed: Vec<usize> = Vec::new();
     let mut added: Vec<([u32; 4], i32)> = Vec::new();
@@ -143,7 +154,8 @@ fn valence3_edges(tets: &[[u32; 4]], faces: &[[u32; 3]]) -> Vec<([u32; 2], [usiz
         .flat_map_iter(|(j, t)| EDGES.iter().map(move |&(a, b)| (sorted2(t[a], t[b]), j as u32)))
         .collect();
     edges.par_sort_unstable();
-    let mut all_faces: Vec<[u32; 3]> = tets.par_iter().flat_map_iter(|t| (0..4).map(move |skip| face_of(t, skip))).collect();
+    let mut all_faces: Vec<[u32; 3]> =
+        tets.par_iter().flat_map_iter(|t| (0..4).map(move |skip| face_of(t, skip))).collect();
     all_faces.par_sort_unstable();
     let mut listed: Vec<[u32; 3]> = faces.iter().map(|f| sorted3(*f)).collect();
     listed.sort_unstable();

@@ -62,10 +62,7 @@ pub fn split_boundary_tets(mesh: &Mesh, topo: &Topology) -> (Mesh, Split) {
 
 /// The edges of the boundary surface, as sorted vertex pairs.
 fn surface_edges(boundary: &[[u32; 3]]) -> HashSet<[u32; 2]> {
-    boundary
-        .iter()
-        .flat_map(|f| (0..3).map(move |i| [f[i].min(f[(i + 1) % 3]), f[i].max(f[(i + 1) % 3])]))
-        .collect()
+    boundary.iter().flat_map(|f| (0..3).map(move |i| [f[i].min(f[(i + 1) % 3]), f[i].max(f[(i + 1) % 3])])).collect()
 }
 
 /// The longest edge of tet t that is not an edge of the boundary surface.

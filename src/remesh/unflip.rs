@@ -33,11 +33,11 @@
 use std::collections::HashSet;
 use std::time::Instant;
 
-use crate::remesh::flip::Flip;
-use crate::mesh::{Mesh, Point};
 use crate::geom::predicates::orient3d;
-use crate::projection::{self, fast::FastSettings, reference::Reference, Ending, Iteration, Problem, Settings};
 use crate::measure::quality::{aspect_ratio_distortion, regular_edges_inverse};
+use crate::mesh::{Mesh, Point};
+use crate::projection::{self, fast::FastSettings, reference::Reference, Ending, Iteration, Problem, Settings};
+use crate::remesh::flip::Flip;
 
 /// Most flips tried in one round with the fast method.
 pub const BATCH: usize = 200;
@@ -107,10 +107,19 @@ pub struct Unflipped {
 /// Undoes the `made` flips that turned `input` into `flipped` (whose vertices are a
 /// certified map at `settings.k`), keeping the map certified, as far as it can (see the
 /// module doc). Tets that are the input's come first, in the input's order.
-pub fn undo_flips(input: &Mesh, flipped: &Mesh, made: &[Flip], pinned: &[bool], settings: &Settings, fast: &FastSettings, mut progress: impl FnMut(&Round)) -> Unflipped {
+pub fn undo_flips(
+    input: &Mesh,
+    flipped: &Mesh,
+    made: &[Flip],
+    pinned: &[bool],
+    settings: &Settings,
+    fast: &FastSettings,
+    mut progress: impl FnMut(&Round),
+) -> Unflipped {
     let fast = FastSettings { max_iterations: fast.max_iterations.min(ROUND_ITERATIONS), ..*fast };
     let job = Job { input, made, pinned, settings, fast };
-    let mut state = State { tets: flipped.tets.clone(), regions: flipped.regions.clone(), vertices: flipped.vertices.clone() };
+    let mut state =
+        State { tets: flipped.tets.clone(), regions: flipped.regions.clone(), vertices: flipped.vertices.clone() };
     let mut queue = Queue::new(made.len());
     let (mut history, mut rounds) = (Vec::new(), Vec::new());
     loop {
@@ -127,15 +136,30 @@ pub fn undo_flips(input: &Mesh, flipped: &Mesh, made: &[Flip], pinned: &[bool], 
         queue.undo(&free);
         let mut local = Vec::new();
         for (level, &rings) in LOCAL_RINGS.iter().enumerate() {
-            let untried: Vec<usize> = costly.iter().copied().filter(|&i| queue.local_level[i] == level && !queue.undone[i]).collect();
+            let untried: Vec<usize> =
+                costly.iter().copied().filter(|&i| queue.local_level[i] == level && !queue.undone[i]).collect();
             let apart = spread(made, &untried, &state.tets, state.vertices.len(), rings);
             local.extend(job.try_locally(&mut state, &mut queue, &apart, rings));
         }
         // the fast method only once the local projection is stuck: it needs a hundred
         // iterations on a region of thousands of tets to refuse a flip
-        let rest: Vec<usize> = if local.is_empty() { costly.into_iter().filter(|&i| !queue.undone[i]).take(queue.batch).collect() } else { Vec::new() };
-        let (accepted, iterations) = if rest.is_empty() { (true, 0) } else { job.try_batch(&mut state, &mut queue, &rest, &mut history) };
-        let round = Round { n: rounds.len() + 1, free: free.len(), local: local.len(), tried: rest.len(), accepted, left: queue.left(), iterations, seconds: start.elapsed().as_secs_f64() };
+        let rest: Vec<usize> = if local.is_empty() {
+            costly.into_iter().filter(|&i| !queue.undone[i]).take(queue.batch).collect()
+        } else {
+            Vec::new()
+        };
+        let (accepted, iterations) =
+            if rest.is_empty() { (true, 0) } else { job.try_batch(&mut state, &mut queue, &rest, &mut history) };
+        let round = Round {
+            n: rounds.len() + 1,
+            free: free.len(),
+            local: local.len(),
+            tried: rest.len(),
+            accepted,
+            left: queue.left(),
+            iterations,
+            seconds: start.elapsed().as_secs_f64(),
+        };
         progress(&round);
         rounds.push(round);
     }
@@ -170,9 +194,21 @@ impl Job<'_> {
         // the state is certified, so only restored tets can be over the bound
         let restored = restored_tets(self.made, costly);
         let r = regular_edges_inverse();
-        let stubborn: Vec<bool> = next.tets.iter().map(|t| restored.contains(&sorted4(*t)) && !(tet_k(t, &next.vertices, &r) <= self.settings.k)).collect();
-        let finished = projection::fast::finish_clusters(&problem, &next.vertices, &state.vertices, &stubborn, rings, self.settings);
-        let (undone, failed): (Vec<usize>, Vec<usize>) = costly.iter().partition(|&&i| certified_around(&self.made[i], &finished));
+        let stubborn: Vec<bool> = next
+            .tets
+            .iter()
+            .map(|t| restored.contains(&sorted4(*t)) && !(tet_k(t, &next.vertices, &r) <= self.settings.k))
+            .collect();
+        let finished = projection::fast::finish_clusters(
+            &problem,
+            &next.vertices,
+            &state.vertices,
+            &stubborn,
+            rings,
+            self.settings,
+        );
+        let (undone, failed): (Vec<usize>, Vec<usize>) =
+            costly.iter().partition(|&&i| certified_around(&self.made[i], &finished));
         failed.iter().for_each(|&i| queue.local_level[i] += 1);
         if undone.is_empty() {
             return undone;
@@ -197,14 +233,26 @@ impl Job<'_> {
     /// region (`REGION_RINGS` rings around their restored tets, the rest held); keeps the
     /// result if the whole mesh is certified. Returns whether it was, and the iterations
     /// run (added to `history`).
-    fn try_batch(&self, state: &mut State, queue: &mut Queue, costly: &[usize], history: &mut Vec<Iteration>) -> (bool, usize) {
+    fn try_batch(
+        &self,
+        state: &mut State,
+        queue: &mut Queue,
+        costly: &[usize],
+        history: &mut Vec<Iteration>,
+    ) -> (bool, usize) {
         let mut next = state.clone();
         next.apply(self.made, costly);
         let reference = reference(self.input, &next.tets, &next.regions);
         let problem = Problem { tets: &next.tets, reference: &reference, pinned: self.pinned, slide: None };
         let rings = REGION_RINGS << costly.iter().map(|&i| queue.refused_alone[i]).max().unwrap_or(0);
         let part = region(&problem, &restored_tets(self.made, costly), rings);
-        let o = projection::fast::project_fast(&part.problem(), &part.positions(&next.vertices), self.settings, &self.fast, |_| {});
+        let o = projection::fast::project_fast(
+            &part.problem(),
+            &part.positions(&next.vertices),
+            self.settings,
+            &self.fast,
+            |_| {},
+        );
         let iterations = o.history.len();
         history.extend(o.history);
         let mut best = next.vertices.clone();
@@ -238,7 +286,8 @@ fn restored_tets(made: &[Flip], which: &[usize]) -> HashSet<[u32; 4]> {
 fn region(problem: &Problem, restored: &HashSet<[u32; 4]>, rings: usize) -> projection::Part {
     let seeds: Vec<bool> = problem.tets.iter().map(|t| restored.contains(&sorted4(*t))).collect();
     let moving = projection::fast::moving_vertices(problem, &seeds, rings);
-    let near: Vec<usize> = (0..problem.tets.len()).filter(|&j| problem.tets[j].iter().any(|&v| moving[v as usize])).collect();
+    let near: Vec<usize> =
+        (0..problem.tets.len()).filter(|&j| problem.tets[j].iter().any(|&v| moving[v as usize])).collect();
     projection::Part::new(problem, &near, |v| moving[v as usize])
 }
 
@@ -259,7 +308,14 @@ struct Queue {
 
 impl Queue {
     fn new(flips: usize) -> Queue {
-        Queue { undone: vec![false; flips], aside: vec![false; flips], refused_alone: vec![0; flips], batch: BATCH, moved: false, local_level: vec![0; flips] }
+        Queue {
+            undone: vec![false; flips],
+            aside: vec![false; flips],
+            refused_alone: vec![0; flips],
+            batch: BATCH,
+            moved: false,
+            local_level: vec![0; flips],
+        }
     }
 
     fn undo(&mut self, which: &[usize]) {
@@ -293,7 +349,8 @@ impl Queue {
     /// refused on its own, if some flip was undone since their last. False when there is
     /// nothing left to try.
     fn retry_aside(&mut self) -> bool {
-        let retry: Vec<usize> = (0..self.aside.len()).filter(|&i| self.aside[i] && self.refused_alone[i] < MAX_ALONE).collect();
+        let retry: Vec<usize> =
+            (0..self.aside.len()).filter(|&i| self.aside[i] && self.refused_alone[i] < MAX_ALONE).collect();
         if !self.moved || retry.is_empty() {
             return false;
         }
@@ -329,7 +386,8 @@ fn spread(made: &[Flip], costly: &[usize], tets: &[[u32; 4]], vertices: usize, r
         t.iter().for_each(|&v| at[v as usize].push(j as u32));
     }
     let ring = |vs: &[u32]| -> Vec<u32> {
-        let mut out: Vec<u32> = vs.iter().flat_map(|&v| at[v as usize].iter().flat_map(|&j| tets[j as usize])).collect();
+        let mut out: Vec<u32> =
+            vs.iter().flat_map(|&v| at[v as usize].iter().flat_map(|&j| tets[j as usize])).collect();
         out.sort_unstable();
         out.dedup();
         out
@@ -382,7 +440,8 @@ impl State {
 
     /// Whether every tet is positive and within `k` (the independent certificate).
     fn certified(&self, input: &Mesh, k: f64) -> bool {
-        projection::certificate::certify(&self.vertices, &self.tets, &reference(input, &self.tets, &self.regions), k).holds()
+        projection::certificate::certify(&self.vertices, &self.tets, &reference(input, &self.tets, &self.regions), k)
+            .holds()
     }
 }
 
@@ -433,8 +492,10 @@ fn tet_k(t: &[u32; 4], vertices: &[Point], r: &nalgebra::Matrix3<f64>) -> f64 {
 
 /// The tets that are the input's first, in the input's order, then the others.
 fn input_order(input: &Mesh, tets: Vec<[u32; 4]>, regions: Vec<i32>) -> (Vec<[u32; 4]>, Vec<i32>) {
-    let index: std::collections::HashMap<[u32; 4], usize> = input.tets.iter().enumerate().map(|(j, &t)| (sorted4(t), j)).collect();
-    let mut order: Vec<(usize, usize)> = tets.iter().enumerate().map(|(j, &t)| (index.get(&sorted4(t)).copied().unwrap_or(usize::MAX), j)).collect();
+    let index: std::collections::HashMap<[u32; 4], usize> =
+        input.tets.iter().enumerate().map(|(j, &t)| (sorted4(t), j)).collect();
+    let mut order: Vec<(usize, usize)> =
+        tets.iter().enumerate().map(|(j, &t)| (index.get(&sorted4(t)).copied().unwrap_or(usize::MAX), j)).collect();
     order.sort_unstable();
     (order.iter().map(|&(_, j)| tets[j]).collect(), order.iter().map(|&(_, j)| regions[j]).collect())
 }
@@ -447,8 +508,8 @@ fn sorted4(mut t: [u32; 4]) -> [u32; 4] {
 #[cfg(test)]
 mod tests {
     use super::spread;
-    use crate::remesh::flip::Flip;
     use crate::linalg::test_util::Rng;
+    use crate::remesh::flip::Flip;
 
     /// The tets of an n x n x n grid of cubes, six per cube (Kuhn), on (n+1)^3 vertices.
     fn grid(n: u32) -> Vec<[u32; 4]> {
@@ -489,7 +550,9 @@ mod tests {
             }
             m
         };
-        let touches_both = |a: &[bool], b: &[bool]| tets.iter().any(|t| t.iter().any(|&v| a[v as usize]) && t.iter().any(|&v| b[v as usize]));
+        let touches_both = |a: &[bool], b: &[bool]| {
+            tets.iter().any(|t| t.iter().any(|&v| a[v as usize]) && t.iter().any(|&v| b[v as usize]))
+        };
         assert!(picked.len() > 1 && picked.len() < made.len(), "{} picked", picked.len());
         for (x, &i) in picked.iter().enumerate() {
             for &j in &picked[x + 1..] {
@@ -498,7 +561,11 @@ mod tests {
         }
         // greedy in order: a flip left out meets an earlier picked one
         for i in (0..made.len()).filter(|i| !picked.contains(i)) {
-            assert!(picked.iter().filter(|&&j| j < i).any(|&j| touches_both(&moving(i), &moving(j))), "flip {} left out for nothing", i);
+            assert!(
+                picked.iter().filter(|&&j| j < i).any(|&j| touches_both(&moving(i), &moving(j))),
+                "flip {} left out for nothing",
+                i
+            );
         }
     }
 }

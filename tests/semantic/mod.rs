@@ -55,14 +55,7 @@ impl Rng {
 /// The six Kuhn (Freudenthal) tets of the unit cube, as corner offsets: each follows
 /// the axes in one order from (0,0,0) to (1,1,1).
 fn kuhn_paths() -> [[[usize; 3]; 4]; 6] {
-    let perms = [
-        [0, 1, 2],
-        [0, 2, 1],
-        [1, 0, 2],
-        [1, 2, 0],
-        [2, 0, 1],
-        [2, 1, 0],
-    ];
+    let perms = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
     perms.map(|p| {
         let mut c = [0usize; 3];
         let mut path = [[0usize; 3]; 4];
@@ -143,18 +136,12 @@ fn add_boundary(mesh: &mut Mesh, n: [usize; 3]) {
     }
     let side = |v: u32| {
         let (nx, ny) = (n[0] + 1, n[1] + 1);
-        let (i, j, k) = (
-            v as usize % nx,
-            (v as usize / nx) % ny,
-            v as usize / (nx * ny),
-        );
+        let (i, j, k) = (v as usize % nx, (v as usize / nx) % ny, v as usize / (nx * ny));
         [i == 0, i == n[0], j == 0, j == n[1], k == 0, k == n[2]]
     };
     for (face, c) in count.values() {
         if *c == 1 {
-            let s = (0..6)
-                .find(|&s| face.iter().all(|&v| side(v)[s]))
-                .unwrap_or(0);
+            let s = (0..6).find(|&s| face.iter().all(|&v| side(v)[s])).unwrap_or(0);
             mesh.faces.push(*face);
             mesh.face_markers.push(1 + s as i32);
         }
@@ -176,62 +163,13 @@ pub struct Other {
 
 /// The cells inserted by `Kind::Insert`.
 pub const OTHERS: [Other; 7] = [
-    Other {
-        name: "hexahedron",
-        nodes: 8,
-        vtk: 12,
-        gmsh: 5,
-        medit: Some("Hexahedra"),
-        volume: true,
-    },
-    Other {
-        name: "wedge",
-        nodes: 6,
-        vtk: 13,
-        gmsh: 6,
-        medit: Some("Prisms"),
-        volume: true,
-    },
-    Other {
-        name: "pyramid",
-        nodes: 5,
-        vtk: 14,
-        gmsh: 7,
-        medit: Some("Pyramids"),
-        volume: true,
-    },
-    Other {
-        name: "quadratic tet",
-        nodes: 10,
-        vtk: 24,
-        gmsh: 11,
-        medit: Some("TetrahedraP2"),
-        volume: true,
-    },
-    Other {
-        name: "vertex",
-        nodes: 1,
-        vtk: 1,
-        gmsh: 15,
-        medit: None,
-        volume: false,
-    },
-    Other {
-        name: "line",
-        nodes: 2,
-        vtk: 3,
-        gmsh: 1,
-        medit: Some("Edges"),
-        volume: false,
-    },
-    Other {
-        name: "quad",
-        nodes: 4,
-        vtk: 9,
-        gmsh: 3,
-        medit: Some("Quadrilaterals"),
-        volume: false,
-    },
+    Other { name: "hexahedron", nodes: 8, vtk: 12, gmsh: 5, medit: Some("Hexahedra"), volume: true },
+    Other { name: "wedge", nodes: 6, vtk: 13, gmsh: 6, medit: Some("Prisms"), volume: true },
+    Other { name: "pyramid", nodes: 5, vtk: 14, gmsh: 7, medit: Some("Pyramids"), volume: true },
+    Other { name: "quadratic tet", nodes: 10, vtk: 24, gmsh: 11, medit: Some("TetrahedraP2"), volume: true },
+    Other { name: "vertex", nodes: 1, vtk: 1, gmsh: 15, medit: None, volume: false },
+    Other { name: "line", nodes: 2, vtk: 3, gmsh: 1, medit: Some("Edges"), volume: false },
+    Other { name: "quad", nodes: 4, vtk: 9, gmsh: 3, medit: Some("Quadrilaterals"), volume: false },
 ];
 
 /// A semantic mutation.
@@ -279,15 +217,10 @@ impl Kind {
 pub fn mutate_mesh(rng: &mut Rng, original: &Mesh, kind: Kind) -> (Mesh, Mesh) {
     let mut m = original.clone();
     match kind {
-        Kind::Rescale(k) => m
-            .vertices
-            .iter_mut()
-            .for_each(|p| *p = p.map(|c| c * 10f64.powi(k))),
+        Kind::Rescale(k) => m.vertices.iter_mut().for_each(|p| *p = p.map(|c| c * 10f64.powi(k))),
         Kind::Translate(k) => {
             let d = 10f64.powi(k);
-            m.vertices
-                .iter_mut()
-                .for_each(|p| *p = [p[0] + d, p[1] + 0.5 * d, p[2] + 0.25 * d]);
+            m.vertices.iter_mut().for_each(|p| *p = [p[0] + d, p[1] + 0.5 * d, p[2] + 0.25 * d]);
         }
         Kind::Flip => {
             m.flip_all();
@@ -330,9 +263,7 @@ pub fn insert_cells(
     other: &Other,
     count: usize,
 ) -> Option<String> {
-    let cells: Vec<Vec<usize>> = (0..count)
-        .map(|_| distinct_vertices(rng, n_vertices, other.nodes))
-        .collect();
+    let cells: Vec<Vec<usize>> = (0..count).map(|_| distinct_vertices(rng, n_vertices, other.nodes)).collect();
     match format {
         Format::Vtk => insert_vtk(text, &cells, other.vtk),
         Format::Gmsh => insert_gmsh(text, &cells, other.gmsh, if other.volume { 3 } else { 2 }),
@@ -370,29 +301,14 @@ fn insert_vtk(text: &str, cells: &[Vec<usize>], ty: i64) -> Option<String> {
     let (n, _) = number_after(text, "\nCELLS ")?;
     let (size, _) = number_after(text, &format!("\nCELLS {} ", n))?;
     let added: usize = cells.iter().map(|c| c.len() + 1).sum();
-    let rows: String = cells
-        .iter()
-        .map(|c| format!("{} {}\n", c.len(), join(c, 0)))
-        .collect();
+    let rows: String = cells.iter().map(|c| format!("{} {}\n", c.len(), join(c, 0))).collect();
     let types: String = cells.iter().map(|_| format!("{}\n", ty)).collect();
     let labels: String = cells.iter().map(|_| "0\n".to_string()).collect();
     let m = n + cells.len();
     let out = text
-        .replacen(
-            &format!("\nCELLS {} {}\n", n, size),
-            &format!("\nCELLS {} {}\n", m, size + added),
-            1,
-        )
-        .replacen(
-            &format!("CELL_TYPES {}\n", n),
-            &format!("{}CELL_TYPES {}\n", rows, m),
-            1,
-        )
-        .replacen(
-            &format!("CELL_DATA {}\n", n),
-            &format!("{}CELL_DATA {}\n", types, m),
-            1,
-        )
+        .replacen(&format!("\nCELLS {} {}\n", n, size), &format!("\nCELLS {} {}\n", m, size + added), 1)
+        .replacen(&format!("CELL_TYPES {}\n", n), &format!("{}CELL_TYPES {}\n", rows, m), 1)
+        .replacen(&format!("CELL_DATA {}\n", n), &format!("{}CELL_DATA {}\n", types, m), 1)
         .replacen("POINT_DATA ", &format!("{}POINT_DATA ", labels), 1);
     Some(out)
 }
@@ -402,10 +318,7 @@ fn insert_vtk(text: &str, cells: &[Vec<usize>], ty: i64) -> Option<String> {
 fn insert_gmsh(text: &str, cells: &[Vec<usize>], ty: i64, dim: usize) -> Option<String> {
     let head_at = text.find("$Elements\n")? + "$Elements\n".len();
     let head_end = head_at + text[head_at..].find('\n')?;
-    let h: Vec<usize> = text[head_at..head_end]
-        .split_whitespace()
-        .filter_map(|w| w.parse().ok())
-        .collect();
+    let h: Vec<usize> = text[head_at..head_end].split_whitespace().filter_map(|w| w.parse().ok()).collect();
     let [blocks, total, _, max] = h[..] else {
         return None;
     };
@@ -413,12 +326,7 @@ fn insert_gmsh(text: &str, cells: &[Vec<usize>], ty: i64, dim: usize) -> Option<
     for (i, c) in cells.iter().enumerate() {
         block.push_str(&format!("{} {}\n", max + 1 + i, join(c, 1)));
     }
-    let head = format!(
-        "{} {} 1 {}",
-        blocks + 1,
-        total + cells.len(),
-        max + cells.len()
-    );
+    let head = format!("{} {} 1 {}", blocks + 1, total + cells.len(), max + cells.len());
     let out = format!("{}{}{}", &text[..head_at], head, &text[head_end..]);
     Some(out.replacen("$EndElements", &format!("{}$EndElements", block), 1))
 }
@@ -435,21 +343,14 @@ fn insert_medit(text: &str, cells: &[Vec<usize>], section: &str) -> Option<Strin
 
 /// Indices shifted by `base`, space-separated.
 fn join(c: &[usize], base: usize) -> String {
-    c.iter()
-        .map(|v| (v + base).to_string())
-        .collect::<Vec<_>>()
-        .join(" ")
+    c.iter().map(|v| (v + base).to_string()).collect::<Vec<_>>().join(" ")
 }
 
 // ---- files -------------------------------------------------------------------------------
 
 /// The four formats, with the extension the files are written under.
-pub const FORMATS: [(Format, &str); 4] = [
-    (Format::Tetgen, "node"),
-    (Format::Medit, "mesh"),
-    (Format::Vtk, "vtk"),
-    (Format::Gmsh, "msh"),
-];
+pub const FORMATS: [(Format, &str); 4] =
+    [(Format::Tetgen, "node"), (Format::Medit, "mesh"), (Format::Vtk, "vtk"), (Format::Gmsh, "msh")];
 
 /// A mesh as files: each file's path and text, and the path to read.
 #[derive(Clone)]
@@ -463,21 +364,16 @@ pub fn written(dir: &Path, mesh: &Mesh, format: Format, ext: &str) -> Files {
     let read = dir.join(format!("m.{}", ext));
     io::write(&read, mesh, Some(format), None).expect("writing a generated mesh");
     let names: Vec<PathBuf> = match format {
-        Format::Tetgen => ["node", "ele", "face"]
-            .iter()
-            .map(|e| dir.join(format!("m.{}", e)))
-            .filter(|p| p.exists())
-            .collect(),
+        Format::Tetgen => {
+            ["node", "ele", "face"].iter().map(|e| dir.join(format!("m.{}", e))).filter(|p| p.exists()).collect()
+        }
         _ => vec![read.clone()],
     };
     let files = names.into_iter().map(|p| {
         let t = std::fs::read_to_string(&p).expect("reading back a written file");
         (p, t)
     });
-    Files {
-        files: files.collect(),
-        read,
-    }
+    Files { files: files.collect(), read }
 }
 
 impl Files {
@@ -499,10 +395,7 @@ impl Files {
 /// Byte offsets just after each newline of `text` except the last: the cuts at line
 /// boundaries.
 pub fn line_cuts(text: &str) -> Vec<usize> {
-    text.char_indices()
-        .filter(|&(i, c)| c == '\n' && i + 1 < text.len())
-        .map(|(i, _)| i + 1)
-        .collect()
+    text.char_indices().filter(|&(i, c)| c == '\n' && i + 1 < text.len()).map(|(i, _)| i + 1).collect()
 }
 
 /// Byte offsets strictly inside a line (neither after a newline nor at either end).
@@ -525,10 +418,7 @@ pub enum Expect {
     /// A truncation: refused naming file:line, or accepted as `expected` (with labels
     /// possibly lost when `labels_may_go`), warned or not as documented; `comment_only`
     /// when the part cut off holds nothing but comments.
-    Cut {
-        labels_may_go: bool,
-        comment_only: bool,
-    },
+    Cut { labels_may_go: bool, comment_only: bool },
 }
 
 /// What happened, in a few fixed words (the keys of the counts).
@@ -539,17 +429,10 @@ pub const FAIL: &str = "FAIL";
 
 /// Reads `files` and judges the result against `expect`, `expected` (the mesh an
 /// accepting read must return) and `reference` (the quality it must have).
-pub fn judge(
-    files: &Files,
-    expect: Expect,
-    expected: &Mesh,
-    reference: &[TetQuality],
-    kind: Kind,
-) -> Outcome {
+pub fn judge(files: &Files, expect: Expect, expected: &Mesh, reference: &[TetQuality], kind: Kind) -> Outcome {
     files.put();
     let read = files.read.clone();
-    let result =
-        std::panic::catch_unwind(|| io::read(&read, None).map(|l| (mesh_quality(&l.mesh), l)));
+    let result = std::panic::catch_unwind(|| io::read(&read, None).map(|l| (mesh_quality(&l.mesh), l)));
     match result {
         Err(_) => format!("{}: panic", FAIL),
         Ok(Err(e)) => refused(files, &e, expect),
@@ -560,10 +443,7 @@ pub fn judge(
 /// Judges a refusal.
 fn refused(files: &Files, e: &tetbound::Error, expect: Expect) -> Outcome {
     let msg = e.to_string();
-    let names_file = files
-        .files
-        .iter()
-        .any(|(p, _)| msg.starts_with(&p.display().to_string()));
+    let names_file = files.files.iter().any(|(p, _)| msg.starts_with(&p.display().to_string()));
     let with_line = matches!(e, tetbound::Error::Parse { line, .. } if *line > 0);
     match expect {
         Expect::Accept | Expect::Warn(_) => format!("{}: wrongly refused: {}", FAIL, msg),
@@ -588,23 +468,16 @@ fn accepted(
     kind: Kind,
 ) -> Outcome {
     let gmsh = files.read.extension().is_some_and(|e| e == "msh");
-    let same_geometry = l
-        .mesh
-        .vertices
-        .iter()
-        .map(|p| p.map(f64::to_bits))
-        .eq(expected.vertices.iter().map(|p| p.map(f64::to_bits)))
-        && l.mesh.tets == expected.tets
-        && l.mesh.faces == expected.faces;
+    let same_geometry =
+        l.mesh.vertices.iter().map(|p| p.map(f64::to_bits)).eq(expected.vertices.iter().map(|p| p.map(f64::to_bits)))
+            && l.mesh.tets == expected.tets
+            && l.mesh.faces == expected.faces;
     let same_labels = l.mesh.regions == expected.regions
         && l.mesh.face_markers == expected.face_markers
         && (gmsh || l.mesh.vertex_refs == expected.vertex_refs);
     let warned = l.warnings.join(" | ");
     if !same_geometry {
-        return format!(
-            "{}: silent misread: accepted with other vertices or cells (warnings: {})",
-            FAIL, warned
-        );
+        return format!("{}: silent misread: accepted with other vertices or cells (warnings: {})", FAIL, warned);
     }
     if !same_quality(q, reference) {
         let what = quality_difference(q, reference);
@@ -615,41 +488,28 @@ fn accepted(
                 what
             );
         }
-        return format!(
-            "{}: silent misread: quality differs from the original's ({})",
-            FAIL, what
-        );
+        return format!("{}: silent misread: quality differs from the original's ({})", FAIL, what);
     }
     match expect {
-        Expect::Refuse(f) => format!(
-            "{}: accepted, expected a refusal with '{}' (warnings: {})",
-            FAIL, f, warned
-        ),
+        Expect::Refuse(f) => format!("{}: accepted, expected a refusal with '{}' (warnings: {})", FAIL, f, warned),
         Expect::Accept if !same_labels => format!("{}: silent misread: labels differ", FAIL),
         Expect::Accept if !l.warnings.is_empty() => {
             format!("{}: unexpected warning: {}", FAIL, warned)
         }
         Expect::Accept => "accepted, same mesh and quality".into(),
-        Expect::Warn(f) if !warned.contains(f) => format!(
-            "{}: accepted without the warning '{}' ({})",
-            FAIL, f, warned
-        ),
+        Expect::Warn(f) if !warned.contains(f) => {
+            format!("{}: accepted without the warning '{}' ({})", FAIL, f, warned)
+        }
         Expect::Warn(_) if !same_labels => format!("{}: silent misread: labels differ", FAIL),
         Expect::Warn(f) => format!("accepted, same mesh and quality, warned: {}", f),
-        Expect::Cut {
-            labels_may_go,
-            comment_only,
-        } => cut_accepted(&l.warnings, same_labels, labels_may_go, comment_only),
+        Expect::Cut { labels_may_go, comment_only } => {
+            cut_accepted(&l.warnings, same_labels, labels_may_go, comment_only)
+        }
     }
 }
 
 /// Judges an accepted truncated file whose geometry and quality were kept.
-fn cut_accepted(
-    warnings: &[String],
-    same_labels: bool,
-    labels_may_go: bool,
-    comment_only: bool,
-) -> Outcome {
+fn cut_accepted(warnings: &[String], same_labels: bool, labels_may_go: bool, comment_only: bool) -> Outcome {
     let warned = warnings.join(" | ");
     let said = if warned.contains("final newline") {
         "warned: no final newline"
@@ -662,18 +522,12 @@ fn cut_accepted(
     } else if warned.is_empty() {
         "no warning (data was cut, the rest reads as a valid file)"
     } else {
-        return format!(
-            "{}: truncated file accepted with an unrelated warning: {}",
-            FAIL, warned
-        );
+        return format!("{}: truncated file accepted with an unrelated warning: {}", FAIL, warned);
     };
     match (same_labels, labels_may_go) {
         (true, _) => format!("accepted, same mesh and quality, {}", said),
         (false, true) => format!("accepted, labels lost (cut between VTK sections), {}", said),
-        (false, false) => format!(
-            "{}: silent misread: truncated file accepted with labels lost",
-            FAIL
-        ),
+        (false, false) => format!("{}: silent misread: truncated file accepted with labels lost", FAIL),
     }
 }
 
@@ -728,15 +582,9 @@ impl Tally {
     /// Records one case.
     pub fn add(&mut self, kind: Kind, format: Format, outcome: Outcome) {
         if outcome.starts_with(FAIL) && self.failures.len() < 20 {
-            self.failures
-                .push(format!("{:?} {:?}: {}", format, kind, outcome));
+            self.failures.push(format!("{:?} {:?}: {}", format, kind, outcome));
         }
-        *self
-            .by_kind
-            .entry(kind.label())
-            .or_default()
-            .entry(outcome)
-            .or_default() += 1;
+        *self.by_kind.entry(kind.label()).or_default().entry(outcome).or_default() += 1;
     }
 
     /// Total cases.
@@ -746,12 +594,7 @@ impl Tally {
 
     /// Cases whose outcome starts with `prefix`.
     pub fn count(&self, prefix: &str) -> usize {
-        self.by_kind
-            .values()
-            .flat_map(|m| m.iter())
-            .filter(|(o, _)| o.starts_with(prefix))
-            .map(|(_, n)| n)
-            .sum()
+        self.by_kind.values().flat_map(|m| m.iter()).filter(|(o, _)| o.starts_with(prefix)).map(|(_, n)| n).sum()
     }
 }
 
@@ -772,9 +615,7 @@ pub fn run_mesh(seed: u64, dims: [usize; 3], dir: &Path, budget: &Budget, tally:
         let sub = dir.join(ext);
         std::fs::create_dir_all(&sub).expect("scratch dir");
         mesh_kinds(&mut rng, &original, &reference, format, ext, &sub, tally);
-        text_kinds(
-            &mut rng, &original, &reference, format, ext, &sub, budget, tally,
-        );
+        text_kinds(&mut rng, &original, &reference, format, ext, &sub, budget, tally);
     }
 }
 
@@ -800,18 +641,12 @@ fn mesh_kinds(
             Kind::Translate(_) => translated_expectation(&expected),
             _ => (Expect::Accept, reference.to_vec()),
         };
-        let expected = if matches!(expect, Expect::Warn("consistently inverted"))
-            && !matches!(kind, Kind::Flip)
-        {
+        let expected = if matches!(expect, Expect::Warn("consistently inverted")) && !matches!(kind, Kind::Flip) {
             flipped(&expected)
         } else {
             expected
         };
-        tally.add(
-            kind,
-            format,
-            judge(&files, expect, &expected, &quality, kind),
-        );
+        tally.add(kind, format, judge(&files, expect, &expected, &quality, kind));
     }
 }
 
@@ -821,10 +656,7 @@ fn translated_expectation(written: &Mesh) -> (Expect, Vec<TetQuality>) {
     let q = mesh_quality(written);
     let negative = q.iter().filter(|t| t.volume < 0.0).count();
     if negative * 2 > q.len() {
-        (
-            Expect::Warn("consistently inverted"),
-            mesh_quality(&flipped(written)),
-        )
+        (Expect::Warn("consistently inverted"), mesh_quality(&flipped(written)))
     } else {
         (Expect::Accept, q)
     }
@@ -856,56 +688,25 @@ fn text_kinds(
         for at in sample(rng, line_cuts(&text), budget.line_cuts) {
             let kind = Kind::CutAtLine { file: i, at };
             let case = files.with(i, text[..at].to_string());
-            let comment_only = text[at..]
-                .lines()
-                .all(|l| l.trim().is_empty() || l.trim_start().starts_with('#'));
-            let expect = Expect::Cut {
-                labels_may_go: vtk,
-                comment_only,
-            };
-            tally.add(
-                kind,
-                format,
-                judge(&case, expect, original, reference, kind),
-            );
+            let comment_only = text[at..].lines().all(|l| l.trim().is_empty() || l.trim_start().starts_with('#'));
+            let expect = Expect::Cut { labels_may_go: vtk, comment_only };
+            tally.add(kind, format, judge(&case, expect, original, reference, kind));
         }
         for at in sample(rng, inside_cuts(&text), Some(budget.inside_cuts)) {
             let kind = Kind::CutInside { file: i, at };
             let case = files.with(i, text[..at].to_string());
-            let expect = Expect::Cut {
-                labels_may_go: false,
-                comment_only: false,
-            };
-            tally.add(
-                kind,
-                format,
-                judge(&case, expect, original, reference, kind),
-            );
+            let expect = Expect::Cut { labels_may_go: false, comment_only: false };
+            tally.add(kind, format, judge(&case, expect, original, reference, kind));
         }
     }
     for (which, other) in OTHERS.iter().enumerate() {
         let count = 1 + rng.below(3);
-        let Some(text) = insert_cells(
-            rng,
-            format,
-            &files.files[0].1,
-            original.vertices.len(),
-            other,
-            count,
-        ) else {
+        let Some(text) = insert_cells(rng, format, &files.files[0].1, original.vertices.len(), other, count) else {
             continue;
         };
         let kind = Kind::Insert { which, count };
-        let expect = if other.volume {
-            Expect::Refuse("besides")
-        } else {
-            Expect::Warn("skipped")
-        };
-        tally.add(
-            kind,
-            format,
-            judge(&files.with(0, text), expect, original, reference, kind),
-        );
+        let expect = if other.volume { Expect::Refuse("besides") } else { Expect::Warn("skipped") };
+        tally.add(kind, format, judge(&files.with(0, text), expect, original, reference, kind));
     }
 }
 
