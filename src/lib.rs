@@ -45,4 +45,4 @@ pub use improve::{improve, Event, ImproveOptions, Improvement, Method, Observer}
 pub use io::{read, write, Format};
 pub use measure::quality::{mesh_quality, summarize, Summary, TetQuality};
 pub use mesh::Mesh;
-pub use projection::{Ending, Outcome};
+pub use projection::{Ending, Outcome, StopReason};

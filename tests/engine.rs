@@ -13,7 +13,7 @@ use tetbound::improve::{improve, ImproveOptions, Method, Observer};
 use tetbound::io;
 use tetbound::measure::quality::dihedral_angles;
 use tetbound::mesh::Mesh;
-use tetbound::projection::{Ending, Settings};
+use tetbound::projection::{Ending, Settings, StopReason};
 
 /// Extreme dihedral angles of K <= 5 tets (see tests/quality_closed_forms.rs).
 const K5_DIHEDRAL_MIN: f64 = 16.098933951056782;
@@ -115,7 +115,10 @@ fn pinned_boundary_tetgen_box_reaches_k10_and_refuses_k5_up_front() {
     let mut qps = Count(0);
     let refused = improve(&mesh, &settings(5.0, BoundaryMode::Pin), &mut qps).unwrap();
     match &refused.outcome.ending {
-        Ending::NotReached(msg) => assert!(msg.contains("floor") && msg.contains("tets"), "{}", msg),
+        Ending::NotReached(why @ StopReason::BelowFloor { k, floor, tets, sliding: false }) => {
+            assert!(*k == 5.0 && *floor > 5.0 && *tets > 0, "{:?}", why);
+            assert!(why.to_string().contains("floor") && why.to_string().contains("tets"), "{}", why);
+        }
         other => panic!("expected a refusal, got {:?}", other),
     }
     assert_eq!(qps.0, 0);

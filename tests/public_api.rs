@@ -1,7 +1,7 @@
 //! A downstream program's view: only the crate root's re-exports, improving a CGAL
 //! Mesh_3 mesh with a pinned and with a sliding boundary and reading the typed outcome.
 
-use tetbound::{improve, mesh_quality, read, summarize, BoundaryMode, Ending, ImproveOptions, Method};
+use tetbound::{improve, mesh_quality, read, summarize, BoundaryMode, Ending, ImproveOptions, Method, StopReason};
 
 fn hand() -> tetbound::Mesh {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/hand-odt.mesh");
@@ -15,7 +15,9 @@ fn a_pinned_boundary_below_its_floor_is_refused_and_above_it_certified() {
     let run = improve(&mesh, &below, &mut ()).unwrap();
     // the hand's all-boundary tets set a floor of K 15.59 with the boundary pinned
     match &run.outcome.ending {
-        Ending::NotReached(why) => assert!(why.contains("floor"), "{}", why),
+        Ending::NotReached(StopReason::BelowFloor { floor, .. }) => {
+            assert!(*floor > 15.0 && *floor < 16.0, "{}", floor)
+        }
         other => panic!("expected the floor to refuse K = 5, got {:?}", other),
     }
     let mut above = below.clone();

@@ -12,7 +12,7 @@ use crate::measure::bijectivity::{self, Bijectivity};
 use crate::measure::fidelity::{self, Fidelity};
 use crate::measure::quality::{self, Summary};
 use crate::mesh::{Mesh, Topology};
-use crate::projection::{self, reference::Reference, Ending, Iteration, Outcome, Problem};
+use crate::projection::{self, reference::Reference, Ending, Iteration, Outcome, Problem, StopReason};
 
 use super::options::{ImproveOptions, Method};
 use super::restore::Restoration;
@@ -183,10 +183,7 @@ fn check_deviation(slide: &Slide, out: &Mesh, topo: &Topology, outcome: &mut Out
     let worst =
         (0..out.vertices.len()).filter(|&v| on[v]).map(|v| slide.deviation(&out.vertices[v])).fold(0.0, f64::max);
     if worst > slide.delta {
-        outcome.ending = Ending::NotReached(format!(
-            "a boundary vertex ended {:.3e} from the input surface, beyond the deviation bound {:.3e}",
-            worst, slide.delta
-        ));
+        outcome.ending = Ending::NotReached(StopReason::OffSurface { deviation: worst, bound: slide.delta });
     }
 }
 
@@ -210,8 +207,7 @@ fn snap_qp_result(problem: &Problem, k: f64, outcome: &mut Outcome) {
     if outcome.ending == Ending::Certified
         && !projection::certificate::certify(&outcome.vertices, problem.tets, problem.reference, k).holds()
     {
-        outcome.ending =
-            Ending::NotReached("the map snapped onto the sliding boundary's sets fails its certificate".into());
+        outcome.ending = Ending::NotReached(StopReason::SnapFailed);
     }
 }
 
@@ -219,7 +215,7 @@ fn snap_qp_result(problem: &Problem, k: f64, outcome: &mut Outcome) {
 const SNAP_BAND: f64 = 0.999;
 
 /// The outcome of a run refused before any iteration: the input unchanged, not reached.
-fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, why: String) -> Outcome {
+fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, why: StopReason) -> Outcome {
     let c = projection::certificate::certify(input, problem.tets, problem.reference, k);
     Outcome {
         ending: Ending::NotReached(why),
@@ -233,26 +229,12 @@ fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, why: String)
 
 /// Refuses a bound below the floor set by frozen tets, saying why.
 /// `sliding`: the frozen vertices are the corners of a sliding boundary.
-fn check_floor(floor: &Floor, k: f64, sliding: bool) -> std::result::Result<(), String> {
-    let (which, remedy) = if sliding {
-        (
-            "fixed corners of the sliding boundary",
-            "raise --feature-angle so fewer corners are detected, or free the boundary",
-        )
-    } else {
-        ("on the pinned boundary", "free the boundary")
-    };
+fn check_floor(floor: &Floor, k: f64, sliding: bool) -> std::result::Result<(), StopReason> {
     if floor.inverted > 0 {
-        return Err(format!(
-            "{} tets with all four vertices {} are inverted or flat: no motion of the other vertices can fix them",
-            floor.inverted, which
-        ));
+        return Err(StopReason::FrozenInverted { tets: floor.inverted, sliding });
     }
     if floor.k > k {
-        return Err(format!(
-            "K = {} is below the floor {:.4} set by the {} tets whose four vertices are all {} (they cannot change); ask for K > {:.4} or {}",
-            k, floor.k, floor.tets.len(), which, floor.k, remedy
-        ));
+        return Err(StopReason::BelowFloor { k, floor: floor.k, tets: floor.tets.len(), sliding });
     }
     Ok(())
 }

@@ -31,7 +31,7 @@ use std::time::Instant;
 use super::certificate::{certify, Certificate};
 use super::qp::Unknowns;
 use super::solver::{QpSettings, QpStatus};
-use super::{dist, Ending, Iteration, LoopState, Outcome, Problem, Settings};
+use super::{dist, Ending, Iteration, Last, LoopState, Outcome, Problem, Settings, StopReason};
 use crate::linalg::bounded::project_ssvd;
 use crate::linalg::cholesky::Cholesky;
 use crate::linalg::ssvd::ssvd;
@@ -690,12 +690,7 @@ pub fn project_fast(
     let global = match Global::new(problem, grads.clone(), unknowns.clone(), source) {
         Ok(g) => g,
         Err(e) => {
-            return state.finish(
-                Ending::NotReached(format!("cannot factor the Laplacian: {}", e)),
-                problem,
-                source,
-                &grads,
-            )
+            return state.finish(Ending::NotReached(StopReason::Factorisation(e.to_string())), problem, source, &grads)
         }
     };
     let setup_seconds = setup.elapsed().as_secs_f64();
@@ -776,7 +771,7 @@ pub fn project_fast(
         if local.volume < 0.01 * state.source_volume {
             let (c, v) = (state.certificate, local.volume / state.source_volume);
             return state.finish(
-                Ending::NotReached(format!("the map is collapsing at iteration {} (volume down to {:.2e} of the input's, max K {:.4}, {} inverted)", n, v, c.max_k, c.inverted)),
+                Ending::NotReached(StopReason::CollapsingFast { iteration: n, volume: v, last: Last::from(&c) }),
                 problem,
                 source,
                 &grads,
@@ -785,7 +780,7 @@ pub fn project_fast(
         if since_progress >= 200 {
             let c = state.certificate;
             return state.finish(
-                Ending::NotReached(format!("stalled: the projection energy stopped decreasing after {} iterations (max K {:.4}, {} tets over the bound, {} inverted)", n, c.max_k, c.over_bound, c.inverted)),
+                Ending::NotReached(StopReason::StalledFast { iterations: n, last: Last::from(&c) }),
                 problem,
                 source,
                 &grads,
@@ -793,10 +788,7 @@ pub fn project_fast(
         }
     }
     let c = state.certificate;
-    let why = format!(
-        "{} iterations reached without a certified map (max K {:.4}, {} tets over the bound, {} inverted)",
-        fast.max_iterations, c.max_k, c.over_bound, c.inverted
-    );
+    let why = StopReason::OutOfIterations { iterations: fast.max_iterations, last: Last::from(&c) };
     state.finish(Ending::NotReached(why), problem, source, &grads)
 }
 

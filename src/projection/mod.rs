@@ -13,6 +13,7 @@
 //! is then translated so the vertex centroid stays where it was.
 
 pub mod certificate;
+pub mod ending;
 pub mod fast;
 pub mod ipm;
 pub mod qp;
@@ -27,6 +28,7 @@ use std::time::Instant;
 use crate::linalg::ssvd::ssvd_all;
 use crate::mesh::Point;
 use certificate::{certify, Certificate};
+pub use ending::{Ending, Last, StopReason};
 use qp::{Constraints, Unknowns};
 use reference::Reference;
 use solver::{QpSettings, QpStatus};
@@ -88,42 +90,6 @@ pub struct Iteration {
     /// Sliding boundary: how far the farthest sliding vertex of Psi^n lies outside its
     /// admissible set (beyond the deviation bound, off its plane or line); 0 otherwise.
     pub slide_excess: f64,
-}
-
-/// Why a projection ended.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Ending {
-    /// Certified: every tet K <= bound, none inverted.
-    Certified,
-    /// The bound was not reached; the text says what happened.
-    NotReached(String),
-    /// Every tet is within the bound and none is inverted, but the output's boundary
-    /// intersects itself (`crossings` pairs of boundary triangles): the map is locally
-    /// injective, not injective (Theorem 3), so the mesh overlaps itself in space.
-    SelfIntersecting { crossings: usize },
-}
-
-impl Ending {
-    /// The report's status word: certified, not_reached or self_intersecting.
-    pub fn status(&self) -> &'static str {
-        match self {
-            Ending::Certified => "certified",
-            Ending::NotReached(_) => "not_reached",
-            Ending::SelfIntersecting { .. } => "self_intersecting",
-        }
-    }
-
-    /// Why the run did not succeed; empty when certified.
-    pub fn reason(&self) -> String {
-        match self {
-            Ending::Certified => String::new(),
-            Ending::NotReached(why) => why.clone(),
-            Ending::SelfIntersecting { crossings } => format!(
-                "self-intersecting: every tet is within the bound, but {} pairs of output boundary triangles intersect, so the mesh overlaps itself (Theorem 3); the boundary moved too far (keep it with --boundary slide or pin, or accept such meshes with --allow-self-intersection)",
-                crossings
-            ),
-        }
-    }
 }
 
 /// The result of a projection.
@@ -241,8 +207,8 @@ pub fn project(
             progress(&report);
             state.history.push(report);
             let why = match sol.status {
-                QpStatus::Infeasible => format!("the QP of iteration {} is infeasible: no map near the current one satisfies K <= {} (the bound may be too small, or pinned vertices forbid it)", n, settings.k),
-                other => format!("the QP solver stopped at iteration {} with status {:?}; its iterate was not used", n, other),
+                QpStatus::Infeasible => StopReason::Infeasible { iteration: n, k: settings.k },
+                other => StopReason::SolverFailed { iteration: n, status: format!("{:?}", other) },
             };
             return state.finish(Ending::NotReached(why), problem, source, &grads);
         }
@@ -257,10 +223,7 @@ pub fn project(
         }
     }
     let last = state.certificate;
-    let why = format!(
-        "{} iterations reached without a certified map (max K {:.4}, {} tets over the bound, {} inverted)",
-        settings.max_iterations, last.max_k, last.over_bound, last.inverted
-    );
+    let why = StopReason::OutOfIterations { iterations: settings.max_iterations, last: Last::from(&last) };
     let ending = if last.holds() { Ending::Certified } else { Ending::NotReached(why) };
     state.finish(ending, problem, source, &grads)
 }
@@ -366,10 +329,11 @@ impl LoopState {
         }
         let v = last.certificate.volume_ratio / self.source_volume;
         if !last.certificate.max_k.is_finite() || v < 0.01 {
-            return Some(Ending::NotReached(format!(
-                "the map is collapsing at iteration {} (volume down to {:.2e} of the input's, max K {:.4}): the bound is likely too small for this mesh",
-                last.n, v, last.certificate.max_k
-            )));
+            return Some(Ending::NotReached(StopReason::Collapsing {
+                iteration: last.n,
+                volume: v,
+                max_k: last.certificate.max_k,
+            }));
         }
         const PATIENCE: usize = 6;
         if h.len() >= PATIENCE {
@@ -377,10 +341,10 @@ impl LoopState {
             let flips_stay = recent.iter().all(|r| r.certificate.inverted > 0)
                 && recent.last().map(|r| r.certificate.inverted) >= recent.first().map(|r| r.certificate.inverted);
             if flips_stay {
-                return Some(Ending::NotReached(format!(
-                    "{} tets stay inverted after {} iterations",
-                    last.certificate.inverted, last.n
-                )));
+                return Some(Ending::NotReached(StopReason::FlipsPersist {
+                    inverted: last.certificate.inverted,
+                    iterations: last.n,
+                }));
             }
             // stalled: Dist shrinks only linearly and the count of tets over the bound
             // has not reached a new low for PATIENCE iterations
@@ -389,10 +353,12 @@ impl LoopState {
                 h[..h.len() - PATIENCE].iter().map(|r| r.certificate.over_bound).min().unwrap_or(usize::MAX);
             let no_new_low = recent.iter().all(|r| r.certificate.over_bound >= best_before);
             if linear && no_new_low && !last.certificate.holds() {
-                return Some(Ending::NotReached(format!(
-                    "stalled: Dist shrinks only linearly (last {:.3e}) and no fewer tets over the bound for {} iterations (max K {:.4}, {} over, {} inverted after {} iterations)",
-                    last.dist, PATIENCE, last.certificate.max_k, last.certificate.over_bound, last.certificate.inverted, last.n
-                )));
+                return Some(Ending::NotReached(StopReason::Stalled {
+                    dist: last.dist,
+                    patience: PATIENCE,
+                    iterations: last.n,
+                    last: Last::from(&last.certificate),
+                }));
             }
         }
         None
@@ -402,7 +368,7 @@ impl LoopState {
     fn finish(self, ending: Ending, problem: &Problem, source: &[Point], grads: &[Matrix4x3<f64>]) -> Outcome {
         let (vertices, ending) = match ending {
             Ending::Certified if self.certificate.holds() => (self.current, Ending::Certified),
-            Ending::Certified => (self.current, Ending::NotReached("the final map failed its certificate".into())),
+            Ending::Certified => (self.current, Ending::NotReached(StopReason::FinalCheckFailed)),
             other => (self.current, other),
         };
         let dist_to_source = dist(source, &vertices, problem.tets, grads, &problem.reference.weight);

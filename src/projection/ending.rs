@@ -1,0 +1,166 @@
+//! Why a run ended, as types: certified, not reached (with the reason and what the loop
+//! measured when it stopped), or certified but self-intersecting. `Display` gives the
+//! sentence a user reads on stderr and in the report's `reason` column.
+
+use std::fmt;
+
+/// Why a projection (and the checks after it) ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ending {
+    /// Certified: every tet K <= bound, none inverted.
+    Certified,
+    /// The bound was not reached.
+    NotReached(StopReason),
+    /// Every tet is within the bound and none is inverted, but the output's boundary
+    /// intersects itself (`crossings` pairs of boundary triangles): the map is locally
+    /// injective, not injective (Theorem 3), so the mesh overlaps itself in space.
+    SelfIntersecting { crossings: usize },
+}
+
+/// What the loop measured on its last map: max K, tets over the bound, inverted tets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Last {
+    pub max_k: f64,
+    pub over_bound: usize,
+    pub inverted: usize,
+}
+
+impl From<&super::certificate::Certificate> for Last {
+    fn from(c: &super::certificate::Certificate) -> Last {
+        Last { max_k: c.max_k, over_bound: c.over_bound, inverted: c.inverted }
+    }
+}
+
+/// Why the bound was not reached.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StopReason {
+    /// Refused before any iteration: `tets` frozen tets (all four vertices pinned, or
+    /// corners of a sliding boundary) are inverted or flat.
+    FrozenInverted { tets: usize, sliding: bool },
+    /// Refused before any iteration: the bound `k` is below the `floor` set by `tets`
+    /// frozen tets.
+    BelowFloor { k: f64, floor: f64, tets: usize, sliding: bool },
+    /// Algorithm 1's QP of `iteration` has no solution within the bound `k`.
+    Infeasible { iteration: usize, k: f64 },
+    /// The QP solver stopped at `iteration` with `status`; its iterate was not used.
+    SolverFailed { iteration: usize, status: String },
+    /// The fast method's Laplacian could not be factored.
+    Factorisation(String),
+    /// Algorithm 1's map collapsed: its volume fell to `volume` of the input's.
+    Collapsing { iteration: usize, volume: f64, max_k: f64 },
+    /// The fast method's map collapsed.
+    CollapsingFast { iteration: usize, volume: f64, last: Last },
+    /// Inverted tets stayed for the patience window of Algorithm 1.
+    FlipsPersist { inverted: usize, iterations: usize },
+    /// Algorithm 1's Dist shrinks only linearly and no fewer tets are over the bound.
+    Stalled { dist: f64, patience: usize, iterations: usize, last: Last },
+    /// The fast method's projection energy stopped decreasing.
+    StalledFast { iterations: usize, last: Last },
+    /// The iteration limit was reached.
+    OutOfIterations { iterations: usize, last: Last },
+    /// The loop said certified but its final map failed the certificate.
+    FinalCheckFailed,
+    /// A sliding run's QP result, snapped onto the exact sets, failed the certificate.
+    SnapFailed,
+    /// A sliding run's output vertex ended `deviation` from the input surface, beyond the
+    /// `bound` (both absolute).
+    OffSurface { deviation: f64, bound: f64 },
+}
+
+impl Ending {
+    /// The report's status word: certified, not_reached or self_intersecting.
+    pub fn status(&self) -> &'static str {
+        match self {
+            Ending::Certified => "certified",
+            Ending::NotReached(_) => "not_reached",
+            Ending::SelfIntersecting { .. } => "self_intersecting",
+        }
+    }
+
+    /// Why the run did not succeed; empty when certified.
+    pub fn reason(&self) -> String {
+        match self {
+            Ending::Certified => String::new(),
+            Ending::NotReached(why) => why.to_string(),
+            Ending::SelfIntersecting { crossings } => format!(
+                "self-intersecting: every tet is within the bound, but {} pairs of output boundary triangles intersect, so the mesh overlaps itself (Theorem 3); the boundary moved too far (keep it with --boundary slide or pin, or accept such meshes with --allow-self-intersection)",
+                crossings
+            ),
+        }
+    }
+}
+
+impl fmt::Display for StopReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let frozen = |sliding: bool| {
+            if sliding {
+                (
+                    "fixed corners of the sliding boundary",
+                    "raise --feature-angle so fewer corners are detected, or free the boundary",
+                )
+            } else {
+                ("on the pinned boundary", "free the boundary")
+            }
+        };
+        match self {
+            StopReason::FrozenInverted { tets, sliding } => write!(
+                f,
+                "{} tets with all four vertices {} are inverted or flat: no motion of the other vertices can fix them",
+                tets,
+                frozen(*sliding).0
+            ),
+            StopReason::BelowFloor { k, floor, tets, sliding } => {
+                let (which, remedy) = frozen(*sliding);
+                write!(
+                    f,
+                    "K = {} is below the floor {:.4} set by the {} tets whose four vertices are all {} (they cannot change); ask for K > {:.4} or {}",
+                    k, floor, tets, which, floor, remedy
+                )
+            }
+            StopReason::Infeasible { iteration, k } => write!(
+                f,
+                "the QP of iteration {} is infeasible: no map near the current one satisfies K <= {} (the bound may be too small, or pinned vertices forbid it)",
+                iteration, k
+            ),
+            StopReason::SolverFailed { iteration, status } => {
+                write!(f, "the QP solver stopped at iteration {} with status {}; its iterate was not used", iteration, status)
+            }
+            StopReason::Factorisation(e) => write!(f, "cannot factor the Laplacian: {}", e),
+            StopReason::Collapsing { iteration, volume, max_k } => write!(
+                f,
+                "the map is collapsing at iteration {} (volume down to {:.2e} of the input's, max K {:.4}): the bound is likely too small for this mesh",
+                iteration, volume, max_k
+            ),
+            StopReason::CollapsingFast { iteration, volume, last } => write!(
+                f,
+                "the map is collapsing at iteration {} (volume down to {:.2e} of the input's, max K {:.4}, {} inverted)",
+                iteration, volume, last.max_k, last.inverted
+            ),
+            StopReason::FlipsPersist { inverted, iterations } => {
+                write!(f, "{} tets stay inverted after {} iterations", inverted, iterations)
+            }
+            StopReason::Stalled { dist, patience, iterations, last } => write!(
+                f,
+                "stalled: Dist shrinks only linearly (last {:.3e}) and no fewer tets over the bound for {} iterations (max K {:.4}, {} over, {} inverted after {} iterations)",
+                dist, patience, last.max_k, last.over_bound, last.inverted, iterations
+            ),
+            StopReason::StalledFast { iterations, last } => write!(
+                f,
+                "stalled: the projection energy stopped decreasing after {} iterations (max K {:.4}, {} tets over the bound, {} inverted)",
+                iterations, last.max_k, last.over_bound, last.inverted
+            ),
+            StopReason::OutOfIterations { iterations, last } => write!(
+                f,
+                "{} iterations reached without a certified map (max K {:.4}, {} tets over the bound, {} inverted)",
+                iterations, last.max_k, last.over_bound, last.inverted
+            ),
+            StopReason::FinalCheckFailed => write!(f, "the final map failed its certificate"),
+            StopReason::SnapFailed => write!(f, "the map snapped onto the sliding boundary's sets fails its certificate"),
+            StopReason::OffSurface { deviation, bound } => write!(
+                f,
+                "a boundary vertex ended {:.3e} from the input surface, beyond the deviation bound {:.3e}",
+                deviation, bound
+            ),
+        }
+    }
+}
