@@ -1,0 +1,350 @@
+//! The local finish: Algorithm 1 on the neighbourhood of the few tets the fast method
+//! leaves over the bound, one run per connected cluster (the rest of the mesh held), and
+//! the snap of a sliding boundary onto its exact sets before the certificate.
+
+use nalgebra::{Matrix3, Matrix4x3};
+use rayon::prelude::*;
+
+use super::global::*;
+use crate::mesh::Point;
+use crate::projection::certificate::certify;
+use crate::projection::solver::QpSettings;
+use crate::projection::{Ending, Problem, Settings};
+
+/// The map with every sliding vertex moved onto its exact admissible set (the band kept
+/// just inside the deviation bound): the positions that are certified and written.
+pub(super) fn snap(problem: &Problem, w: &[Point]) -> Vec<Point> {
+    problem.slide.map_or_else(|| w.to_vec(), |s| s.snap(w, SNAP_BAND))
+}
+
+/// The band that `snap` keeps vertices in, as a fraction of the deviation bound.
+pub(super) const SNAP_BAND: f64 = 0.999;
+
+/// "Few tets": at most this many remain over the bound.
+pub(super) fn finish_limit(tets: usize) -> usize {
+    (tets / 500).max(50)
+}
+
+/// Algorithm 1 on the neighbourhood of the `stubborn` tets (`moving_vertices`; everything
+/// else held fixed), from the map `w`, one run per cluster of that neighbourhood. The QPs
+/// are small, and they converge where alternating projection creeps. Returns the new map
+/// when every cluster is certified and then the whole map is (the certificate covers
+/// every tet).
+pub(super) fn finish_locally(
+    problem: &Problem,
+    w: &[Point],
+    source: &[Point],
+    stubborn: &[bool],
+    settings: &Settings,
+) -> Option<Vec<Point>> {
+    let mut out = w.to_vec();
+    for part in finish_clusters(problem, w, source, stubborn, FINISH_RINGS, settings).moved {
+        for (v, p) in part? {
+            out[v as usize] = p;
+        }
+    }
+    let snapped = snap(problem, &out);
+    certify(&snapped, problem.tets, problem.reference, settings.k).holds().then_some(snapped)
+}
+
+/// The local finish cluster by cluster: what `finish_clusters` returns.
+pub struct Finished {
+    /// Per vertex, the cluster it moves in (None: held fixed).
+    pub label: Vec<Option<usize>>,
+    /// Per cluster, the new positions of its moving vertices, when its run was certified.
+    pub moved: Vec<Option<Vec<(u32, Point)>>>,
+}
+
+/// Algorithm 1 on the neighbourhood of the `stubborn` tets (their vertices and `rings`
+/// rings of neighbours, unless pinned), one run per cluster, each cluster certified or
+/// not on its own. No tet has moving vertices of two clusters, so each runs on its own
+/// (in parallel, and a cluster that converges early stops early), and a certified
+/// cluster's new positions, put into `w`, leave every tet that touches them within the
+/// bound whatever happens elsewhere: callers may keep some clusters and not others
+/// (`unflip` does, each cluster holding whole flips). Positions are not snapped onto a
+/// sliding boundary's sets (`finish_locally` does that).
+pub fn finish_clusters(
+    problem: &Problem,
+    w: &[Point],
+    source: &[Point],
+    stubborn: &[bool],
+    rings: usize,
+    settings: &Settings,
+) -> Finished {
+    let (label, count) = clusters(problem.tets, &moving_vertices(problem, stubborn, rings));
+    // the QPs are small: every tet gets its row (no screening, so no re-solve rounds); and
+    // any certified map will do, as the fast map it starts from minimises no Dist either,
+    // so neither a tight Dist nor a tight interior-point gap is needed
+    let qp = QpSettings { gap_tolerance: settings.qp.tolerance, ..settings.qp.clone() };
+    let settings = &Settings { screen: 0.0, dist_tolerance: f64::INFINITY, qp, ..settings.clone() };
+    let groups = tets_by_cluster(problem.tets, &label, count);
+    // the largest clusters first, one per task, so that the last one left running is small
+    let mut by_size: Vec<usize> = (0..count).collect();
+    by_size.sort_by_key(|&c| std::cmp::Reverse(groups[c].len()));
+    let parts: Vec<Option<Vec<(u32, Point)>>> = by_size
+        .par_iter()
+        .with_max_len(1)
+        .map(|&c| finish_cluster(problem, w, source, &label, c, &groups[c], settings))
+        .collect();
+    let mut moved = vec![None; count];
+    for (c, part) in by_size.into_iter().zip(parts) {
+        moved[c] = part;
+    }
+    Finished { label, moved }
+}
+
+/// The vertices the local finish may move: those of the `stubborn` tets and `rings`
+/// rings of neighbours, unless pinned.
+pub(crate) fn moving_vertices(problem: &Problem, stubborn: &[bool], rings: usize) -> Vec<bool> {
+    let mut free = vec![false; problem.pinned.len()];
+    for (t, &s) in problem.tets.iter().zip(stubborn) {
+        if s {
+            t.iter().for_each(|&v| free[v as usize] = true);
+        }
+    }
+    for _ in 0..rings {
+        let grow: Vec<bool> = problem.tets.iter().map(|t| t.iter().any(|&v| free[v as usize])).collect();
+        for (t, g) in problem.tets.iter().zip(grow) {
+            if g {
+                t.iter().for_each(|&v| free[v as usize] = true);
+            }
+        }
+    }
+    free.iter().zip(problem.pinned).map(|(&f, &p)| f && !p).collect()
+}
+
+/// Per vertex, its cluster among the `moving` vertices (None when not moving), and the
+/// cluster count. Two moving vertices are in one cluster when a chain of tets, each with
+/// moving vertices of the chain, links them, so no tet has moving vertices of two
+/// clusters. Clusters are numbered in the order of their smallest vertex.
+pub(super) fn clusters(tets: &[[u32; 4]], moving: &[bool]) -> (Vec<Option<usize>>, usize) {
+    pub(super) fn root(parent: &mut [usize], mut v: usize) -> usize {
+        while parent[v] != v {
+            parent[v] = parent[parent[v]];
+            v = parent[v];
+        }
+        v
+    }
+    let mut parent: Vec<usize> = (0..moving.len()).collect();
+    for t in tets {
+        let mut first = None;
+        for v in t.iter().map(|&v| v as usize).filter(|&v| moving[v]) {
+            let r = root(&mut parent, v);
+            match first {
+                None => first = Some(r),
+                Some(f) if f != r => {
+                    let (lo, hi) = (f.min(r), f.max(r));
+                    parent[hi] = lo;
+                    first = Some(lo);
+                }
+                Some(_) => {}
+            }
+        }
+    }
+    let mut number = vec![None; moving.len()];
+    let mut label = vec![None; moving.len()];
+    let mut count = 0;
+    for v in (0..moving.len()).filter(|&v| moving[v]) {
+        let r = root(&mut parent, v);
+        let c = *number[r].get_or_insert_with(|| {
+            count += 1;
+            count - 1
+        });
+        label[v] = Some(c);
+    }
+    (label, count)
+}
+
+/// The tets of each cluster (those with a moving vertex of it), in tet order.
+pub(super) fn tets_by_cluster(tets: &[[u32; 4]], label: &[Option<usize>], count: usize) -> Vec<Vec<usize>> {
+    let mut groups = vec![Vec::new(); count];
+    for (j, t) in tets.iter().enumerate() {
+        if let Some(c) = t.iter().find_map(|&v| label[v as usize]) {
+            groups[c].push(j);
+        }
+    }
+    groups
+}
+
+/// Algorithm 1 on cluster `c`: its tets `near` as a small mesh of their own vertices, those
+/// labelled c moving and the others held, from `w`. Where that fails (typically the fast
+/// map folded there and the folded tets stay inverted), a second run starts afresh from
+/// the map closest to the `source` map's differentials with the same vertices held. The
+/// new positions of the moving vertices when certified.
+pub(super) fn finish_cluster(
+    problem: &Problem,
+    w: &[Point],
+    source: &[Point],
+    label: &[Option<usize>],
+    c: usize,
+    near: &[usize],
+    settings: &Settings,
+) -> Option<Vec<(u32, Point)>> {
+    let part = crate::projection::Part::new(problem, near, |v| label[v as usize] == Some(c));
+    let sub = part.problem();
+    let start = part.positions(w);
+    let mut out = crate::projection::project(&sub, &start, settings, |_| {});
+    if out.ending != Ending::Certified {
+        let fresh = closest_to(&sub, &start, &part.positions(source))?;
+        out = crate::projection::project(&sub, &fresh, settings, |_| {});
+    }
+    (out.ending == Ending::Certified).then(|| part.moved(&out.vertices))
+}
+
+/// The map that agrees with `w` on `problem`'s fixed vertices and whose differentials are
+/// closest to those of the map `target` (volume-weighted): one global step, exact, as
+/// this is a linear least-squares problem. None if the Laplacian cannot be factored.
+pub(super) fn closest_to(problem: &Problem, w: &[Point], target: &[Point]) -> Option<Vec<Point>> {
+    let grads: Vec<Matrix4x3<f64>> =
+        problem.reference.r_inv.iter().map(crate::projection::qp::gradient_operator).collect();
+    let global = Global::new(problem, grads, crate::projection::unknowns(problem), w).ok()?;
+    let b = crate::projection::differentials(w, problem.tets, &global.grads);
+    let b_target = crate::projection::differentials(target, problem.tets, &global.grads);
+    let correction: Vec<(Option<Matrix3<f64>>, f64, f64)> =
+        b.iter().zip(&b_target).map(|(b, t)| (Some(t - b), 0.0, 0.0)).collect();
+    Some(global.step(w, global.rhs(&correction)))
+}
+
+/// Tries to end the run from map `w`: snaps a sliding boundary onto its exact sets, and
+/// when a few tets are then over the bound, runs Algorithm 1 on their neighbourhood
+/// (`finish_locally`). Returns a map whose certificate holds, or None.
+pub(super) fn settle(
+    problem: &Problem,
+    global: &Global,
+    w: &[Point],
+    source: &[Point],
+    aim: &[f64],
+    settings: &Settings,
+) -> Option<Vec<Point>> {
+    let snapped = snap(problem, w);
+    let c = certify(&snapped, problem.tets, problem.reference, settings.k);
+    if c.holds() {
+        return Some(snapped);
+    }
+    if c.over_bound > finish_limit(problem.tets.len()) {
+        return None;
+    }
+    let local = global.local(&snapped, settings.k, aim);
+    finish_locally(problem, &snapped, source, &local.stubborn, settings)
+}
+
+/// Rings of neighbours around the stubborn tets that the local finish may move.
+pub(super) const FINISH_RINGS: usize = 2;
+
+#[cfg(test)]
+mod tests {
+    use super::clusters;
+    use crate::linalg::test_util::Rng;
+    use crate::mesh::Mesh;
+
+    /// Connected components of the moving vertices by breadth-first search over "shares a
+    /// tet" (an independent count), as sets of vertices.
+    fn components_by_search(tets: &[[u32; 4]], moving: &[bool]) -> Vec<Vec<usize>> {
+        let n = moving.len();
+        let mut seen = vec![false; n];
+        let mut out = vec![];
+        for s in (0..n).filter(|&v| moving[v]) {
+            if seen[s] {
+                continue;
+            }
+            let mut part = vec![s];
+            seen[s] = true;
+            let mut i = 0;
+            while i < part.len() {
+                let v = part[i] as u32;
+                for t in tets.iter().filter(|t| t.contains(&v)) {
+                    for &x in t {
+                        let x = x as usize;
+                        if moving[x] && !seen[x] {
+                            seen[x] = true;
+                            part.push(x);
+                        }
+                    }
+                }
+                i += 1;
+            }
+            part.sort_unstable();
+            out.push(part);
+        }
+        out
+    }
+
+    /// The closed-form estimate against K from the signed SVD (Jacobi, independent) on
+    /// random positive matrices, K from 1.05 to 1e6 with sigma_2 anywhere between. It is
+    /// trusted only below K_aim (1 - 1e-6), and K_aim <= K: near such bounds it must
+    /// be far more accurate than that margin; far above them it need only stay far above.
+    #[test]
+    fn distortion_estimate_matches_the_ssvd() {
+        let mut rng = Rng::new(11);
+        let (mut near, mut far): (f64, f64) = (0.0, 0.0);
+        for _ in 0..20000 {
+            let k = 10f64.powf(rng.range(0.02, 6.0));
+            let s2 = 10f64.powf(rng.range(0.0, k.log10()));
+            let sigma = nalgebra::Vector3::new(k, s2, 1.0) * 10f64.powf(rng.range(-3.0, 3.0));
+            let b = rng.rotation() * nalgebra::Matrix3::from_diagonal(&sigma) * rng.rotation().transpose();
+            let det = b.determinant();
+            assert!(det > 0.0);
+            let s = crate::linalg::ssvd::ssvd(&b).sigma;
+            let exact = s[0] / s[2];
+            let cof2 = crate::measure::quality::cofactor(&b).norm_squared();
+            let error = (crate::projection::fast::global::distortion_estimate(&b, det, cof2) / exact - 1.0).abs();
+            if exact < 100.0 {
+                near = near.max(error);
+            } else {
+                far = far.max(error);
+            }
+        }
+        assert!(near < 1e-9, "K < 100: worst relative error {:e}", near);
+        assert!(far < 1e-3, "K >= 100: worst relative error {:e}", far);
+    }
+
+    #[test]
+    fn clusters_are_the_components_of_the_moving_vertices() {
+        let mesh = Mesh::unit_cube(4);
+        let mut rng = Rng::new(7);
+        for fraction in [0.05, 0.15, 0.3, 0.6] {
+            let moving: Vec<bool> = (0..mesh.vertices.len()).map(|_| rng.uniform() < fraction).collect();
+            let (label, count) = clusters(&mesh.tets, &moving);
+            let expected = components_by_search(&mesh.tets, &moving);
+            assert_eq!(count, expected.len(), "fraction {}", fraction);
+            assert!(count > 1 || fraction > 0.2, "the case should have several clusters");
+            for (c, part) in expected.iter().enumerate() {
+                // numbered in the order of their smallest vertex: the search visits in that order too
+                assert!(part.iter().all(|&v| label[v] == Some(c)), "fraction {} cluster {}", fraction, c);
+            }
+            assert!((0..moving.len()).all(|v| moving[v] == label[v].is_some()));
+        }
+    }
+
+    /// When the held vertices already lie on the target map, the target itself is the
+    /// exact minimiser (zero residual), whatever the free vertices start from: the
+    /// fresh start must reproduce it, here the Table-2 map on a cube whose interior was
+    /// scrambled into a fold.
+    #[test]
+    fn closest_to_recovers_a_target_that_fits_the_held_vertices() {
+        let mesh = Mesh::unit_cube(5);
+        let reference = crate::projection::reference::Reference::rest(&mesh.vertices, &mesh.tets).unwrap();
+        let f = |p: &[f64; 3]| {
+            let a = 5.0 * std::f64::consts::PI * p[0];
+            [p[0], p[1] + p[0] * p[0] * a.sin(), p[2] + p[0] * p[0] * a.cos()]
+        };
+        let target: Vec<[f64; 3]> = mesh.vertices.iter().map(f).collect();
+        let held: Vec<bool> = mesh.vertices.iter().map(|p| p.iter().any(|&c| c == 0.0 || c == 1.0)).collect();
+        let mut rng = Rng::new(3);
+        let w: Vec<[f64; 3]> = target
+            .iter()
+            .zip(&held)
+            .map(|(p, &h)| if h { *p } else { [rng.range(-2.0, 2.0), rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)] })
+            .collect();
+        let problem =
+            crate::projection::Problem { tets: &mesh.tets, reference: &reference, pinned: &held, slide: None };
+        let out = super::closest_to(&problem, &w, &target).unwrap();
+        let worst = out
+            .iter()
+            .zip(&target)
+            .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-10, "the fresh start is {:e} away from the target", worst);
+        assert!(held.iter().zip(&out).zip(&w).all(|((&h, a), b)| !h || a == b), "held vertices moved");
+    }
+}

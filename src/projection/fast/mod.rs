@@ -1,0 +1,221 @@
+//! The prefactored, accelerated alternating projection: a fast alternative to the QPs of
+//! Algorithm 1 for large meshes.
+//!
+//! The paper (Section 5.5) describes plain alternating projection (AP): per tet the
+//! closest K-bounded matrix T_j = Pr(B_j) by Theorem 1 (local step), then the map whose
+//! differentials are closest to the T_j (global step: a Poisson solve with the
+//! volume-weighted Laplacian L, the same for x, y and z, so it is factored once). Plain
+//! AP converges linearly and stalls just outside the bound. Two changes make it useful:
+//! - the local step projects onto a slightly stricter cone (K_aim = aim x K), so the
+//!   iterates enter the K cone instead of creeping towards it;
+//! - the fixed-point iteration w -> G(w) is accelerated (Anderson mixing over the last
+//!   few steps), safeguarded by the AP energy E(w) = sum_j |t_j| ||B_j - Pr(B_j)||^2,
+//!   which plain AP never increases: an accelerated step that raises E is rejected, the
+//!   plain step taken instead, and the history cleared.
+//!
+//! Two remedies for the few tets that stay outside the bound: every 10 iterations their
+//! aim shrinks by 3% (a per-tet continuation), and every 50 iterations, when few remain,
+//! Algorithm 1 runs on their neighbourhood alone, one run per connected cluster of it
+//! (small QPs, quadratic convergence, clusters in parallel); a cluster where the fast map
+//! folded gets a second run from a fresh start, closest to the source map.
+//! The loop stops as soon as the independent certificate holds at K.
+//!
+//! Files: `global` (the local and global steps), `anderson` (the mixing), `finish` (the
+//! local finish by Algorithm 1 and the snap); this file holds the loop.
+//!
+//! Only tets outside the aim cone contribute to the right-hand side of the global step
+//! (Pr(B_j) = B_j inside it), and a cheap Frobenius bound on K spares most tets the SSVD.
+
+mod anderson;
+mod finish;
+mod global;
+
+pub(crate) use finish::moving_vertices;
+pub use finish::{finish_clusters, Finished};
+
+use anderson::*;
+use finish::*;
+use global::*;
+use nalgebra::Matrix4x3;
+use rayon::prelude::*;
+use std::time::Instant;
+
+use super::certificate::{certify, Certificate};
+use super::solver::QpStatus;
+use super::{dist, Ending, Iteration, Last, LoopState, Outcome, Problem, Settings, StopReason};
+use crate::mesh::Point;
+
+/// Knobs of the accelerated alternating projection.
+#[derive(Clone, Debug)]
+pub struct FastSettings {
+    /// The local step projects onto K_aim = aim x K; None is `DEFAULT_AIM`. Closer to 1
+    /// ends closer to the input at a few more iterations; lower helps maps with many tets
+    /// far outside the bound. `ImproveOptions` picks 0.99 for a free or pinned boundary
+    /// and leaves a sliding one at the default, whose final snap needs the room.
+    pub aim: Option<f64>,
+    /// Anderson window (0 = plain alternating projection).
+    pub window: usize,
+    /// Give up after this many global solves.
+    pub max_iterations: usize,
+}
+
+/// The aim that works for every boundary mode and for maps with many tets far outside the
+/// bound (the paper's Table-2 deformation).
+pub const DEFAULT_AIM: f64 = 0.95;
+
+impl Default for FastSettings {
+    fn default() -> Self {
+        FastSettings { aim: None, window: 5, max_iterations: 3000 }
+    }
+}
+
+/// How often a map with every tet inside the bound is snapped and certified although a
+/// sliding vertex lies outside its set by more than SNAP_TOLERANCE.
+const SNAP_EVERY: usize = 10;
+
+/// A sliding vertex may be this far outside its exact set (relative to the deviation
+/// bound) when the map is snapped and certified.
+const SNAP_TOLERANCE: f64 = 1e-3;
+
+/// Every this many iterations, when few tets remain over the bound, try to finish with
+/// Algorithm 1 restricted to their neighbourhood.
+const FINISH_EVERY: usize = 50;
+
+/// Every this many iterations, tets still over the bound get a stricter aim.
+const TIGHTEN_EVERY: usize = 10;
+
+/// Continuation for the few tets that stay outside the bound: their aim shrinks by 3%
+/// (down to 0.5 K). Returns whether any aim changed.
+fn tighten(aim: &mut [f64], stubborn: &[bool]) -> bool {
+    let mut changed = false;
+    for (a, &s) in aim.iter_mut().zip(stubborn) {
+        if s && *a > 0.5 {
+            *a = (*a * 0.97).max(0.5);
+            changed = true;
+        }
+    }
+    changed
+}
+
+/// Projects `source` onto the K-bounded maps by accelerated alternating projection.
+/// Same contract as `project`: the ending is Certified only if the independent
+/// certificate holds at `settings.k` on the returned vertices.
+pub fn project_fast(
+    problem: &Problem,
+    source: &[Point],
+    settings: &Settings,
+    fast: &FastSettings,
+    mut progress: impl FnMut(&Iteration),
+) -> Outcome {
+    let setup = Instant::now();
+    let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(super::qp::gradient_operator).collect();
+    let unknowns = super::unknowns(problem);
+    let free_gauge = super::free_gauge(problem);
+    let snap_tolerance = problem.slide.map_or(0.0, |s| SNAP_TOLERANCE * s.delta);
+    let k = settings.k;
+    let mut aim = vec![fast.aim.unwrap_or(DEFAULT_AIM).clamp(0.5, 1.0); problem.tets.len()];
+    let mut state = LoopState::new(source, certify(source, problem.tets, problem.reference, k));
+    let global = match Global::new(problem, grads.clone(), unknowns.clone(), source) {
+        Ok(g) => g,
+        Err(e) => {
+            return state.finish(Ending::NotReached(StopReason::Factorisation(e.to_string())), problem, source, &grads)
+        }
+    };
+    let setup_seconds = setup.elapsed().as_secs_f64();
+    let mut anderson = Anderson::new(fast.window);
+    let mut w = source.to_vec();
+    let mut local = global.local(&w, k, &aim);
+    let mut accepted_energy = local.energy;
+    let mut best_energy = f64::INFINITY;
+    let mut since_progress = 0;
+    for n in 1..=fast.max_iterations {
+        let start = Instant::now();
+        // a sliding boundary may settle slightly outside its sets while every tet is inside
+        // the bound: try the snapped map now and then anyway
+        let ready = local.over == 0 && (local.slide_excess <= snap_tolerance || n % SNAP_EVERY == 0);
+        let few = local.over > 0 && local.over <= finish_limit(problem.tets.len()) && n % FINISH_EVERY == 0;
+        if ready || few {
+            if let Some(done) = settle(problem, &global, &w, source, &aim, settings) {
+                let done = if free_gauge { super::recentre(source, done) } else { done };
+                let c = certify(&done, problem.tets, problem.reference, k);
+                if c.holds() {
+                    state.certificate = c;
+                    state.current = done;
+                    return state.finish(Ending::Certified, problem, source, &grads);
+                }
+            }
+        }
+        let t = Instant::now();
+        let plain = global.step(&w, local.rhs);
+        let solve_seconds = t.elapsed().as_secs_f64();
+        let mixed = unflatten(&w, &anderson.mix(flatten(&w, &unknowns), flatten(&plain, &unknowns)), &unknowns);
+        let mut next_local = global.local(&mixed, k, &aim);
+        let mut next = mixed;
+        if next_local.energy > accepted_energy {
+            anderson.clear();
+            next_local = global.local(&plain, k, &aim);
+            next = plain;
+        }
+        accepted_energy = next_local.energy;
+        let measured = Certificate {
+            max_k: next_local.max_k,
+            over_bound: next_local.over,
+            inverted: next_local.inverted,
+            bound: k,
+            volume_ratio: f64::NAN,
+        };
+        let report = Iteration {
+            n,
+            dist: dist(&w, &next, problem.tets, &grads, &problem.reference.weight),
+            certificate: measured,
+            ssvd_seconds: 0.0,
+            assembly_seconds: if n == 1 { setup_seconds } else { 0.0 },
+            solve_seconds,
+            seconds: start.elapsed().as_secs_f64() + if n == 1 { setup_seconds } else { 0.0 },
+            qp_status: QpStatus::Solved,
+            qp_iterations: 0,
+            qp_unknowns: 3 * unknowns.count,
+            qp_rows: next_local.projected,
+            slide_excess: next_local.slide_excess,
+        };
+        progress(&report);
+        state.advance(next.clone(), report);
+        w = next;
+        local = next_local;
+        if local.energy < 0.999 * best_energy {
+            best_energy = local.energy;
+            since_progress = 0;
+        } else {
+            since_progress += 1;
+        }
+        if n % TIGHTEN_EVERY == 0 && tighten(&mut aim, &local.stubborn) {
+            // a new target map: the old history and energy no longer apply
+            anderson.clear();
+            local = global.local(&w, k, &aim);
+            accepted_energy = local.energy;
+            best_energy = local.energy;
+            since_progress = 0;
+        }
+        if local.volume < 0.01 * state.source_volume {
+            let (c, v) = (state.certificate, local.volume / state.source_volume);
+            return state.finish(
+                Ending::NotReached(StopReason::CollapsingFast { iteration: n, volume: v, last: Last::from(&c) }),
+                problem,
+                source,
+                &grads,
+            );
+        }
+        if since_progress >= 200 {
+            let c = state.certificate;
+            return state.finish(
+                Ending::NotReached(StopReason::StalledFast { iterations: n, last: Last::from(&c) }),
+                problem,
+                source,
+                &grads,
+            );
+        }
+    }
+    let c = state.certificate;
+    let why = StopReason::OutOfIterations { iterations: fast.max_iterations, last: Last::from(&c) };
+    state.finish(Ending::NotReached(why), problem, source, &grads)
+}
