@@ -21,6 +21,7 @@
 //! Every set has a closed-form nearest point (`Slide::project`), which the fast method
 //! uses as one more local projection beside the per-tet one.
 
+use crate::geom::union_find::UnionFind;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -170,7 +171,7 @@ impl Slide {
     /// vertices), tags line vertices with theirs and fills the segment tree.
     fn chain(&mut self, v: &[Point], feature: &[[u32; 2]]) {
         // union-find over feature edges that meet at a line vertex
-        let mut parent: Vec<usize> = (0..feature.len()).collect();
+        let mut sets = UnionFind::new(feature.len());
         let mut at: HashMap<u32, usize> = HashMap::new();
         for (i, e) in feature.iter().enumerate() {
             for &x in e {
@@ -179,8 +180,7 @@ impl Slide {
                 }
                 match at.get(&x) {
                     Some(&j) => {
-                        let (a, b) = (root(&mut parent, i), root(&mut parent, j));
-                        parent[a.max(b)] = a.min(b);
+                        sets.union(i, j);
                     }
                     None => {
                         at.insert(x, i);
@@ -191,7 +191,7 @@ impl Slide {
         let mut ids: HashMap<usize, u32> = HashMap::new();
         let chain_of: Vec<u32> = (0..feature.len())
             .map(|i| {
-                let r = root(&mut parent, i);
+                let r = sets.find(i);
                 let n = ids.len() as u32;
                 *ids.entry(r).or_insert(n)
             })
@@ -425,15 +425,6 @@ fn patches(faces: &[[u32; 3]], edges: &[([u32; 2], Vec<usize>)], feature: &[[u32
     patch
 }
 
-/// Union-find: the representative of x's set (with path halving).
-fn root(p: &mut [usize], mut x: usize) -> usize {
-    while p[x] != x {
-        p[x] = p[p[x]];
-        x = p[x];
-    }
-    x
-}
-
 /// Connected groups of sharp edges with fewer edges than this are not features: on a
 /// coarse triangulation of a smooth surface (CGAL Mesh_3, TetGen -Y) single sharp edges
 /// and short runs of them appear everywhere, and each would pin two corners.
@@ -452,22 +443,21 @@ fn features(sharp: &[[u32; 2]]) -> Vec<[u32; 2]> {
             index.entry(x).or_insert(n);
         }
     }
-    let mut parent: Vec<usize> = (0..index.len()).collect();
+    let mut sets = UnionFind::new(index.len());
     let mut degree = vec![0usize; index.len()];
     for e in sharp {
         let (i, j) = (index[&e[0]], index[&e[1]]);
         degree[i] += 1;
         degree[j] += 1;
-        let (a, b) = (root(&mut parent, i), root(&mut parent, j));
-        parent[a.max(b)] = a.min(b);
+        sets.union(i, j);
     }
     // per group: edges, line vertices, other vertices
-    let mut count = vec![(0usize, 0usize, 0usize); parent.len()];
+    let mut count = vec![(0usize, 0usize, 0usize); index.len()];
     for e in sharp {
-        count[root(&mut parent, index[&e[0]])].0 += 1;
+        count[sets.find(index[&e[0]])].0 += 1;
     }
     for (i, &d) in degree.iter().enumerate() {
-        let r = root(&mut parent, i);
+        let r = sets.find(i);
         if d == 2 {
             count[r].1 += 1;
         } else {
@@ -477,7 +467,7 @@ fn features(sharp: &[[u32; 2]]) -> Vec<[u32; 2]> {
     sharp
         .iter()
         .filter(|e| {
-            let (edges, line, other) = count[root(&mut parent, index[&e[0]])];
+            let (edges, line, other) = count[sets.find(index[&e[0]])];
             edges >= MIN_FEATURE_EDGES && line >= other
         })
         .copied()

@@ -1,4 +1,5 @@
 //! Geometry that knows no meshes: exact predicates (orientation, segment-triangle and
-//! triangle-triangle tests) on points.
+//! triangle-triangle tests) on points, and disjoint sets (union-find).
 
 pub mod predicates;
+pub mod union_find;

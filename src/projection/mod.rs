@@ -431,24 +431,16 @@ fn unknowns(problem: &Problem) -> Unknowns {
 /// Fixed vertices: the pinned ones plus, in every connected component with no pinned
 /// vertex, its lowest-numbered vertex (the gauge).
 fn gauge(tets: &[[u32; 4]], pinned: &[bool]) -> Vec<bool> {
-    let mut parent: Vec<u32> = (0..pinned.len() as u32).collect();
-    fn root(p: &mut [u32], mut x: u32) -> u32 {
-        while p[x as usize] != x {
-            p[x as usize] = p[p[x as usize] as usize];
-            x = p[x as usize];
-        }
-        x
-    }
+    let mut sets = crate::geom::union_find::UnionFind::new(pinned.len());
     for t in tets {
         for &v in &t[1..] {
-            let (a, b) = (root(&mut parent, t[0]), root(&mut parent, v));
-            parent[a.max(b) as usize] = a.min(b);
+            sets.union(t[0] as usize, v as usize);
         }
     }
     let mut fixed = pinned.to_vec();
     let mut anchored = vec![false; pinned.len()];
     for (v, &p) in pinned.iter().enumerate() {
-        let r = root(&mut parent, v as u32) as usize;
+        let r = sets.find(v);
         anchored[r] |= p;
     }
     let used: Vec<bool> = {
@@ -457,7 +449,7 @@ fn gauge(tets: &[[u32; 4]], pinned: &[bool]) -> Vec<bool> {
         u
     };
     for v in 0..pinned.len() {
-        let r = root(&mut parent, v as u32) as usize;
+        let r = sets.find(v);
         if !anchored[r] && used[v] {
             fixed[v] = true;
             anchored[r] = true;

@@ -118,25 +118,14 @@ pub(crate) fn moving_vertices(problem: &Problem, stubborn: &[bool], rings: usize
 /// moving vertices of the chain, links them, so no tet has moving vertices of two
 /// clusters. Clusters are numbered in the order of their smallest vertex.
 pub(super) fn clusters(tets: &[[u32; 4]], moving: &[bool]) -> (Vec<Option<usize>>, usize) {
-    pub(super) fn root(parent: &mut [usize], mut v: usize) -> usize {
-        while parent[v] != v {
-            parent[v] = parent[parent[v]];
-            v = parent[v];
-        }
-        v
-    }
-    let mut parent: Vec<usize> = (0..moving.len()).collect();
+    let mut sets = crate::geom::union_find::UnionFind::new(moving.len());
     for t in tets {
         let mut first = None;
         for v in t.iter().map(|&v| v as usize).filter(|&v| moving[v]) {
-            let r = root(&mut parent, v);
+            let r = sets.find(v);
             match first {
                 None => first = Some(r),
-                Some(f) if f != r => {
-                    let (lo, hi) = (f.min(r), f.max(r));
-                    parent[hi] = lo;
-                    first = Some(lo);
-                }
+                Some(f) if f != r => first = Some(sets.union(f, r)),
                 Some(_) => {}
             }
         }
@@ -145,7 +134,7 @@ pub(super) fn clusters(tets: &[[u32; 4]], moving: &[bool]) -> (Vec<Option<usize>
     let mut label = vec![None; moving.len()];
     let mut count = 0;
     for v in (0..moving.len()).filter(|&v| moving[v]) {
-        let r = root(&mut parent, v);
+        let r = sets.find(v);
         let c = *number[r].get_or_insert_with(|| {
             count += 1;
             count - 1
