@@ -147,8 +147,8 @@ pub struct ImproveArgs {
     /// neighbourhood, else the fast method on a wider region; a flip neither can undo is
     /// kept). The output is certified and differs from the input's connectivity only
     /// around the kept flips; when none is kept it has the input's tets in the input's
-    /// order. Slower than --flip-valence3: 10 s to a few minutes on 50K-tet TetGen
-    /// meshes. Free or pinned boundary.
+    /// order. Slower than --flip-valence3 (each round of undos runs the projection
+    /// again). Free or pinned boundary.
     #[arg(long, conflicts_with = "split_boundary_tets")]
     pub fewest_flips: bool,
     /// Accept an output whose boundary intersects itself. By default such a run fails

@@ -2,13 +2,10 @@
 //! volume-weighted Laplacian of the fast method), with faer's supernodal factorisation.
 //! The elimination order is the one of two with the smaller factor: faer's approximate
 //! minimum degree (AMD), or the nested dissection of [`super::ordering`]. Neither wins
-//! everywhere. On Table 2's unit cubes (ordered by the deformed map's positions)
-//! nested dissection's factor is 11% smaller at 83K tets and 26% at 304K, where it
-//! factors in 1.19 s instead of 2.0 s. On the TetGen and CGAL meshes tried (elephant,
-//! eight, 20K to 1M tets) AMD's factor is smaller, by up to half, and is kept. The
-//! price of trying both: the dissection (0.8 s at 1M tets, run beside AMD's 0.6 s) and
-//! its symbolic factor (0.2 s). Factoring and solving run sequentially, so the choice
-//! and the bits do not depend on the thread count.
+//! everywhere: nested dissection's factor is smaller on Table 2's unit cubes, AMD's on
+//! the TetGen and CGAL meshes tried, and trying both costs little beside the factorisation
+//! (measurements in benchmarks/results/tuning.md). Factoring and solving run
+//! sequentially, so the choice and the bits do not depend on the thread count.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;

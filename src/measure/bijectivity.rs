@@ -38,10 +38,9 @@
 //! does. At a pinched edge or vertex the surface can fold into itself touching only what
 //! is shared, which this test does not see.
 //!
-//! Time: `self_intersections` on a 100,240-triangle closed surface (a UV sphere, whose
-//! quads are planar up to rounding, so each quad's two triangles are a near-degenerate
-//! case for the filter; `timing_100k_triangles` in `tests/bijectivity.rs`) took 0.8 s in release
-//! mode on a 2-core machine that was busy with other work (load average about 6).
+//! Its time on a 100,240-triangle UV sphere (each quad's two triangles are a
+//! near-degenerate case for the filter) is measured by `timing_100k_triangles` in
+//! `tests/bijectivity.rs`; the figure is in benchmarks/results/tuning.md.
 
 use rayon::prelude::*;
 use rstar::{RTree, RTreeObject, AABB};

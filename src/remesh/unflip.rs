@@ -49,23 +49,20 @@ pub const MAX_ALONE: u32 = 2;
 
 /// Fast-method iterations allowed per round. Accepted rounds mostly end by iteration 49
 /// or 99 (the fast method's cluster finishes), while a batch that cannot be undone uses
-/// them all. With 300 / 150 / 100, fandisk -pq1.2Y took 20.3 / 12.6 / 10.4 s and femur
-/// -pq1.2Y 239 / 160 / 143 s, keeping the same 1 and 3 flips (with one-at-a-time retries,
-/// before MAX_ALONE).
+/// them all; fewer iterations per round kept the same flips in less time
+/// (benchmarks/results/tuning.md).
 pub const ROUND_ITERATIONS: usize = 100;
 
 /// Rings of neighbours around a batch's restored tets that the fast method may move (twice
 /// as many for a flip already refused on its own). The fast method over the whole mesh
-/// costs the mesh's size per round, about a minute at 1M tets. With 4 / 6 / 8 rings
-/// and no doubling, femur -pq1.2Y kept 4 / 4 / 4 flips (60 / 91 / 75 s); with doubling,
-/// 8 rings, 3 flips in 91 s (82 s once such flips are retried one at a time), as many as
-/// over the whole mesh (164 s).
+/// costs the mesh's size per round; 8 rings with the doubling kept as few flips as the
+/// whole mesh did, fewer rings kept more (benchmarks/results/tuning.md).
 pub const REGION_RINGS: usize = 8;
 
 /// Rings of neighbours around the restored tets over the bound that the local projection
 /// of an undo may move, widened try by try: an undo the projection does not certify with
 /// one ring is tried again, in the same round, with the next. A third try with 4 rings
-/// doubled the local rounds' time on femur -pq1.2Y (21 to 41-47 s) and kept as many flips.
+/// cost more and kept as many flips (benchmarks/results/tuning.md).
 pub const LOCAL_RINGS: [usize; 2] = [1, 2];
 
 /// One round of undoing: what was tried and whether it stayed certified.
