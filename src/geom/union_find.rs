@@ -64,8 +64,8 @@ mod tests {
                     break;
                 }
             }
-            for x in 0..n {
-                assert_eq!(uf.find(x), label[x], "n {} x {}", n, x);
+            for (x, &l) in label.iter().enumerate() {
+                assert_eq!(uf.find(x), l, "n {} x {}", n, x);
             }
         }
     }
