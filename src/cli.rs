@@ -15,6 +15,40 @@ Exit codes:
   3  improve: the requested bound was not reached, or the output's boundary intersects
      itself (see --allow-self-intersection); no output is written";
 
+const QUALITY_HELP: &str = "\
+Examples:
+  tetbound quality mesh.1.node                 # TetGen output (mesh.1 and mesh.1.ele work too)
+  tetbound quality out.mesh --bound 5 --table  # CGAL Mesh_3 output, as an aligned table
+  tetbound quality a.msh b.vtk --out quality.csv --per-tet tets.csv
+
+Exit codes:
+  0  success
+  2  bad input or usage (malformed file, unknown format, bad flag)";
+
+const IMPROVE_HELP: &str = "\
+Examples:
+  tetbound improve out.mesh -o out-k5.vtk                 # K <= 5, the boundary may move
+  tetbound improve mesh.1.node -o better.1 --to tetgen --boundary slide --max-deviation 0.005
+  tetbound improve mesh.1 -o better.vtk --pin-boundary -K 10 --report table1.csv
+  tetbound improve mesh.1 -o better.vtk --fewest-flips    # TetGen meshes that stall near K 5
+
+Exit codes:
+  0  certified: every tet K <= the bound, none inverted, boundary not self-intersecting
+  2  bad input or usage (malformed file, unknown format, bad flag); nothing is read or
+     written when an output path is unusable
+  3  the requested bound was not reached, or the output's boundary intersects itself
+     (see --allow-self-intersection); no output is written (--best writes the best iterate)";
+
+const CONVERT_HELP: &str = "\
+Examples:
+  tetbound convert mesh.1.node mesh.vtk         # TetGen to VTK (tets only, with K per tet)
+  tetbound convert out.mesh out.msh             # CGAL Mesh_3 (Medit) to Gmsh 4.1
+  tetbound convert in.vtk copy.1 --to tetgen    # writes copy.1.node, copy.1.ele, copy.1.face
+
+Exit codes:
+  0  success
+  2  bad input or usage (malformed file, unknown format, bad flag)";
+
 /// Improve tetrahedral meshes to a guaranteed aspect-ratio distortion bound.
 ///
 /// tetbound reads meshes made by TetGen, CGAL Mesh_3 (Medit .mesh), Gmsh or VTK, and
@@ -40,7 +74,7 @@ pub enum Command {
     /// Columns: mesh, generator, vertices, tets, boundary_faces, inverted, degenerate,
     /// k_max, k_mean, k_p99, dihedral_min, dihedral_max, tets_over_bound (empty
     /// without --bound). Angles in degrees.
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = QUALITY_HELP)]
     Quality(QualityArgs),
     /// Move the vertices of a mesh until every tet has K <= the bound and none is
     /// inverted (Aigerman & Lipman 2013, Section 5.3); connectivity, regions and
@@ -51,11 +85,11 @@ pub enum Command {
     /// only when the result is certified (every tet K <= bound, none inverted, checked
     /// on the final vertex positions); otherwise tetbound says what it reached and
     /// exits with code 3 (see --best).
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = IMPROVE_HELP)]
     Improve(ImproveArgs),
     /// Read a mesh in one format and write it in another (VTK output carries per-tet
     /// K, dihedral angles and an inverted flag for ParaView).
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = CONVERT_HELP)]
     Convert(ConvertArgs),
 }
 
@@ -64,8 +98,9 @@ pub struct QualityArgs {
     /// Mesh files: .node/.ele (or the TetGen prefix, e.g. mesh.1), .mesh, .vtk, .msh.
     #[arg(required = true, value_name = "MESH")]
     pub meshes: Vec<PathBuf>,
-    /// Read every input in this format instead of guessing from the extension.
-    #[arg(long, value_enum)]
+    /// Read every input in this format instead of guessing from the extension
+    /// (`--from` is the same flag, as on improve and convert).
+    #[arg(long, value_enum, visible_alias = "from")]
     pub format: Option<Format>,
     /// Also count the tets with K above this bound (column tets_over_bound).
     #[arg(long, value_name = "K")]
@@ -94,6 +129,12 @@ pub struct ConvertArgs {
     /// Output format, when the extension does not tell.
     #[arg(long, value_enum)]
     pub to: Option<Format>,
+    /// VTK output: also write the triangles the input lists (TetGen .face, Medit
+    /// Triangles, VTK or Gmsh triangles) after the tets, each carrying the quality of the
+    /// worst tet it bounds. Without it a .vtk file holds the tets alone, so colouring by K
+    /// shows the tets' range; the other formats always keep their triangles.
+    #[arg(long)]
+    pub faces: bool,
 }
 
 #[derive(Args, Debug)]
@@ -172,11 +213,11 @@ pub struct ImproveArgs {
     /// (it is NOT certified; the exit code stays 3).
     #[arg(long, value_name = "FILE")]
     pub best: Option<PathBuf>,
-    /// qp: Algorithm 1, one convex QP per iteration (quadratic convergence, the closest
-    /// result); fast: prefactored alternating projection with Anderson acceleration
-    /// (one sparse factorisation, then cheap iterations; for large meshes).
-    /// Default: qp, or fast with --boundary slide (qp runs it too, with the sliding sets
-    /// linearised as QP rows, but from a poor input those rows and the cone rows fight).
+    /// fast (default): prefactored alternating projection with Anderson acceleration (one
+    /// sparse factorisation, then cheap iterations), the last tets over the bound finished
+    /// by Algorithm 1 on their neighbourhood; qp: Algorithm 1 throughout, one convex QP per
+    /// iteration, the closest result (Dist to the input about 0.85 x fast's) at 6 to 55
+    /// times the time on 3K-25K-tet meshes (benchmarks/results/default_method.md).
     #[arg(long, value_enum)]
     pub method: Option<Method>,
     /// fast method: finish with one Algorithm-1 QP that pulls the certified result back
@@ -217,6 +258,12 @@ pub struct ImproveArgs {
     /// Output format, when the extension does not tell.
     #[arg(long, value_enum)]
     pub to: Option<Format>,
+    /// VTK output: also write the triangles the input lists (TetGen .face, Medit
+    /// Triangles, VTK or Gmsh triangles) after the tets, each carrying the quality of the
+    /// worst tet it bounds. Without it a .vtk file holds the tets alone, so colouring by K
+    /// shows the tets' range; the other formats always keep their triangles.
+    #[arg(long)]
+    pub faces: bool,
     /// No progress lines on stderr.
     #[arg(short, long)]
     pub quiet: bool,

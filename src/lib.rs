@@ -13,7 +13,7 @@
 //! let run = improve(&mesh, &options, &mut ())?;
 //! assert_eq!(run.outcome.ending, Ending::Certified);
 //! assert!(run.after.k_max <= 5.0 && run.fidelity.max_deviation <= 0.005);
-//! tetbound::io::write_with_quality(&std::env::temp_dir().join("hand-k5.vtk"), &run.mesh, None)?;
+//! tetbound::io::write_with_quality(&std::env::temp_dir().join("hand-k5.vtk"), &run.mesh, None, false)?;
 //! # Ok::<(), tetbound::Error>(())
 //! ```
 //!

@@ -103,7 +103,8 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     outputs.extend([&args.report, &args.log].into_iter().flatten().cloned());
     check_files(&[(args.input.as_path(), args.from)], outputs)?;
     let mesh = load(&args.input, args.from)?;
-    let mut printer = print::Printer { input: &args.input, quiet: args.quiet, method: options.method() };
+    let mut printer = print::Printer::new(&args.input, args.quiet, options.method());
+    printer.started(&mesh, &options);
     let run = improve::improve(&mesh, &options, &mut printer)?;
     write_reports(args, &run, &options)?;
     if !args.quiet && !run.outcome.history.is_empty() {
@@ -130,12 +131,12 @@ fn write_reports(args: &ImproveArgs, run: &Improvement, options: &ImproveOptions
 /// and returns the not-reached error (with the flip hint where it applies).
 fn conclude(args: &ImproveArgs, run: &Improvement, options: &ImproveOptions) -> Result<()> {
     if run.certified() {
-        return io::write_with_quality(&args.output, &run.mesh, format(args.to));
+        return io::write_with_quality(&args.output, &run.mesh, format(args.to), args.faces);
     }
     if let Some(best) = &args.best {
         let mut m = run.mesh.clone();
         m.vertices = run.outcome.best.clone();
-        io::write_with_quality(best, &m, format(args.to))?;
+        io::write_with_quality(best, &m, format(args.to), args.faces)?;
         let c = &run.outcome.best_certificate;
         eprintln!(
             "tetbound: wrote the best iterate (NOT certified: max K {:.4}, {} inverted) to {}",
@@ -144,7 +145,7 @@ fn conclude(args: &ImproveArgs, run: &Improvement, options: &ImproveOptions) -> 
             best.display()
         );
     }
-    let hint = improve::flip_hint(run, options).map(print::flip_hint).unwrap_or_default();
+    let hint = print::hints(&improve::hints(run, options));
     Err(Error::NotReached(format!(
         "{}; no output written to {}{}",
         run.outcome.ending.reason(),
@@ -159,5 +160,5 @@ fn convert_cmd(args: &ConvertArgs) -> Result<()> {
     check_files(&[(args.input.as_path(), args.from)], outputs)?;
     let mesh = load(&args.input, args.from)?;
     print::topology_warnings(&args.input, &mesh.topology());
-    io::write_with_quality(&args.output, &mesh, format(args.to))
+    io::write_with_quality(&args.output, &mesh, format(args.to), args.faces)
 }

@@ -2,27 +2,60 @@
 //! lines, the stages, and the before/after summary. Nothing here computes.
 
 use std::path::Path;
+use std::time::{Duration, Instant};
 
-use tetbound::improve::{Event, Improvement, Method, Observer};
+use tetbound::improve::{Event, Hint, ImproveOptions, Improvement, Method, Observer};
+use tetbound::mesh::Mesh;
 use tetbound::mesh::Topology;
 use tetbound::projection::Iteration;
 
 /// Prints progress and stage lines on stderr, nothing when `quiet` (warnings always).
 pub struct Printer<'a> {
     /// The input mesh, named in warnings.
-    pub input: &'a Path,
-    pub quiet: bool,
-    pub method: Method,
+    input: &'a Path,
+    quiet: bool,
+    method: Method,
+    /// When the last progress line was printed.
+    last_line: Instant,
+}
+
+/// The longest a long run stays silent: a progress line at least this often.
+const PROGRESS_EVERY: Duration = Duration::from_secs(2);
+
+impl<'a> Printer<'a> {
+    pub fn new(input: &'a Path, quiet: bool, method: Method) -> Self {
+        Printer { input, quiet, method, last_line: Instant::now() }
+    }
+
+    /// The line that opens a run, printed as soon as the input is read.
+    pub fn started(&mut self, mesh: &Mesh, options: &ImproveOptions) {
+        if !self.quiet {
+            eprintln!(
+                "tetbound: {}: {} vertices, {} tets; improving to K <= {} ({} method, {} boundary)",
+                self.input.display(),
+                mesh.vertices.len(),
+                mesh.tets.len(),
+                options.k(),
+                format!("{:?}", options.method()).to_lowercase(),
+                format!("{:?}", options.boundary).to_lowercase()
+            );
+        }
+        self.last_line = Instant::now();
+    }
 }
 
 impl Observer for Printer<'_> {
     /// One line per QP; the fast method runs hundreds of cheap iterations: the first few,
-    /// then every 25th.
+    /// then every 25th, and at least one line every PROGRESS_EVERY.
     fn iteration(&mut self, it: &Iteration) {
-        let shown = self.method == Method::Qp || it.n <= 5 || it.n.is_multiple_of(25);
+        let shown = self.method == Method::Qp
+            || it.n <= 5
+            || it.n.is_multiple_of(25)
+            || self.last_line.elapsed() >= PROGRESS_EVERY;
         if self.quiet || !shown {
             return;
         }
+        self.last_line = Instant::now();
         if it.n == 1 {
             eprintln!(
                 "{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}",
@@ -30,9 +63,11 @@ impl Observer for Printer<'_> {
             );
         }
         let c = &it.certificate;
+        // an iteration whose QP failed made no step, so it has no Dist
+        let dist = if it.dist.is_finite() { format!("{:.3e}", it.dist) } else { "-".into() };
         eprintln!(
-            "{:>4}  {:>10.3e}  {:>12.6}  {:>8}  {:>8}  {:>8.2}",
-            it.n, it.dist, c.max_k, c.over_bound, c.inverted, it.seconds
+            "{:>4}  {:>10}  {:>12.6}  {:>8}  {:>8}  {:>8.2}",
+            it.n, dist, c.max_k, c.over_bound, c.inverted, it.seconds
         );
     }
 
@@ -118,26 +153,30 @@ fn stage(event: &Event) {
     }
 }
 
-/// The before/after quality, the boundary's fidelity and bijectivity.
+/// The before/after quality, the boundary's fidelity and bijectivity; of a run that was
+/// not certified, each line says it describes the last map, not a result.
 pub fn summary(run: &Improvement) {
+    let of = if run.certified() { "" } else { "NOT certified, the last map: " };
     eprintln!(
-        "tetbound: K {:.4} -> {:.4}, dihedral [{:.2}, {:.2}] -> [{:.2}, {:.2}] deg, {} iterations, {:.2} s, boundary moved up to {:.3}% of the bbox diagonal, volume {:+.3}%",
+        "tetbound: {}K {:.4} -> {:.4}, dihedral [{:.2}, {:.2}] -> [{:.2}, {:.2}] deg, {} iterations, {:.2} s, boundary moved up to {:.3}% of the bbox diagonal, volume {:+.3}%",
+        of,
         run.before.k_max, run.after.k_max, run.before.dihedral_min, run.before.dihedral_max, run.after.dihedral_min,
         run.after.dihedral_max, run.outcome.history.len(), run.seconds, 100.0 * run.boundary_displacement, 100.0 * run.volume_change
     );
     let f = &run.fidelity;
     eprintln!(
-        "tetbound: output boundary vs input surface (% of the bbox diagonal): max {:.4}%, mean {:.4}%, Hausdorff {:.4}% (sampled, within {:.3}%)",
+        "tetbound: {}output boundary vs input surface (% of the bbox diagonal): max {:.4}%, mean {:.4}%, Hausdorff {:.4}% (sampled, within {:.3}%)",
+        of,
         100.0 * f.max_deviation, 100.0 * f.mean_deviation, 100.0 * f.hausdorff, 100.0 * f.resolution
     );
-    bijectivity(run);
+    bijectivity(run, of);
 }
 
 /// Theorem 3: bijective, or which boundary triangles intersect.
-fn bijectivity(run: &Improvement) {
+fn bijectivity(run: &Improvement, of: &str) {
     let b = &run.bijectivity;
     if b.bijective {
-        eprintln!("tetbound: bijective=true (no tet inverted, output boundary embedded: Theorem 3)");
+        eprintln!("tetbound: {}bijective=true (no tet inverted, output boundary embedded: Theorem 3)", of);
         return;
     }
     let boundary = &run.topology.boundary;
@@ -151,7 +190,8 @@ fn bijectivity(run: &Improvement) {
         })
         .collect();
     eprintln!(
-        "tetbound: bijective=false ({} tets inverted, {} pairs of boundary triangles intersect{}{})",
+        "tetbound: {}bijective=false ({} tets inverted, {} pairs of boundary triangles intersect{}{})",
+        of,
         b.inverted,
         b.crossings.len(),
         if shown.is_empty() { "" } else { "; by 1-based vertex numbers: " },
@@ -159,10 +199,26 @@ fn bijectivity(run: &Improvement) {
     );
 }
 
-/// The remedy for tets left over the bound around valence-3 edges (`flip_hint`'s counts).
-pub fn flip_hint((n, over): (usize, usize)) -> String {
-    format!(
-        "\ntetbound: {} of the {} tets still over the bound lie around interior edges shared by three tets; --flip-valence3 flips such edges away first (it changes the connectivity), which let TetGen meshes that stall here reach K = 5, and --fewest-flips then undoes every flip it can (on TetGen meshes all but a few)",
-        n, over
-    )
+/// The remedies `improve::hints` found, one line each (empty when none).
+pub fn hints(hints: &[Hint]) -> String {
+    hints.iter().map(|h| format!("\ntetbound: hint: {}", hint(h))).collect()
+}
+
+fn hint(h: &Hint) -> String {
+    match *h {
+        Hint::FlipValence3 { around, over } => format!(
+            "{} of the {} tets still over the bound lie around interior edges shared by three tets; --flip-valence3 flips such edges away first (it changes the connectivity), which let TetGen meshes that stall here reach K = 5, and --fewest-flips then undoes every flip it can (on TetGen meshes all but a few)",
+            around, over
+        ),
+        Hint::BoundaryTets { all_boundary, over, pinned } => format!(
+            "{} of the {} tets still over the bound have all four vertices on the boundary, so no interior vertex can fix them; --split-boundary-tets gives each an interior vertex (adds vertices, keeps the boundary surface){}",
+            all_boundary,
+            over,
+            if pinned { ", and --boundary slide lets their vertices move along the surface" } else { "" }
+        ),
+        Hint::NearOne { k } => format!(
+            "K = {} is close to 1, which few meshes can reach everywhere (regular tets do not fill space); K = 3 to 5 is the usual range",
+            k
+        ),
+    }
 }

@@ -55,7 +55,7 @@ fn written_seeds() -> Vec<String> {
     let p = Path::new("seed");
     let mesh = medit::read(p, MEDIT, &mut Vec::new()).expect("seed parses");
     let mut vtk_out = Vec::new();
-    vtk::write(&mut vtk_out, &mesh, None).unwrap();
+    vtk::write(&mut vtk_out, &mesh, None, true).unwrap();
     let mut msh_out = Vec::new();
     gmsh::write(&mut msh_out, &mesh).unwrap();
     vec![String::from_utf8(vtk_out).unwrap(), String::from_utf8(msh_out).unwrap()]

@@ -6,16 +6,19 @@
 //! - `pipeline`: the stages in order (rescale, reconnect, plan, run, restore);
 //! - `run`: one projection on a fixed connectivity, with its checks and measurements;
 //! - `restore`: `--fewest-flips`' undo of the flips;
+//! - `hint`: what would help a run that failed, from what its leftover tets are;
 //! - `observer`: the events a caller hears.
 
+mod hint;
 mod observer;
 mod options;
 mod pipeline;
 mod restore;
 mod run;
 
+pub use hint::{hints, Hint, NEAR_ONE};
 pub use observer::{Event, Observer};
 pub use options::{ImproveOptions, Method, AIM_FREE_OR_PINNED, MAX_BOUND};
-pub use pipeline::{flip_hint, improve};
+pub use pipeline::improve;
 pub use restore::Restoration;
 pub use run::{plan, run, Improvement, Plan};

@@ -1,8 +1,8 @@
 //! The options of `improve`: every default and every check in one place.
 //!
 //! `ImproveOptions::default()` is what `tetbound improve` does without flags; the CLI
-//! only overrides fields. Defaults that depend on the boundary mode (the method and the
-//! fast method's aim) are left `None` and resolved by `method()` and `fast()`.
+//! only overrides fields. Defaults left `None` (the method, and the fast method's aim,
+//! which depends on the boundary mode) are resolved by `method()` and `fast()`.
 //! `validate()` refuses what cannot be done as asked, before any mesh is read.
 
 use crate::boundary::slide::SlideSettings;
@@ -36,8 +36,10 @@ pub struct ImproveOptions {
     pub boundary: BoundaryMode,
     /// The sliding boundary's deviation bound and feature angle (boundary = Slide).
     pub slide: SlideSettings,
-    /// None: Algorithm 1 (qp), or the fast method with a sliding boundary (Algorithm 1's
-    /// linearised sliding rows fight the cone rows from a poor input).
+    /// None: the fast method, whose last tets over the bound are finished by Algorithm 1 on
+    /// their neighbourhood. It certified every mesh Algorithm 1 certified in
+    /// benchmarks/results/default_method.md, 6 to 55 times sooner with a free boundary, its
+    /// Dist to the input a little larger; `Method::Qp` stays for the closest result.
     pub method: Option<Method>,
     /// Settings of the fast method; its `aim`, when None, depends on the boundary mode.
     pub fast: FastSettings,
@@ -81,9 +83,9 @@ impl ImproveOptions {
         self.projection.k
     }
 
-    /// The method that runs: the one asked for, else the boundary mode's default.
+    /// The method that runs: the one asked for, else the fast one.
     pub fn method(&self) -> Method {
-        self.method.unwrap_or(if self.boundary == BoundaryMode::Slide { Method::Fast } else { Method::Qp })
+        self.method.unwrap_or(Method::Fast)
     }
 
     /// The fast method's settings with the aim resolved for the boundary mode.

@@ -95,14 +95,3 @@ fn unscale(run: &mut Improvement, frame: i32) {
     }
     run.diagonal = scale_pow2(run.diagonal, -frame);
 }
-
-/// When the run iterated without flips and tets over the bound lie around interior edges
-/// of valence 3 (most of the stubborn tets on TetGen meshes do): how many, of how many
-/// over the bound. `--flip-valence3` is the remedy to suggest.
-pub fn flip_hint(run: &Improvement, options: &ImproveOptions) -> Option<(usize, usize)> {
-    if options.flip_valence3 || options.fewest_flips || run.outcome.history.is_empty() || run.certified() {
-        return None;
-    }
-    let (n, over) = crate::remesh::flip::over_bound_around_valence3(&run.mesh, options.k());
-    (n > 0).then_some((n, over))
-}

@@ -182,24 +182,31 @@ fn normalise_orientation(mesh: &mut Mesh) -> Option<String> {
 }
 
 /// Writes `mesh` with its per-tet quality (K, dihedral angles, inverted) as cell data,
-/// in formats that can hold it (VTK).
-pub fn write_with_quality(path: &Path, mesh: &Mesh, format: Option<Format>) -> Result<()> {
+/// in formats that can hold it (VTK). A VTK file holds the tets alone unless `faces`
+/// asks for the listed triangles too; the other formats always keep them (in sections of
+/// their own, which viewers show apart from the tets).
+pub fn write_with_quality(path: &Path, mesh: &Mesh, format: Option<Format>, faces: bool) -> Result<()> {
     let q = crate::measure::quality::mesh_quality(mesh);
     let k: Vec<f64> = q.iter().map(|t| t.k).collect();
     let dmin: Vec<f64> = q.iter().map(|t| t.dihedral_min).collect();
     let dmax: Vec<f64> = q.iter().map(|t| t.dihedral_max).collect();
     let inv: Vec<bool> = q.iter().map(|t| t.inverted()).collect();
     let cells = CellData { k: &k, dihedral_min: &dmin, dihedral_max: &dmax, inverted: &inv };
-    write(path, mesh, format, Some(&cells))
+    write_as(path, mesh, format, Some(&cells), faces)
 }
 
 /// Writes `mesh` to `path` in `format` (default: from the extension). `cells` adds
 /// per-tet quality where the format can carry it.
 pub fn write(path: &Path, mesh: &Mesh, format: Option<Format>, cells: Option<&CellData>) -> Result<()> {
+    write_as(path, mesh, format, cells, true)
+}
+
+/// `write`, with the choice of VTK's triangles.
+fn write_as(path: &Path, mesh: &Mesh, format: Option<Format>, cells: Option<&CellData>, faces: bool) -> Result<()> {
     match Format::for_writing(path, format, "--to")? {
         Format::Tetgen => tetgen::write(path, mesh),
         Format::Medit => write_atomic(path, |w| medit::write(w, mesh)),
-        Format::Vtk => write_atomic(path, |w| vtk::write(w, mesh, cells)),
+        Format::Vtk => write_atomic(path, |w| vtk::write(w, mesh, cells, faces)),
         Format::Gmsh => write_atomic(path, |w| gmsh::write(w, mesh)),
     }
 }

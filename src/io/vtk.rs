@@ -29,10 +29,11 @@
 //! about (writers never write one empty).
 //!
 //! Written files are version 3.0 (readable by every VTK and ParaView): points in
-//! shortest round-trip decimal, tets then listed triangles, and cell arrays `label`
-//! (region or marker, as SCALARS) and, with quality, a FIELD of `K`, `dihedral_min`,
-//! `dihedral_max`, `inverted` (0 for triangles; a FIELD because VTK's reader keeps only
-//! the first SCALARS array of a section), plus the point array `vertex_ref`. The ASCII VTK
+//! shortest round-trip decimal, the tets (then the listed triangles, when asked for), and
+//! cell arrays `label` (region or marker, as SCALARS) and, with quality, a FIELD of `K`,
+//! `dihedral_min`, `dihedral_max`, `inverted` (a triangle carries the values of the worst
+//! tet it bounds; a FIELD because VTK's reader keeps only the first SCALARS array of a
+//! section), plus the point array `vertex_ref`. The ASCII VTK
 //! reader cannot parse `inf` or `nan`, so a non-finite value (the K of a degenerate
 //! tet) is written as ±1.7976931348623157e308 (DBL_MAX; NaN as +DBL_MAX).
 
@@ -703,16 +704,19 @@ fn bad_entry(cells: &Cells, pos: usize) -> (usize, i64) {
 }
 
 /// Writes `mesh` as a legacy ASCII VTK unstructured grid, with per-tet quality arrays
-/// when `cells` is given.
-pub fn write(w: &mut dyn Write, mesh: &Mesh, cells: Option<&CellData>) -> std::io::Result<()> {
+/// when `cells` is given. With `faces`, the listed triangles follow the tets (lossless,
+/// what `convert` round-trips); without, the file holds the tets alone, so that a viewer
+/// colouring by `K` shows the tets' range and nothing else.
+pub fn write(w: &mut dyn Write, mesh: &Mesh, cells: Option<&CellData>, faces: bool) -> std::io::Result<()> {
     check_cell_data(mesh, cells)?;
+    let nf = if faces { mesh.faces.len() } else { 0 };
     writeln!(w, "# vtk DataFile Version 3.0\ntetbound\nASCII\nDATASET UNSTRUCTURED_GRID")?;
     writeln!(w, "POINTS {} double", mesh.vertices.len())?;
     for p in &mesh.vertices {
         writeln!(w, "{} {} {}", Real(p[0]), Real(p[1]), Real(p[2]))?;
     }
-    write_cells(w, mesh)?;
-    write_cell_data(w, mesh, cells)?;
+    write_cells(w, mesh, nf)?;
+    write_cell_data(w, mesh, cells, nf)?;
     if !mesh.vertices.is_empty() {
         writeln!(w, "POINT_DATA {}", mesh.vertices.len())?;
         let refs = (0..mesh.vertices.len()).map(|i| mesh.vertex_refs.get(i).copied().unwrap_or(0));
@@ -732,14 +736,14 @@ fn check_cell_data(mesh: &Mesh, cells: Option<&CellData>) -> std::io::Result<()>
     }
 }
 
-/// Writes CELLS (tets, then listed triangles) and CELL_TYPES.
-fn write_cells(w: &mut dyn Write, mesh: &Mesh) -> std::io::Result<()> {
-    let (nt, nf) = (mesh.tets.len(), mesh.faces.len());
+/// Writes CELLS (tets, then the first `nf` listed triangles) and CELL_TYPES.
+fn write_cells(w: &mut dyn Write, mesh: &Mesh, nf: usize) -> std::io::Result<()> {
+    let nt = mesh.tets.len();
     writeln!(w, "CELLS {} {}", nt + nf, 5 * nt + 4 * nf)?;
     for c in &mesh.tets {
         writeln!(w, "4 {} {} {} {}", c[0], c[1], c[2], c[3])?;
     }
-    for f in &mesh.faces {
+    for f in &mesh.faces[..nf] {
         writeln!(w, "3 {} {} {}", f[0], f[1], f[2])?;
     }
     writeln!(w, "CELL_TYPES {}", nt + nf)?;
@@ -753,11 +757,12 @@ fn write_cells(w: &mut dyn Write, mesh: &Mesh) -> std::io::Result<()> {
 }
 
 /// Writes CELL_DATA: `label` for every cell as SCALARS (the active array, what
-/// ParaView colours by), then the quality arrays when given (zeros on triangles) in a
-/// FIELD: VTK's reader keeps only the first SCALARS array of a section, but every
-/// FIELD array.
-fn write_cell_data(w: &mut dyn Write, mesh: &Mesh, cells: Option<&CellData>) -> std::io::Result<()> {
-    let (nt, nf) = (mesh.tets.len(), mesh.faces.len());
+/// ParaView colours by), then the quality arrays when given in a FIELD: VTK's reader
+/// keeps only the first SCALARS array of a section, but every FIELD array. A triangle
+/// carries the quality of the worst tet (largest K) it bounds, so that the surface shows
+/// where the bad tets stand; a listed triangle that bounds no tet gets zeros.
+fn write_cell_data(w: &mut dyn Write, mesh: &Mesh, cells: Option<&CellData>, nf: usize) -> std::io::Result<()> {
+    let nt = mesh.tets.len();
     if nt + nf == 0 {
         return Ok(());
     }
@@ -766,18 +771,43 @@ fn write_cell_data(w: &mut dyn Write, mesh: &Mesh, cells: Option<&CellData>) -> 
     let marker = |i: usize| mesh.face_markers.get(i).copied().unwrap_or(0);
     write_ints(w, "label", (0..nt).map(region).chain((0..nf).map(marker)))?;
     let Some(c) = cells else { return Ok(()) };
+    let worst = if nf > 0 { worst_bounded_tet(mesh, c.k) } else { Vec::new() };
+    let on_faces = |values: &[f64]| -> Vec<f64> { worst.iter().map(|t| t.map_or(0.0, |t| values[t])).collect() };
     writeln!(w, "FIELD quality 4")?;
     for (name, values) in [("K", c.k), ("dihedral_min", c.dihedral_min), ("dihedral_max", c.dihedral_max)] {
         writeln!(w, "{} 1 {} double", name, nt + nf)?;
-        for &v in values.iter().chain(std::iter::repeat_n(&0.0, nf)) {
+        for &v in values.iter().chain(&on_faces(values)) {
             writeln!(w, "{}", Real(v))?;
         }
     }
     writeln!(w, "inverted 1 {} int", nt + nf)?;
-    for v in c.inverted.iter().map(|&b| b as i32).chain(std::iter::repeat_n(0, nf)) {
+    let faces_inverted = worst.iter().map(|t| t.is_some_and(|t| c.inverted[t]));
+    for v in c.inverted.iter().copied().chain(faces_inverted).map(i32::from) {
         writeln!(w, "{}", v)?;
     }
     Ok(())
+}
+
+/// For each listed triangle, the tet with the largest K among those it is a face of
+/// (None when it bounds no tet). Ties and NaN keep the first tet found. A triangle listed
+/// twice (CGAL lists a facet once per side) gets the same tet both times.
+fn worst_bounded_tet(mesh: &Mesh, k: &[f64]) -> Vec<Option<usize>> {
+    let key = |mut f: [u32; 3]| {
+        f.sort_unstable();
+        f
+    };
+    let mut worst: std::collections::HashMap<[u32; 3], Option<usize>> =
+        mesh.faces.iter().map(|f| (key(*f), None)).collect();
+    for (t, c) in mesh.tets.iter().enumerate() {
+        for f in [[c[1], c[2], c[3]], [c[0], c[2], c[3]], [c[0], c[1], c[3]], [c[0], c[1], c[2]]] {
+            if let Some(w) = worst.get_mut(&key(f)) {
+                if w.is_none_or(|u| k[t] > k[u]) {
+                    *w = Some(t);
+                }
+            }
+        }
+    }
+    mesh.faces.iter().map(|f| worst[&key(*f)]).collect()
 }
 
 /// Writes one int SCALARS array, a value per line.
@@ -951,7 +981,7 @@ label 1 2 vtktypeint32
             inverted: &[false, true],
         };
         let mut out = Vec::new();
-        write(&mut out, mesh, with_quality.then_some(&q)).unwrap();
+        write(&mut out, mesh, with_quality.then_some(&q), true).unwrap();
         String::from_utf8(out).unwrap()
     }
 
@@ -973,10 +1003,47 @@ label 1 2 vtktypeint32
         assert!(text
             .starts_with("# vtk DataFile Version 3.0\ntetbound\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 5 double\n"));
         assert!(text.contains("CELLS 4 18\n4 0 1 2 3\n"));
-        assert!(text.contains("FIELD quality 4\nK 1 4 double\n1.5\n1.7976931348623157e308\n0\n0\n"));
-        assert!(text.contains("dihedral_min 1 4 double\n30\n1.7976931348623157e308\n0\n0\n"));
-        assert!(text.contains("inverted 1 4 int\n0\n1\n0\n0\nPOINT_DATA 5\nSCALARS vertex_ref int 1\n"));
+        // each triangle carries its tet's values: [0 1 2] bounds tet 0, [2 3 4] tet 1
+        assert!(
+            text.contains("FIELD quality 4\nK 1 4 double\n1.5\n1.7976931348623157e308\n1.5\n1.7976931348623157e308\n")
+        );
+        assert!(text.contains("dihedral_min 1 4 double\n30\n1.7976931348623157e308\n30\n1.7976931348623157e308\n"));
+        assert!(text.contains("inverted 1 4 int\n0\n1\n0\n1\nPOINT_DATA 5\nSCALARS vertex_ref int 1\n"));
         assert!(!text.contains("inf") && !text.contains("NaN"));
+    }
+
+    #[test]
+    fn without_faces_the_file_holds_the_tets_alone() {
+        let m = sample();
+        let q = CellData {
+            k: &[1.5, 2.0],
+            dihedral_min: &[30.0, 40.0],
+            dihedral_max: &[100.0, 90.0],
+            inverted: &[false; 2],
+        };
+        let mut out = Vec::new();
+        write(&mut out, &m, Some(&q), false).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        assert!(text.contains("CELLS 2 10\n4 0 1 2 3\n4 1 2 3 4\nCELL_TYPES 2\n10\n10\nCELL_DATA 2\n"), "{}", text);
+        assert!(text.contains("K 1 2 double\n1.5\n2\n"));
+        let back = parse(&text).unwrap();
+        assert_eq!((back.tets, back.faces.len()), (m.tets, 0));
+    }
+
+    #[test]
+    fn a_triangle_shared_by_two_tets_carries_the_worse() {
+        let mut m = sample();
+        m.faces = vec![[3, 2, 1], [0, 1, 4], [1, 2, 3]]; // [1 2 3] (listed twice) is a face of both tets; [0 1 4] of none
+        m.face_markers = vec![7, 8, 9];
+        for (k, want) in [([1.5, 2.0], "2"), ([3.0, 2.0], "3")] {
+            let q = CellData { k: &k, dihedral_min: &[1.0, 2.0], dihedral_max: &[3.0, 4.0], inverted: &[true, false] };
+            let mut out = Vec::new();
+            write(&mut out, &m, Some(&q), true).unwrap();
+            let text = String::from_utf8(out).unwrap();
+            let inv = if want == "3" { "1" } else { "0" };
+            assert!(text.contains(&format!("K 1 5 double\n{}\n{}\n{}\n0\n{}\n", k[0], k[1], want, want)), "{}", text);
+            assert!(text.contains(&format!("inverted 1 5 int\n1\n0\n{}\n0\n{}\n", inv, inv)), "{}", text);
+        }
     }
 
     #[test]

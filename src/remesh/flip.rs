@@ -91,20 +91,6 @@ pub fn around_valence3_edges(mesh: &Mesh) -> Vec<bool> {
     around
 }
 
-/// Of the tets of `mesh` over the bound `k` or inverted: how many lie around interior
-/// valence-3 edges, and how many there are (what a run that stopped short can tell its
-/// user about `--flip-valence3`).
-pub fn over_bound_around_valence3(mesh: &Mesh, k: f64) -> (usize, usize) {
-    let around = around_valence3_edges(mesh);
-    let over: Vec<usize> = crate::measure::quality::mesh_quality(mesh)
-        .iter()
-        .enumerate()
-        .filter(|(_, q)| q.inverted() || !(q.k <= k))
-        .map(|(j, _)| j)
-        .collect();
-    (over.iter().filter(|&&j| around[j]).count(), over.len())
-}
-
 /// One pass over the valence-3 `edges` of `tets`: every valid, improving flip whose
 /// three tets no earlier flip of this pass touched. Returns the flips made.
 fn flip_pass(
