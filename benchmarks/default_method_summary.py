@@ -1,30 +1,9 @@
 """Summarises benchmarks/default_method.sh: one table row per mesh and boundary mode,
 Algorithm 1 (qp) beside the fast method, from tetbound's own report rows and the wall
 times the script logged. Usage: default_method_summary.py WORK RESULTS REVISION MESH..."""
-import csv, os, platform, sys, time
+import csv, os, sys, time
 
-
-def machine():
-    cpu = "?"
-    for line in open("/proc/cpuinfo"):
-        if line.startswith("model name"):
-            cpu = line.split(":", 1)[1].strip()
-            break
-    kb = int(next(l for l in open("/proc/meminfo") if l.startswith("MemTotal")).split()[1])
-    load = " ".join(open("/proc/loadavg").read().split()[:3])
-    return f"{os.cpu_count()} cores, {cpu}, {kb / 2**20:.1f} GiB; load average at the end {load}"
-
-
-def run(work, name):
-    """(report row or None, exit code, wall seconds) of one run."""
-    path = os.path.join(work, "rows", name + ".csv")
-    row = None
-    if os.path.exists(path):
-        rows = list(csv.DictReader(l for l in open(path) if not l.startswith("#")))
-        row = rows[-1] if rows else None
-    tail = open(os.path.join(work, "logs", name + ".log")).read().strip().splitlines()[-1]
-    rc, wall = tail.replace("exit ", "").replace(" s", "").split(", wall ")
-    return row, int(rc), float(wall)
+from bench_common import machine, run
 
 
 def cell(row, rc, wall):

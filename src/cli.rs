@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use tetbound::boundary::slide::SlideSettings;
 use tetbound::improve::ImproveOptions;
 use tetbound::projection::Settings;
+use tetbound::remesh::split::SplitBoundaryTets;
 
 const EXIT_CODES: &str = "\
 Exit codes:
@@ -80,8 +81,9 @@ pub enum Command {
     /// inverted (Aigerman & Lipman 2013, Section 5.3); connectivity, regions and
     /// markers are kept (unless --split-boundary-tets).
     ///
-    /// One progress line per iteration goes to stderr: iteration, Dist to the previous
-    /// map, max K, tets over the bound, inverted tets, seconds. The output is written
+    /// Progress lines go to stderr: iteration, Dist to the previous map, max K, tets over
+    /// the bound, inverted tets, seconds (every QP of qp; the first five iterations of
+    /// fast, then every 25th and at least one every 2 s). The output is written
     /// only when the result is certified (every tet K <= bound, none inverted, checked
     /// on the final vertex positions); otherwise tetbound says what it reached and
     /// exits with code 3 (see --best).
@@ -105,9 +107,13 @@ pub struct QualityArgs {
     /// Also count the tets with K above this bound (column tets_over_bound).
     #[arg(long, value_name = "K")]
     pub bound: Option<f64>,
-    /// Write the CSV here instead of stdout (atomically: all or nothing).
+    /// Write the rows here instead of stdout (atomically: all or nothing); a .json name
+    /// gets a JSON array, .jsonl one JSON object per line, anything else CSV.
     #[arg(long, short, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Print a JSON array of rows instead of CSV (same fields; non-finite numbers as null).
+    #[arg(long, conflicts_with = "table")]
+    pub json: bool,
     /// Also write one CSV row per tet: mesh, tet, region, k, volume, dihedral_min,
     /// dihedral_max, inverted.
     #[arg(long, value_name = "FILE")]
@@ -171,10 +177,11 @@ pub struct ImproveArgs {
     /// Before improving, split the longest interior edge of every tet whose four vertices
     /// are all on the boundary (each tet around the edge splits in two; the boundary
     /// surface triangulation is unchanged). Such tets set the floor under --boundary pin and
-    /// barely move under slide. CHANGES THE CONNECTIVITY: the output has more vertices
-    /// and tets than the input.
-    #[arg(long)]
-    pub split_boundary_tets: bool,
+    /// barely move under slide. `=over` splits only those whose K is over the bound
+    /// (fewer vertices added). CHANGES THE CONNECTIVITY: the output has more vertices and
+    /// tets than the input.
+    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "all", require_equals = true, value_name = "WHICH")]
+    pub split_boundary_tets: Option<SplitWhich>,
     /// Before improving, apply 3-2 flips to interior edges shared by exactly three tets:
     /// the three tets around such an edge become two, when both new tets are positive
     /// and no worse in K than the old ones. Tets around valence-3 edges are most of what
@@ -202,8 +209,10 @@ pub struct ImproveArgs {
     /// pass it keep working.
     #[arg(long, hide = true, conflicts_with = "allow_self_intersection")]
     pub require_bijective: bool,
-    /// Append the Table-1 row of this run to this CSV file (created with a header).
-    #[arg(long, value_name = "CSV")]
+    /// Append the Table-1 row of this run to this file: CSV (created with a header), or a
+    /// JSON array for a .json name, one JSON object per line for .jsonl. Relative lengths
+    /// (displacement, deviations, Hausdorff) are fractions of the bounding-box diagonal.
+    #[arg(long, value_name = "FILE")]
     pub report: Option<PathBuf>,
     /// Write one CSV row per iteration here: Dist, max K, tets over K, inverted, seconds
     /// spent in the SSVD, QP assembly and solver, QP status and size.
@@ -267,6 +276,15 @@ pub struct ImproveArgs {
     /// No progress lines on stderr.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// Which all-boundary tets `--split-boundary-tets` splits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SplitWhich {
+    /// Every tet with all four vertices on the boundary.
+    All,
+    /// Only those whose K is over the bound (or inverted).
+    Over,
 }
 
 /// A mesh file format (tetbound::io::Format).
@@ -349,7 +367,11 @@ impl ImproveArgs {
             require_bijective: !self.allow_self_intersection,
             flip_valence3: self.flip_valence3,
             fewest_flips: self.fewest_flips,
-            split_boundary_tets: self.split_boundary_tets,
+            split_boundary_tets: match self.split_boundary_tets {
+                None => SplitBoundaryTets::No,
+                Some(SplitWhich::All) => SplitBoundaryTets::All,
+                Some(SplitWhich::Over) => SplitBoundaryTets::OverBound,
+            },
             projection: Settings {
                 k: self.k,
                 margin: self.margin,

@@ -84,8 +84,18 @@ fn quality_cmd(args: &QualityArgs) -> Result<()> {
         let bytes = per_tet.into_inner().map_err(|e| Error::io(p, e.into_error()))?;
         io::write_atomic(p, |w| w.write_all(&bytes))?;
     }
-    let render =
-        |w: &mut dyn Write| if args.table { report::write_table(w, &rows) } else { report::write_csv(w, &rows) };
+    let format = match &args.out {
+        _ if args.json => report::ReportFormat::Json,
+        Some(p) => report::ReportFormat::of(p),
+        None => report::ReportFormat::Csv,
+    };
+    let render = |w: &mut dyn Write| {
+        if args.table {
+            report::write_table(w, &rows)
+        } else {
+            report::write_rows(w, &rows, format)
+        }
+    };
     match &args.out {
         Some(p) => io::write_atomic(p, render),
         None => render(&mut std::io::stdout().lock()).map_err(|e| Error::io(Path::new("<stdout>"), e)),
@@ -121,8 +131,8 @@ fn write_reports(args: &ImproveArgs, run: &Improvement, options: &ImproveOptions
         io::write_atomic(log, |w| report::write_csv(w, &rows))?;
     }
     if let Some(r) = &args.report {
-        let mode = format!("{:?}", options.boundary).to_lowercase();
-        report::append_csv(r, &[report::ImproveRow::new(&name, run, options.k(), &mode)])?;
+        let written = if run.certified() { Some(args.output.as_path()) } else { args.best.as_deref() };
+        report::append(r, &[report::ImproveRow::new(&name, run, options, written)])?;
     }
     Ok(())
 }

@@ -74,6 +74,44 @@ pub struct TetRow<'a> {
     pub inverted: bool,
 }
 
+/// How a report file holds its rows, by extension: `.json` a JSON array, `.jsonl` or
+/// `.ndjson` one JSON object per line, anything else CSV with a header line. In JSON a
+/// non-finite number (the K of a flat tet) is null; in CSV it is `inf` or `NaN`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReportFormat {
+    Csv,
+    Json,
+    JsonLines,
+}
+
+impl ReportFormat {
+    pub fn of(path: &Path) -> ReportFormat {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("json") => ReportFormat::Json,
+            Some("jsonl" | "ndjson") => ReportFormat::JsonLines,
+            _ => ReportFormat::Csv,
+        }
+    }
+}
+
+/// Writes serde rows in `format` (a JSON array is pretty-printed, one row per object).
+pub fn write_rows<T: Serialize>(w: &mut dyn Write, rows: &[T], format: ReportFormat) -> std::io::Result<()> {
+    match format {
+        ReportFormat::Csv => write_csv(w, rows),
+        ReportFormat::Json => {
+            serde_json::to_writer_pretty(&mut *w, rows).map_err(std::io::Error::other)?;
+            writeln!(w)
+        }
+        ReportFormat::JsonLines => {
+            for r in rows {
+                serde_json::to_writer(&mut *w, r).map_err(std::io::Error::other)?;
+                writeln!(w)?;
+            }
+            Ok(())
+        }
+    }
+}
+
 /// Writes serde rows as CSV with a header line.
 pub fn write_csv<T: Serialize>(w: &mut dyn Write, rows: &[T]) -> std::io::Result<()> {
     let mut csv = csv::Writer::from_writer(w);
@@ -191,18 +229,38 @@ pub struct ImproveRow {
     pub boundary_tets_k: f64,
     /// The input's bounding-box diagonal, against which the relative lengths are taken.
     pub bbox_diagonal: f64,
+    /// fast or qp.
+    pub method: String,
+    /// Whether the output has the input's tets, in order.
+    pub keeps_connectivity: bool,
+    /// 3-2 flips the output keeps (`--flip-valence3`, `--fewest-flips`).
+    pub flips_kept: usize,
+    /// Vertices added (`--split-boundary-tets`).
+    pub vertices_added: usize,
+    /// The file the mesh was written to: the output when certified, the `--best` file
+    /// when not and one was asked for, else empty.
+    pub written: String,
+    /// tetbound's version.
+    pub version: String,
 }
 
 impl ImproveRow {
-    /// The row of an improvement run on the mesh named `name`.
-    pub fn new(name: &str, run: &crate::improve::Improvement, bound: f64, boundary: &str) -> ImproveRow {
+    /// The row of an improvement run on the mesh named `name`, made with `options`, whose
+    /// mesh went to `written` (None: no mesh written).
+    pub fn new(
+        name: &str,
+        run: &crate::improve::Improvement,
+        options: &crate::improve::ImproveOptions,
+        written: Option<&Path>,
+    ) -> ImproveRow {
         let reason = run.outcome.ending.reason();
+        let lower = |x: &dyn std::fmt::Debug| format!("{:?}", x).to_lowercase();
         ImproveRow {
             mesh: name.to_string(),
             status: run.outcome.ending.status().into(),
             reason,
-            bound,
-            boundary: boundary.into(),
+            bound: options.k(),
+            boundary: lower(&options.boundary),
             vertices: run.mesh.vertices.len(),
             tets: run.mesh.tets.len(),
             k_before: run.before.k_max,
@@ -230,7 +288,76 @@ impl ImproveRow {
             boundary_tets: run.boundary_tets.tets.len(),
             boundary_tets_k: run.boundary_tets.k,
             bbox_diagonal: run.diagonal,
+            method: lower(&options.method()),
+            keeps_connectivity: run.keeps_connectivity(),
+            flips_kept: run.flips_kept(),
+            vertices_added: run.vertices_added(),
+            written: written.map_or(String::new(), |p| p.display().to_string()),
+            version: env!("CARGO_PKG_VERSION").into(),
         }
+    }
+}
+
+/// Appends `rows` to the report at `path` in the format its extension names
+/// (`ReportFormat`): CSV and JSON Lines get the rows appended, a JSON array is read and
+/// written again with them, each under the file's lock so that concurrent runs (`make
+/// -j`) all get their rows in.
+pub fn append<T: Serialize>(path: &Path, rows: &[T]) -> crate::Result<()> {
+    match ReportFormat::of(path) {
+        ReportFormat::Csv => append_csv(path, rows),
+        ReportFormat::JsonLines => append_json_lines(path, rows),
+        ReportFormat::Json => append_json(path, rows),
+    }
+}
+
+/// Appends one JSON object per row, with one locked write.
+fn append_json_lines<T: Serialize>(path: &Path, rows: &[T]) -> crate::Result<()> {
+    let err = |e| crate::Error::io(path, e);
+    let mut fresh = Vec::new();
+    write_rows(&mut fresh, rows, ReportFormat::JsonLines).map_err(err)?;
+    if !std::fs::metadata(path).map_or(true, |m| m.is_file()) {
+        return crate::io::write_atomic(path, |w| w.write_all(&fresh));
+    }
+    let mut file = std::fs::OpenOptions::new().append(true).create(true).open(path).map_err(err)?;
+    file.lock().map_err(err)?;
+    file.write_all(&fresh).and_then(|_| file.sync_data()).map_err(err)
+}
+
+/// Reads the JSON array at `path` (none or empty: no rows yet) and replaces the file,
+/// atomically, by the array with `rows` appended. The lock is taken on the file found at
+/// `path`; a run that waited on a file another run has since replaced tries again.
+fn append_json<T: Serialize>(path: &Path, rows: &[T]) -> crate::Result<()> {
+    use std::io::Read;
+    use std::os::unix::fs::MetadataExt;
+    let err = |e| crate::Error::io(path, e);
+    let new: Vec<serde_json::Value> =
+        rows.iter().map(serde_json::to_value).collect::<std::result::Result<_, _>>().map_err(|e| err(e.into()))?;
+    if !std::fs::metadata(path).map_or(true, |m| m.is_file()) {
+        return crate::io::write_atomic(path, |w| write_rows(w, &new, ReportFormat::Json));
+    }
+    loop {
+        let mut file =
+            std::fs::OpenOptions::new().read(true).write(true).create(true).truncate(false).open(path).map_err(err)?;
+        file.lock().map_err(err)?;
+        let (held, now) = (file.metadata().map_err(err)?, std::fs::metadata(path).map_err(err)?);
+        if (held.dev(), held.ino()) != (now.dev(), now.ino()) {
+            continue;
+        }
+        let mut text = String::new();
+        file.read_to_string(&mut text).map_err(err)?;
+        let mut all: Vec<serde_json::Value> = if text.trim().is_empty() {
+            Vec::new()
+        } else {
+            serde_json::from_str(&text).map_err(|e| {
+                crate::Error::Usage(format!(
+                    "{}: is not a JSON array of report rows ({}); not appending",
+                    path.display(),
+                    e
+                ))
+            })?
+        };
+        all.extend(new);
+        return crate::io::write_atomic(path, |w| write_rows(w, &all, ReportFormat::Json));
     }
 }
 
@@ -239,7 +366,7 @@ impl ImproveRow {
 /// is written once: the file is locked while its header is checked and the rows go in
 /// with one write. A file whose header differs is refused rather than mixed. A FIFO or
 /// device (e.g. /dev/stdout) gets the header and the rows.
-pub fn append_csv<T: Serialize>(path: &Path, rows: &[T]) -> crate::Result<()> {
+fn append_csv<T: Serialize>(path: &Path, rows: &[T]) -> crate::Result<()> {
     use std::io::{Read, Seek};
     let err = |e| crate::Error::io(path, e);
     let mut fresh = Vec::new();

@@ -25,7 +25,8 @@ TB_COLS = ["mesh", "status", "reason", "bound", "boundary", "vertices", "tets", 
            "dihedral_max_after", "inverted_before", "inverted_after", "iterations", "seconds",
            "dist_to_input", "boundary_displacement", "volume_change", "frozen_tets", "frozen_k",
            "deviation_bound", "max_deviation", "mean_deviation", "hausdorff", "hausdorff_resolution",
-           "bijective", "crossings", "boundary_tets", "boundary_tets_k", "bbox_diagonal"]
+           "bijective", "crossings", "boundary_tets", "boundary_tets_k", "bbox_diagonal",
+           "method", "flips_kept", "vertices_added", "version"]
 EXTRA = ["case", "generator", "generator_cmd", "tool", "keeps_connectivity", "exit_code"]
 COLS = EXTRA + TB_COLS
 
@@ -81,9 +82,9 @@ def main():
             rc = "cannot-run"
     os.replace(logtmp, a.log)
     secs = time.monotonic() - t0
-    # these two options change the connectivity (flips remove tets, splits add some);
-    # --fewest-flips keeps it only when tetbound says it undid every flip (tests/flip.rs
-    # checks that such an output has the input's tets, in order)
+    # without a report row (error, timeout): these two options change the connectivity
+    # (flips remove tets, splits add some); --fewest-flips keeps it only when tetbound
+    # says it undid every flip. With a row, tetbound's keeps_connectivity column decides.
     changes = any(x in cmd for x in ("--flip-valence3", "--split-boundary-tets"))
     if "--fewest-flips" in cmd:
         changes = not any(" flips undone: the output has the input's connectivity" in l for l in open(a.log))
@@ -108,6 +109,9 @@ def main():
         os.remove(report)
         if rows:
             row.update(rows[-1])
+            # tetbound's own column (true/false) says whether flips or splits were kept
+            row["keeps_connectivity"] = "no" if rows[-1].get("keeps_connectivity") == "false" else (
+                "yes" if rows[-1].get("keeps_connectivity") == "true" else row["keeps_connectivity"])
             have = True
     if not have:
         last = ""

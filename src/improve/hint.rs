@@ -57,7 +57,7 @@ pub fn hints(run: &Improvement, options: &ImproveOptions) -> Vec<Hint> {
             hints.push(Hint::FlipValence3 { around: n, over: over.len() });
         }
     }
-    if !options.split_boundary_tets {
+    if options.split_boundary_tets == crate::remesh::split::SplitBoundaryTets::No {
         let mut on_boundary = vec![false; last.vertices.len()];
         for f in &run.topology.boundary {
             f.iter().for_each(|&v| on_boundary[v as usize] = true);

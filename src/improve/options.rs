@@ -9,6 +9,7 @@ use crate::boundary::slide::SlideSettings;
 use crate::boundary::BoundaryMode;
 use crate::error::{Error, Result};
 use crate::projection::{self, fast::FastSettings};
+use crate::remesh::split::SplitBoundaryTets;
 
 /// Which projection runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -55,9 +56,10 @@ pub struct ImproveOptions {
     pub flip_valence3: bool,
     /// `flip_valence3`, then undo every flip the bound allows once certified.
     pub fewest_flips: bool,
-    /// Before improving, split the longest interior edge of every tet whose four vertices
-    /// are on the boundary (adds vertices; boundary surface unchanged).
-    pub split_boundary_tets: bool,
+    /// Before improving, split the longest interior edge of the tets whose four vertices
+    /// are on the boundary (all, or those over the bound; adds vertices; boundary surface
+    /// unchanged).
+    pub split_boundary_tets: SplitBoundaryTets,
 }
 
 impl Default for ImproveOptions {
@@ -72,7 +74,7 @@ impl Default for ImproveOptions {
             require_bijective: true,
             flip_valence3: false,
             fewest_flips: false,
-            split_boundary_tets: false,
+            split_boundary_tets: SplitBoundaryTets::No,
         }
     }
 }
@@ -141,7 +143,7 @@ impl ImproveOptions {
         if self.fewest_flips && self.boundary == BoundaryMode::Slide {
             return bad("--fewest-flips works with a free or pinned boundary, not --boundary slide".into());
         }
-        if self.fewest_flips && self.split_boundary_tets {
+        if self.fewest_flips && self.split_boundary_tets != SplitBoundaryTets::No {
             return bad("--fewest-flips cannot be combined with --split-boundary-tets".into());
         }
         Ok(())

@@ -5,6 +5,7 @@
 use crate::error::Result;
 use crate::measure::quality;
 use crate::mesh::{scale_pow2, Mesh, Topology};
+use crate::remesh::split::SplitBoundaryTets;
 
 use super::observer::{Event, Observer};
 use super::options::ImproveOptions;
@@ -26,7 +27,8 @@ pub fn improve(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observ
         work.scale_by_pow2(frame);
         observer.event(&Event::Rescaled { diagonal: mesh.bbox_diagonal(), exponent: frame });
     }
-    let reconnecting = options.flip_valence3 || options.fewest_flips || options.split_boundary_tets;
+    let reconnecting =
+        options.flip_valence3 || options.fewest_flips || options.split_boundary_tets != SplitBoundaryTets::No;
     // the input's quality, reported as "before" even when flips or splits change the mesh
     let input_quality = reconnecting.then(|| quality::summarize(&quality::mesh_quality(&work)));
     let input = options.fewest_flips.then(|| (work.clone(), topo.clone()));
@@ -74,8 +76,12 @@ fn reconnect(
         flips = Some(f);
     }
     let mut split = None;
-    if options.split_boundary_tets {
-        let (refined, s) = crate::remesh::split::split_boundary_tets(&mesh, &topo);
+    let refined = match options.split_boundary_tets {
+        SplitBoundaryTets::No => None,
+        SplitBoundaryTets::All => Some(crate::remesh::split::split_boundary_tets(&mesh, &topo)),
+        SplitBoundaryTets::OverBound => Some(crate::remesh::split::split_boundary_tets_over(&mesh, &topo, options.k())),
+    };
+    if let Some((refined, s)) = refined {
         observer.event(&Event::Split { split: &s, vertices: refined.vertices.len(), tets: refined.tets.len() });
         topo = refined.topology();
         mesh = refined;

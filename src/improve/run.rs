@@ -58,6 +58,26 @@ impl Improvement {
     pub fn certified(&self) -> bool {
         self.outcome.ending == Ending::Certified
     }
+
+    /// The 3-2 flips the output still has: all that were made, less those
+    /// `--fewest-flips` undid in the map it used.
+    pub fn flips_kept(&self) -> usize {
+        match (&self.flips, &self.restoration) {
+            (None, _) => 0,
+            (Some(_), Some(r)) if r.used => r.kept,
+            (Some(f), _) => f.flips,
+        }
+    }
+
+    /// Vertices the output has that the input had not (`--split-boundary-tets`).
+    pub fn vertices_added(&self) -> usize {
+        self.split.as_ref().map_or(0, |s| s.edges)
+    }
+
+    /// Whether the output has the input's tets, in order (no flip kept, no vertex added).
+    pub fn keeps_connectivity(&self) -> bool {
+        self.flips_kept() == 0 && self.vertices_added() == 0
+    }
 }
 
 /// What is known about a run before its first iteration: the input quality, which

@@ -56,6 +56,9 @@ pub enum StopReason {
     Stalled { dist: f64, patience: usize, iterations: usize, last: Last },
     /// The fast method's projection energy stopped decreasing.
     StalledFast { iterations: usize, last: Last },
+    /// The fast method's count of tets over the bound or inverted has not reached a new
+    /// low (1% below the lowest, `low` at iteration `low_at`) for `patience` iterations.
+    NoNewLow { iterations: usize, patience: usize, low: usize, low_at: usize, last: Last },
     /// The iteration limit was reached.
     OutOfIterations { iterations: usize, last: Last },
     /// The loop said certified but its final map failed the certificate.
@@ -148,6 +151,11 @@ impl fmt::Display for StopReason {
                 f,
                 "stalled: the projection energy stopped decreasing after {} iterations (max K {:.4}, {} tets over the bound, {} inverted)",
                 iterations, last.max_k, last.over_bound, last.inverted
+            ),
+            StopReason::NoNewLow { iterations, patience, low, low_at, last } => write!(
+                f,
+                "stalled: the tets over the bound or inverted have not fallen 1% below their lowest count ({} at iteration {}) in {} iterations, up to iteration {} (max K {:.4}, {} tets over the bound, {} inverted)",
+                low, low_at, patience, iterations, last.max_k, last.over_bound, last.inverted
             ),
             StopReason::OutOfIterations { iterations, last } => write!(
                 f,

@@ -28,10 +28,38 @@ pub struct Split {
     pub remaining: usize,
 }
 
+/// Which tets with all four vertices on the boundary get an interior vertex.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SplitBoundaryTets {
+    /// None: the connectivity is kept.
+    #[default]
+    No,
+    /// Every such tet.
+    All,
+    /// Those whose input K is over the bound (or inverted): the ones no interior vertex
+    /// can fix today, while the others already meet the bound.
+    OverBound,
+}
+
 /// Splits the longest interior edge of every tet whose four vertices are on the boundary
 /// (boundary from `topo`). Returns the refined mesh (new vertices appended, tets
 /// replaced in place by their first half and the second halves appended) and a summary.
 pub fn split_boundary_tets(mesh: &Mesh, topo: &Topology) -> (Mesh, Split) {
+    split_boundary_tets_where(mesh, topo, |_| true)
+}
+
+/// `split_boundary_tets` restricted to the all-boundary tets with K over `k` or inverted.
+pub fn split_boundary_tets_over(mesh: &Mesh, topo: &Topology, k: f64) -> (Mesh, Split) {
+    let r_inv = crate::measure::quality::regular_edges_inverse();
+    split_boundary_tets_where(mesh, topo, |t| {
+        let p = t.map(|v| mesh.vertices[v as usize]);
+        let q = crate::measure::quality::tet_quality(&p, &r_inv);
+        q.inverted() || !(q.k <= k)
+    })
+}
+
+/// Splits the all-boundary tets that `pick` selects (the summary counts them all).
+fn split_boundary_tets_where(mesh: &Mesh, topo: &Topology, pick: impl Fn(&[u32; 4]) -> bool) -> (Mesh, Split) {
     let on = Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len());
     let surface_edges = surface_edges(&topo.boundary);
     // vertices added by the splits (indices past `on`) are interior
@@ -44,6 +72,9 @@ pub fn split_boundary_tets(mesh: &Mesh, topo: &Topology) -> (Mesh, Split) {
             continue;
         }
         summary.boundary_tets += 1;
+        if !pick(t) {
+            continue;
+        }
         if let Some(e) = longest_interior_edge(mesh, t, &surface_edges) {
             summary.splittable += 1;
             if seen.insert(e) {

@@ -84,6 +84,12 @@ const FINISH_EVERY: usize = 50;
 /// Every this many iterations, tets still over the bound get a stricter aim.
 const TIGHTEN_EVERY: usize = 10;
 
+/// A run stops, stalled, when the count of tets over the bound or inverted has not fallen
+/// 1% below its lowest for this many iterations. Certified runs reach a new low every few
+/// iterations until they finish; the failures measured kept creeping for thousands of
+/// iterations (benchmarks/results/tuning.md).
+const LOW_PATIENCE: usize = 200;
+
 /// Continuation for the few tets that stay outside the bound: their aim shrinks by 3%
 /// (down to 0.5 K). Returns whether any aim changed.
 fn tighten(aim: &mut [f64], stubborn: &[bool]) -> bool {
@@ -128,6 +134,7 @@ pub fn project_fast(
     let mut accepted_energy = local.energy;
     let mut best_energy = f64::INFINITY;
     let mut since_progress = 0;
+    let (mut low, mut low_at) = (usize::MAX, 0);
     for n in 1..=fast.max_iterations {
         let start = Instant::now();
         // a sliding boundary may settle slightly outside its sets while every tet is inside
@@ -204,6 +211,14 @@ pub fn project_fast(
                 source,
                 &grads,
             );
+        }
+        let bad = local.over + local.inverted;
+        if bad + (low / 100).max(1) <= low {
+            (low, low_at) = (bad, n);
+        } else if n - low_at >= LOW_PATIENCE {
+            let c = state.certificate;
+            let why = StopReason::NoNewLow { iterations: n, patience: LOW_PATIENCE, low, low_at, last: Last::from(&c) };
+            return state.finish(Ending::NotReached(why), problem, source, &grads);
         }
         if since_progress >= 200 {
             let c = state.certificate;

@@ -1,0 +1,28 @@
+"""What the benchmark summarisers share: the machine line, and one run's report row,
+exit code and wall time as the scripts leave them (WORK/rows/NAME.csv, WORK/logs/NAME.log
+ending with `exit RC, wall S s`)."""
+import csv
+import os
+
+
+def machine():
+    cpu = "?"
+    for line in open("/proc/cpuinfo"):
+        if line.startswith("model name"):
+            cpu = line.split(":", 1)[1].strip()
+            break
+    kb = int(next(l for l in open("/proc/meminfo") if l.startswith("MemTotal")).split()[1])
+    load = " ".join(open("/proc/loadavg").read().split()[:3])
+    return f"{os.cpu_count()} cores, {cpu}, {kb / 2**20:.1f} GiB; load average at the end {load}"
+
+
+def run(work, name):
+    """(report row or None, exit code, wall seconds) of one run."""
+    path = os.path.join(work, "rows", name + ".csv")
+    row = None
+    if os.path.exists(path):
+        rows = list(csv.DictReader(l for l in open(path) if not l.startswith("#")))
+        row = rows[-1] if rows else None
+    tail = open(os.path.join(work, "logs", name + ".log")).read().strip().splitlines()[-1]
+    rc, wall = tail.replace("exit ", "").replace(" s", "").split(", wall ")
+    return row, int(rc), float(wall)

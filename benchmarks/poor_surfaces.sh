@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Keeping the shape on poor surfaces (issue 20): TetGen -pq1.2Y meshes of the pipelines'
+# eight surfaces (TetGen keeps the input surface triangulation, 0.0-30 deg min angles),
+# improved to K = 5 with
+#   free                the boundary may move (the reference time)
+#   slide               --boundary slide (0.5% of the diagonal)
+#   slide+split         ... --split-boundary-tets (an interior vertex for each all-boundary tet)
+#   slide+split+flip    ... --split-boundary-tets --flip-valence3
+#   slide+split=over    ... --split-boundary-tets=over (only the all-boundary tets over K)
+#   slide+split=over+flip
+# Each success is checked by tetbound's own certificate (exact orient3d, K), its exact
+# point-triangle deviation to the input surface and its self-intersection test, all in the
+# report row. Run from the repository root:
+#
+#   bash benchmarks/poor_surfaces.sh
+#
+# Results: benchmarks/results/poor_surfaces.{csv,md}. Knobs (environment): TIMEOUT (300 s
+# per run), NICE ("nice -n 10"), SKIP_BUILD (0), SURFACES.
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$ROOT"
+TIMEOUT=${TIMEOUT:-300}
+NICE=${NICE:-nice -n 10}
+SURFACES=${SURFACES:-hand femur elephant fandisk homer knot1 triceratops eight}
+read -r -a NICE_CMD <<< "$NICE"
+W=benchmarks/work/poor
+R=benchmarks/results
+mkdir -p "$W/rows" "$W/logs" "$R"
+log() { echo "[poor_surfaces $(date +%H:%M:%S)] $*" >&2; }
+
+if [[ "${SKIP_BUILD:-0}" != 1 ]]; then cargo build --release; fi
+BIN=$W/tetbound
+cp target/release/tetbound "$BIN"
+
+# the meshes, by the pipelines' own generator rule (exact command beside each)
+make -C pipelines --no-print-directory B="$ROOT/benchmarks/work/default/pipeline" NICE="$NICE" \
+  SURFACES="$SURFACES" TG_VARIANTS=pq12Y CGAL_VARIANTS= meshes >&2
+M=benchmarks/work/default/pipeline/meshes
+
+configs=("free|" "slide|--boundary slide" "slide+split|--boundary slide --split-boundary-tets"
+  "slide+split+flip|--boundary slide --split-boundary-tets --flip-valence3"
+  "slide+split=over|--boundary slide --split-boundary-tets=over"
+  "slide+split=over+flip|--boundary slide --split-boundary-tets=over --flip-valence3")
+for s in $SURFACES; do
+  mesh=$M/${s}__tg-pq12Y.node
+  for c in "${configs[@]}"; do
+    name=${c%%|*}
+    read -r -a flags <<< "${c#*|}"
+    id="$s~$name"
+    rm -f "$W/rows/$id.csv"
+    log "$id"
+    start=$(date +%s.%N)
+    set +e
+    timeout "$TIMEOUT" "${NICE_CMD[@]}" "$BIN" improve "$mesh" -o "$W/out.vtk" -K 5 -q \
+      --report "$W/rows/$id.csv" "${flags[@]}" > "$W/logs/$id.log" 2>&1
+    rc=$?
+    set -e
+    awk -v s="$start" -v e="$(date +%s.%N)" -v rc="$rc" 'BEGIN { printf "exit %d, wall %.2f s\n", rc, e - s }' \
+      >> "$W/logs/$id.log"
+  done
+done
+
+python3 -B benchmarks/poor_surfaces_summary.py "$W" "$R" "$(git rev-parse --short HEAD)" "$SURFACES" \
+  "$(printf '%s\n' "${configs[@]}" | cut -d'|' -f1 | tr '\n' ' ')"
+log "wrote $R/poor_surfaces.md"
