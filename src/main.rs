@@ -23,6 +23,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        // a reader that stopped early (`tetbound quality ... | head`) is not an error
+        Err(Error::Io { source, .. }) if source.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("tetbound: error: {}", e);
             process::exit_code(&e)

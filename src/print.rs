@@ -169,6 +169,11 @@ pub fn summary(run: &Improvement) {
         of,
         100.0 * f.max_deviation, 100.0 * f.mean_deviation, 100.0 * f.hausdorff, 100.0 * f.resolution
     );
+    let (s, t) = (&run.surface_before, &run.surface_after);
+    eprintln!(
+        "tetbound: {}boundary triangles: worst K {:.4} -> {:.4}, angles [{:.2}, {:.2}] -> [{:.2}, {:.2}] deg",
+        of, s.k_max, t.k_max, s.angle_min, s.angle_max, t.angle_min, t.angle_max
+    );
     bijectivity(run, of);
 }
 

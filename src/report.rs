@@ -229,6 +229,12 @@ pub struct ImproveRow {
     pub boundary_tets_k: f64,
     /// The input's bounding-box diagonal, against which the relative lengths are taken.
     pub bbox_diagonal: f64,
+    /// The boundary triangles' worst K (2D, 1 = equilateral) and smallest angle in
+    /// degrees, of the input and of the output.
+    pub surface_k_before: f64,
+    pub surface_k_after: f64,
+    pub surface_angle_min_before: f64,
+    pub surface_angle_min_after: f64,
     /// fast or qp.
     pub method: String,
     /// Whether the output has the input's tets, in order.
@@ -288,6 +294,10 @@ impl ImproveRow {
             boundary_tets: run.boundary_tets.tets.len(),
             boundary_tets_k: run.boundary_tets.k,
             bbox_diagonal: run.diagonal,
+            surface_k_before: run.surface_before.k_max,
+            surface_k_after: run.surface_after.k_max,
+            surface_angle_min_before: run.surface_before.angle_min,
+            surface_angle_min_after: run.surface_after.angle_min,
             method: lower(&options.method()),
             keeps_connectivity: run.keeps_connectivity(),
             flips_kept: run.flips_kept(),

@@ -119,3 +119,49 @@ fn quality_writes_json_with_the_csv_numbers() {
     assert_eq!(json[0]["k_max"].as_f64().unwrap(), rec[k].parse::<f64>().unwrap());
     assert_eq!(json[0]["tets"], 6049);
 }
+
+#[test]
+fn surface_columns_match_numpy_on_the_input_boundary() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = dir.path().join("r.csv");
+    assert!(improve(&dir.path().join("f.vtk"), &c, &[]).status.success());
+    let row = &csv_rows(&c)[0];
+    let get = |k: &str| row.iter().find(|(h, _)| h == k).unwrap().1.parse::<f64>().unwrap();
+    // the boundary = faces of exactly one tet, from meshio's reading of the input; meshio
+    // reads a MeshVersionFormatted 1 file in single precision, so it reads a VTK copy
+    let copy = dir.path().join("in.vtk");
+    let conv = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+        .args(["convert", "tests/data/cgal/femur-default.mesh"])
+        .arg(&copy)
+        .output()
+        .unwrap();
+    assert!(conv.status.success());
+    let script = r#"
+import sys, meshio, numpy as np
+m = meshio.read(sys.argv[1])
+t = m.get_cells_type("tetra")
+f = np.sort(np.concatenate([t[:, [1, 2, 3]], t[:, [0, 2, 3]], t[:, [0, 1, 3]], t[:, [0, 1, 2]]]), axis=1)
+u, n = np.unique(f, axis=0, return_counts=True)
+b = u[n == 1]
+p = m.points
+a, bb, c = p[b[:, 0]], p[b[:, 1]], p[b[:, 2]]
+def ang(p, q, r):
+    u, v = q - p, r - p
+    return np.degrees(np.arctan2(np.linalg.norm(np.cross(u, v), axis=1), (u * v).sum(1)))
+angles = np.stack([ang(a, bb, c), ang(bb, c, a), ang(c, a, bb)])
+R = np.array([[1.0, 0.5], [0.0, np.sqrt(3) / 2]])
+E = np.stack([bb - a, c - a], axis=2)
+s = np.linalg.svd(E @ np.linalg.inv(R), compute_uv=False)
+print(angles.min(), (s[:, 0] / s[:, 1]).max())
+"#;
+    let py = ["python3", "/usr/bin/python3"]
+        .iter()
+        .map(|py| Command::new(py).arg("-c").arg(script).arg(&copy).output())
+        .find_map(|o| o.ok().filter(|o| o.status.success()))
+        .expect("python3 with meshio (apt-get install -y python3-meshio)");
+    let out = String::from_utf8(py.stdout).unwrap();
+    let v: Vec<f64> = out.split_whitespace().map(|x| x.parse().unwrap()).collect();
+    assert!((get("surface_angle_min_before") - v[0]).abs() < 1e-9, "{} vs {}", get("surface_angle_min_before"), v[0]);
+    assert!((get("surface_k_before") / v[1] - 1.0).abs() < 1e-9, "{} vs {}", get("surface_k_before"), v[1]);
+    assert!(get("surface_angle_min_after") > 0.0 && get("surface_k_after") >= 1.0);
+}

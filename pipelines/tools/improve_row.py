@@ -26,6 +26,7 @@ TB_COLS = ["mesh", "status", "reason", "bound", "boundary", "vertices", "tets", 
            "dist_to_input", "boundary_displacement", "volume_change", "frozen_tets", "frozen_k",
            "deviation_bound", "max_deviation", "mean_deviation", "hausdorff", "hausdorff_resolution",
            "bijective", "crossings", "boundary_tets", "boundary_tets_k", "bbox_diagonal",
+           "surface_k_before", "surface_k_after", "surface_angle_min_before", "surface_angle_min_after",
            "method", "flips_kept", "vertices_added", "version"]
 EXTRA = ["case", "generator", "generator_cmd", "tool", "keeps_connectivity", "exit_code"]
 COLS = EXTRA + TB_COLS

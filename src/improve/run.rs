@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use crate::measure::bijectivity::{self, Bijectivity};
 use crate::measure::fidelity::{self, Fidelity};
 use crate::measure::quality::{self, Summary};
+use crate::measure::triangles::{self, TriangleSummary};
 use crate::mesh::{Mesh, Topology};
 use crate::projection::{self, reference::Reference, Ending, Iteration, Outcome, Problem, StopReason};
 
@@ -30,6 +31,9 @@ pub struct Improvement {
     pub boundary_displacement: f64,
     /// How far the output boundary lies from the input's.
     pub fidelity: Fidelity,
+    /// The boundary triangles' worst K and angle range, of the input and of the output.
+    pub surface_before: TriangleSummary,
+    pub surface_after: TriangleSummary,
     /// The tets with all four vertices on the boundary (no interior vertex to move) and
     /// their worst input K: under pinning they are the floor, under sliding they change
     /// only as far as their vertices slide.
@@ -167,6 +171,8 @@ pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteratio
         restoration: None,
         diagonal: mesh.bbox_diagonal(),
         volume_change: total_volume(&out) / total_volume(mesh) - 1.0,
+        surface_before: triangles::summarize(&mesh.vertices, &topo.boundary),
+        surface_after: triangles::summarize(&out.vertices, &topo.boundary),
         before: quality::summarize(&plan.quality),
         after: quality::summarize(&quality::mesh_quality(&out)),
         floor: plan.floor,
