@@ -61,13 +61,14 @@ cases=(
   "quality|quality $fixtures/hand-odt.mesh $in/hand-pq1.2Y/hand.1 --bound 5 --out OUT/q.csv --per-tet OUT/t.csv"
 )
 
-# a report row without its seconds column (column 17 of improve's rows)
+# a report row without its seconds column, and without the written column (the output's
+# path, which names the base's or the head's directory)
 strip_seconds() {
   python3 -c 'import csv,sys
 rows=list(csv.reader(open(sys.argv[1])))
-i=rows[0].index("seconds") if "seconds" in rows[0] else None
+drop={rows[0].index(c) for c in ("seconds","written") if c in rows[0]}
 for r in rows:
-    print(",".join(c for k,c in enumerate(r) if k!=i))' "$1"
+    print(",".join(c for k,c in enumerate(r) if k not in drop))' "$1"
 }
 
 out=benchmarks/results/identity.md

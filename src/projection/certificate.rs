@@ -11,7 +11,11 @@ use super::reference::Reference;
 use crate::measure::quality::{condition_number, edge_matrix};
 use crate::mesh::Point;
 
-/// What the certificate measured on one map.
+/// What the certificate measured on one map, or what a loop estimated of it. Only
+/// `certify`, the independent check on the final vertex positions, makes one that can
+/// hold; the fast loop's per-iteration numbers (`estimate`) never do, so no path can
+/// report a map certified on the loop's own word. The fields are public to read; the
+/// private `independent` keeps construction inside this module.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Certificate {
     /// Largest K(B_j) over all tets (infinity if one is degenerate).
@@ -23,14 +27,28 @@ pub struct Certificate {
     /// The bound checked against.
     pub bound: f64,
     /// Volume-weighted mean of det B_j (1 when the map keeps every reference volume;
-    /// near 0 when the map collapses).
+    /// near 0 when the map collapses; NaN in an estimate).
     pub volume_ratio: f64,
+    /// Made by `certify`.
+    independent: bool,
 }
 
 impl Certificate {
-    /// True when every tet has K <= bound and none is inverted.
+    /// True when the independent check found every tet with K <= bound and none
+    /// inverted; never for an estimate.
     pub fn holds(&self) -> bool {
-        self.over_bound == 0 && self.inverted == 0 && self.max_k <= self.bound
+        self.independent && self.over_bound == 0 && self.inverted == 0 && self.max_k <= self.bound
+    }
+
+    /// Whether `certify` made this (rather than `estimate`).
+    pub fn is_independent(&self) -> bool {
+        self.independent
+    }
+
+    /// A loop's own measurement of its map (max K, tets over the bound, inverted tets),
+    /// for progress and stopping rules: it cannot hold.
+    pub(crate) fn estimate(max_k: f64, over_bound: usize, inverted: usize, bound: f64) -> Certificate {
+        Certificate { max_k, over_bound, inverted, bound, volume_ratio: f64::NAN, independent: false }
     }
 }
 
@@ -56,5 +74,22 @@ pub fn certify(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference, bou
         bound,
         volume_ratio: t.iter().zip(&reference.weight).map(|(x, w)| x.2 * w).sum::<f64>()
             / reference.weight.iter().sum::<f64>(),
+        independent: true,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_independent_check_can_hold() {
+        let e = Certificate::estimate(1.0, 0, 0, 5.0);
+        assert!(!e.holds() && !e.is_independent());
+        let cube = crate::mesh::Mesh::unit_cube(2);
+        let reference = Reference::regular(&cube);
+        let c = certify(&cube.vertices, &cube.tets, &reference, 5.0);
+        assert!(c.is_independent());
+        assert_eq!(c.holds(), c.max_k <= 5.0 && c.inverted == 0);
     }
 }

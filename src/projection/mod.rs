@@ -372,14 +372,13 @@ impl LoopState {
             other => (self.current, other),
         };
         let dist_to_source = dist(source, &vertices, problem.tets, grads, &problem.reference.weight);
-        Outcome {
-            ending,
-            vertices,
-            best: self.best,
-            best_certificate: self.best_certificate,
-            history: self.history,
-            dist_to_source,
-        }
+        // the fast loop chose its best iterate on its own estimates: measure it independently
+        let best_certificate = if self.best_certificate.is_independent() {
+            self.best_certificate
+        } else {
+            certify(&self.best, problem.tets, problem.reference, self.best_certificate.bound)
+        };
+        Outcome { ending, vertices, best: self.best, best_certificate, history: self.history, dist_to_source }
     }
 }
 

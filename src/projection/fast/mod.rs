@@ -164,13 +164,7 @@ pub fn project_fast(
             next = plain;
         }
         accepted_energy = next_local.energy;
-        let measured = Certificate {
-            max_k: next_local.max_k,
-            over_bound: next_local.over,
-            inverted: next_local.inverted,
-            bound: k,
-            volume_ratio: f64::NAN,
-        };
+        let measured = Certificate::estimate(next_local.max_k, next_local.over, next_local.inverted, k);
         let report = Iteration {
             n,
             dist: dist(&w, &next, problem.tets, &grads, &problem.reference.weight),
