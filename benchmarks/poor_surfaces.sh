@@ -3,7 +3,9 @@
 # eight surfaces (TetGen keeps the input surface triangulation, 0.0-30 deg min angles),
 # improved to K = 5 with
 #   free                the boundary may move (the reference time)
-#   slide               --boundary slide (0.5% of the diagonal)
+#   slide-keep          --boundary slide --keep-connectivity (0.5% of the diagonal)
+#   slide               --boundary slide: the default, which tries again with
+#                       --split-boundary-tets=over --flip-valence3 when not certified
 #   slide+split         ... --split-boundary-tets (an interior vertex for each all-boundary tet)
 #   slide+split+flip    ... --split-boundary-tets --flip-valence3
 #   slide+split=over    ... --split-boundary-tets=over (only the all-boundary tets over K)
@@ -15,7 +17,7 @@
 #   bash benchmarks/poor_surfaces.sh
 #
 # Results: benchmarks/results/poor_surfaces.{csv,md}. Knobs (environment): TIMEOUT (300 s
-# per run), NICE ("nice -n 10"), SKIP_BUILD (0), SURFACES.
+# per run), NICE ("nice -n 10"), SKIP_BUILD (0), SURFACES, CONFIGS (names, default all).
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -38,10 +40,17 @@ make -C pipelines --no-print-directory B="$ROOT/benchmarks/work/default/pipeline
   SURFACES="$SURFACES" TG_VARIANTS=pq12Y CGAL_VARIANTS= meshes >&2
 M=benchmarks/work/default/pipeline/meshes
 
-configs=("free|" "slide|--boundary slide" "slide+split|--boundary slide --split-boundary-tets"
+configs=("free|" "slide-keep|--boundary slide --keep-connectivity" "slide|--boundary slide"
+  "slide+split|--boundary slide --split-boundary-tets"
   "slide+split+flip|--boundary slide --split-boundary-tets --flip-valence3"
   "slide+split=over|--boundary slide --split-boundary-tets=over"
   "slide+split=over+flip|--boundary slide --split-boundary-tets=over --flip-valence3")
+# CONFIGS (environment) picks some of them by name, e.g. CONFIGS="free slide"
+if [[ -n "${CONFIGS:-}" ]]; then
+  picked=()
+  for c in "${configs[@]}"; do [[ " $CONFIGS " == *" ${c%%|*} "* ]] && picked+=("$c"); done
+  configs=("${picked[@]}")
+fi
 for s in $SURFACES; do
   mesh=$M/${s}__tg-pq12Y.node
   for c in "${configs[@]}"; do

@@ -199,6 +199,13 @@ pub struct ImproveArgs {
     /// again). Free or pinned boundary.
     #[arg(long, conflicts_with = "split_boundary_tets")]
     pub fewest_flips: bool,
+    /// With a pinned or sliding boundary, never change the connectivity. By default a run
+    /// that does not reach the bound on the input's connectivity is tried once more with
+    /// --split-boundary-tets=over --flip-valence3 (the boundary surface triangulation is
+    /// kept), and that result is written when it is certified (the report's
+    /// keeps_connectivity, flips_kept and vertices_added columns say so).
+    #[arg(long, conflicts_with_all = ["split_boundary_tets", "flip_valence3", "fewest_flips"])]
+    pub keep_connectivity: bool,
     /// Accept an output whose boundary intersects itself. By default such a run fails
     /// (exit code 3, no output, status self_intersecting; --best still gets the map): every
     /// tet is within the bound, but the mesh overlaps itself in space (locally injective,
@@ -367,6 +374,7 @@ impl ImproveArgs {
             require_bijective: !self.allow_self_intersection,
             flip_valence3: self.flip_valence3,
             fewest_flips: self.fewest_flips,
+            keep_connectivity: self.keep_connectivity,
             split_boundary_tets: match self.split_boundary_tets {
                 None => SplitBoundaryTets::No,
                 Some(SplitWhich::All) => SplitBoundaryTets::All,

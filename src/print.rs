@@ -126,6 +126,14 @@ fn stage(event: &Event) {
                 );
             }
         }
+        Event::Retrying { reason } => eprintln!(
+            "tetbound: not certified on the input's connectivity ({}); trying again with an interior vertex in each all-boundary tet over the bound and 3-2 flips of valence-3 edges (the boundary surface triangulation is kept; --keep-connectivity stops here)",
+            reason
+        ),
+        Event::RetryFailed { reason } => eprintln!(
+            "tetbound: the second try was not certified either ({}); what follows is the first run, on the input's connectivity",
+            reason
+        ),
         Event::UndoRound(r) => eprintln!(
             "tetbound: undo round {}: {} free, {} by local projection{}, {} flips left ({} iterations, {:.2} s)",
             r.n,

@@ -111,9 +111,11 @@ fn pinned_boundary_tetgen_box_reaches_k10_and_refuses_k5_up_front() {
     let run = improve(&mesh, &settings(10.0, BoundaryMode::Pin), &mut ()).unwrap();
     assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
     assert_certified(&mesh, &run.mesh, 10.0);
-    // below the floor: refused before any QP, naming the frozen tets and their worst K
+    // below the floor, connectivity kept: refused before any QP, naming the frozen tets
+    // and their worst K
     let mut qps = Count(0);
-    let refused = improve(&mesh, &settings(5.0, BoundaryMode::Pin), &mut qps).unwrap();
+    let keep = ImproveOptions { keep_connectivity: true, ..settings(5.0, BoundaryMode::Pin) };
+    let refused = improve(&mesh, &keep, &mut qps).unwrap();
     match &refused.outcome.ending {
         Ending::NotReached(why @ StopReason::BelowFloor { k, floor, tets, sliding: false }) => {
             assert!(*k == 5.0 && *floor > 5.0 && *tets > 0, "{:?}", why);
@@ -179,8 +181,16 @@ fn infeasible_requests_fail_quickly_with_exit_3_and_no_output() {
     let iterations = std::fs::read_to_string(&log).unwrap().lines().count() - 1;
     assert!(iterations <= 12, "gave up only after {} QPs", iterations);
     // pinned with a floor above the bound: refused before any QP
-    let (code, err) =
-        tetbound(&["improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "5", "--pin-boundary"]);
+    let (code, err) = tetbound(&[
+        "improve",
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-K",
+        "5",
+        "--pin-boundary",
+        "--keep-connectivity",
+    ]);
     assert_eq!(code, Some(3));
     assert!(err.contains("below the floor") && !err.contains("iter"), "{}", err);
     assert!(!out.exists());

@@ -58,8 +58,9 @@ fn triangle_distance(p: &Point, a: &Point, b: &Point, c: &Point) -> f64 {
 fn max_deviation(input: &Mesh, output: &Mesh, boundary: &[[u32; 3]]) -> f64 {
     let on = Mesh::boundary_vertices(boundary, input.vertices.len());
     let tri: Vec<[Point; 3]> = boundary.iter().map(|f| f.map(|v| input.vertices[v as usize])).collect();
+    // vertices past the input's were added inside (splits)
     (0..output.vertices.len())
-        .filter(|&v| on[v])
+        .filter(|&v| on.get(v).copied().unwrap_or(false))
         .map(|v| {
             tri.iter()
                 .map(|t| triangle_distance(&output.vertices[v], &t[0], &t[1], &t[2]))
@@ -248,6 +249,7 @@ fn splitting_boundary_tets_lowers_the_pinned_floor_on_the_cgal_hand() {
     s.boundary = BoundaryMode::Pin;
     s.projection.k = 12.0;
     s.fast.max_iterations = 1500;
+    s.keep_connectivity = true; // this test makes the split itself
     let plain = improve(&mesh, &s, &mut ()).unwrap();
     assert!(plain.floor.k > 12.0 && plain.outcome.history.is_empty(), "floor {}", plain.floor.k);
     let (split, summary) = tetbound::remesh::split::split_boundary_tets(&mesh, &topo);
@@ -310,4 +312,40 @@ fn cli_rejects_bad_slide_flags_before_reading_the_mesh() {
         assert!(stderr.contains(flag), "{} {}: the message should name the flag: {}", flag, value, stderr);
         assert!(!out.exists());
     }
+}
+
+/// TetGen -pq1.2Y of eight (its poor input surface kept): sliding within 0.5% on its own
+/// connectivity stalls over K = 5; the default second try, with an interior vertex in each
+/// all-boundary tet over the bound and 3-2 flips, is certified. Checked independently: K by
+/// SVD, no inverted tet, every boundary vertex within the bound of the input surface by
+/// brute force, the boundary triangulation unchanged, and the output bijective.
+#[test]
+fn a_held_boundary_run_that_stalls_is_tried_again_with_connectivity_help() {
+    let prefix = common::tetgen_mesh("eight", "-pq1.2Y", "slide_retry_eight");
+    let mesh = io::read(&prefix, None).unwrap().mesh;
+    let topo = mesh.topology();
+    let options = ImproveOptions { require_bijective: true, ..settings(0.005) };
+    let keep = ImproveOptions { keep_connectivity: true, ..options.clone() };
+    let kept = improve(&mesh, &keep, &mut ()).unwrap();
+    assert!(!kept.certified(), "{:?}", kept.outcome.ending);
+    assert!(kept.keeps_connectivity());
+    let run = improve(&mesh, &options, &mut ()).unwrap();
+    assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
+    assert!(!run.keeps_connectivity() && run.vertices_added() + run.flips_kept() > 0);
+    assert_eq!(run.mesh.vertices.len(), mesh.vertices.len() + run.vertices_added());
+    let (k, inverted) = common::independent_k(&run.mesh);
+    assert!(inverted == 0 && k <= 5.0 * (1.0 + 1e-12), "K {} inverted {}", k, inverted);
+    let key = |f: &[u32; 3]| {
+        let mut k = *f;
+        k.sort_unstable();
+        k
+    };
+    let mut before: Vec<[u32; 3]> = topo.boundary.iter().map(key).collect();
+    let mut after: Vec<[u32; 3]> = run.mesh.topology().boundary.iter().map(key).collect();
+    before.sort_unstable();
+    after.sort_unstable();
+    assert_eq!(before, after, "the boundary triangulation changed");
+    let worst = max_deviation(&mesh, &run.mesh, &topo.boundary);
+    assert!(worst <= 0.005 * mesh.bbox_diagonal(), "deviation {}", worst / mesh.bbox_diagonal());
+    assert!(run.bijectivity.bijective);
 }

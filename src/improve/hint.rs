@@ -50,6 +50,10 @@ pub fn hints(run: &Improvement, options: &ImproveOptions) -> Vec<Hint> {
         return vec![Hint::NearOne { k }];
     }
     let mut hints = Vec::new();
+    if options.reconnects_when_needed() {
+        // the second try has made the splits and flips these hints would name
+        return hints;
+    }
     if !(options.flip_valence3 || options.fewest_flips) {
         let around = crate::remesh::flip::around_valence3_edges(last);
         let n = over.iter().filter(|&&t| around[t]).count();

@@ -30,6 +30,11 @@ pub enum Event<'a> {
     Planned { boundary_tets: &'a Floor, slide: Option<(f64, Census)> },
     /// One round of `--fewest-flips`' undo.
     UndoRound(&'a Round),
+    /// A held-boundary run on the input's connectivity was not certified (`reason`): it is
+    /// tried again with `ImproveOptions::with_connectivity_help`.
+    Retrying { reason: String },
+    /// That second try was not certified either (`reason`); the first run is the result.
+    RetryFailed { reason: String },
     /// `--fewest-flips` ended; the output has `tets` tets where the input had `input_tets`.
     Restored { restoration: &'a Restoration, tets: usize, input_tets: usize },
 }

@@ -60,6 +60,11 @@ pub struct ImproveOptions {
     /// are on the boundary (all, or those over the bound; adds vertices; boundary surface
     /// unchanged).
     pub split_boundary_tets: SplitBoundaryTets,
+    /// With a pinned or sliding boundary, never change the connectivity. Off (the
+    /// default), a run on the input's connectivity that is not certified is tried once
+    /// more with `split_boundary_tets = OverBound` and `flip_valence3` (the boundary
+    /// surface triangulation kept), whose result is kept when it is certified.
+    pub keep_connectivity: bool,
 }
 
 impl Default for ImproveOptions {
@@ -75,6 +80,7 @@ impl Default for ImproveOptions {
             flip_valence3: false,
             fewest_flips: false,
             split_boundary_tets: SplitBoundaryTets::No,
+            keep_connectivity: false,
         }
     }
 }
@@ -98,6 +104,21 @@ impl ImproveOptions {
             AIM_FREE_OR_PINNED
         });
         FastSettings { aim: Some(aim), ..self.fast.clone() }
+    }
+
+    /// Whether a run that is not certified is tried again with connectivity help: the
+    /// boundary is held (pin or slide), no connectivity change was asked for, and
+    /// `keep_connectivity` is off.
+    pub fn reconnects_when_needed(&self) -> bool {
+        self.boundary != BoundaryMode::Free
+            && !self.keep_connectivity
+            && !(self.flip_valence3 || self.fewest_flips)
+            && self.split_boundary_tets == SplitBoundaryTets::No
+    }
+
+    /// The options of that second try.
+    pub fn with_connectivity_help(&self) -> ImproveOptions {
+        ImproveOptions { split_boundary_tets: SplitBoundaryTets::OverBound, flip_valence3: true, ..self.clone() }
     }
 
     /// Gives both methods the same iteration limit.
@@ -142,6 +163,14 @@ impl ImproveOptions {
         }
         if self.fewest_flips && self.boundary == BoundaryMode::Slide {
             return bad("--fewest-flips works with a free or pinned boundary, not --boundary slide".into());
+        }
+        if self.keep_connectivity
+            && (self.flip_valence3 || self.fewest_flips || self.split_boundary_tets != SplitBoundaryTets::No)
+        {
+            return bad(
+                "--keep-connectivity cannot be combined with --flip-valence3, --fewest-flips or --split-boundary-tets"
+                    .into(),
+            );
         }
         if self.fewest_flips && self.split_boundary_tets != SplitBoundaryTets::No {
             return bad("--fewest-flips cannot be combined with --split-boundary-tets".into());

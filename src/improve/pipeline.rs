@@ -5,6 +5,7 @@
 use crate::error::Result;
 use crate::measure::quality;
 use crate::mesh::{scale_pow2, Mesh, Topology};
+use crate::projection::Ending;
 use crate::remesh::split::SplitBoundaryTets;
 
 use super::observer::{Event, Observer};
@@ -17,7 +18,28 @@ use super::run::{self, Improvement};
 /// stage. The result is certified when `Improvement::certified()`; otherwise its
 /// `outcome.ending` says why not and `outcome.best` holds the best flip-free iterate.
 /// Errors are bad options (checked first) and meshes that cannot be planned.
+///
+/// With a held boundary (pin or slide) and no connectivity change asked for, a run that
+/// is not certified is tried once more with interior vertices in the all-boundary tets
+/// over the bound and 3-2 flips (`ImproveOptions::reconnects_when_needed`); that second
+/// run is the result when it is certified.
 pub fn improve(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observer) -> Result<Improvement> {
+    let first = improve_once(mesh, options, observer)?;
+    let overlapping = matches!(first.outcome.ending, Ending::SelfIntersecting { .. });
+    if first.certified() || overlapping || !options.reconnects_when_needed() {
+        return Ok(first);
+    }
+    observer.event(&Event::Retrying { reason: first.outcome.ending.reason() });
+    let second = improve_once(mesh, &options.with_connectivity_help(), observer)?;
+    if second.certified() {
+        return Ok(second);
+    }
+    observer.event(&Event::RetryFailed { reason: second.outcome.ending.reason() });
+    Ok(first)
+}
+
+/// One pass of the pipeline with the connectivity changes `options` asks for.
+fn improve_once(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observer) -> Result<Improvement> {
     options.validate()?;
     let topo = mesh.topology();
     observer.event(&Event::Topology(&topo));
