@@ -18,19 +18,9 @@
 # SKIP_BUILD (0).
 set -euo pipefail
 
-ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-cd "$ROOT"
 TIMEOUT=${TIMEOUT:-150}
-NICE=${NICE:-nice -n 10}
-read -r -a NICE_CMD <<< "$NICE"
-W=benchmarks/work/default
-R=benchmarks/results
-mkdir -p "$W/rows" "$W/logs" "$R"
-log() { echo "[default_method $(date +%H:%M:%S)] $*" >&2; }
-
-if [[ "${SKIP_BUILD:-0}" != 1 ]]; then cargo build --release; fi
-BIN=$W/tetbound
-cp target/release/tetbound "$BIN"
+BENCH=default_method W=benchmarks/work/default
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.sh"
 
 SURFACES="hand femur elephant knot1 eight armadillo dragknob"
 make -C pipelines --no-print-directory B="$ROOT/$W/pipeline" NICE="$NICE" SURFACES="$SURFACES" \

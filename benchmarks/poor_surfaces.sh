@@ -20,20 +20,10 @@
 # per run), NICE ("nice -n 10"), SKIP_BUILD (0), SURFACES, CONFIGS (names, default all).
 set -euo pipefail
 
-ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-cd "$ROOT"
 TIMEOUT=${TIMEOUT:-300}
-NICE=${NICE:-nice -n 10}
 SURFACES=${SURFACES:-hand femur elephant fandisk homer knot1 triceratops eight}
-read -r -a NICE_CMD <<< "$NICE"
-W=benchmarks/work/poor
-R=benchmarks/results
-mkdir -p "$W/rows" "$W/logs" "$R"
-log() { echo "[poor_surfaces $(date +%H:%M:%S)] $*" >&2; }
-
-if [[ "${SKIP_BUILD:-0}" != 1 ]]; then cargo build --release; fi
-BIN=$W/tetbound
-cp target/release/tetbound "$BIN"
+BENCH=poor_surfaces W=benchmarks/work/poor
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.sh"
 
 # the meshes, by the pipelines' own generator rule (exact command beside each)
 make -C pipelines --no-print-directory B="$ROOT/benchmarks/work/default/pipeline" NICE="$NICE" \

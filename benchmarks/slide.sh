@@ -14,23 +14,12 @@
 # TIMEOUT (600 s per run), NICE ("nice -n 10"), SKIP_BUILD (0).
 set -euo pipefail
 
-ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-cd "$ROOT"
 K=${K:-5}
 DEVIATIONS=${DEVIATIONS:-0.002 0.005 0.02}
 MAX_ITERATIONS=${MAX_ITERATIONS:-1500}
 TIMEOUT=${TIMEOUT:-600}
-NICE=${NICE:-nice -n 10}
-read -r -a NICE_CMD <<< "$NICE"
-W=benchmarks/work/slide
-R=benchmarks/results
-mkdir -p "$W/rows" "$W/logs" "$R"
-
-log() { echo "[slide $(date +%H:%M:%S)] $*" >&2; }
-
-if [[ "${SKIP_BUILD:-0}" != 1 ]]; then cargo build --release; fi
-BIN=$W/tetbound
-cp target/release/tetbound "$BIN"   # a snapshot: later rebuilds do not change this run
+BENCH=slide W=benchmarks/work/slide
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.sh"
 
 CGAL_SURFACES="elephant hand femur knot1"
 TG_SURFACES="hand femur elephant"
