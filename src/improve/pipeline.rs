@@ -30,12 +30,26 @@ pub fn improve(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observ
         return Ok(first);
     }
     observer.event(&Event::Retrying { reason: first.outcome.ending.reason() });
-    let second = improve_once(mesh, &options.with_connectivity_help(), observer)?;
+    let second = improve_once(mesh, &options.with_connectivity_help(), &mut SecondPass(observer))?;
     if second.certified() {
         return Ok(second);
     }
     observer.event(&Event::RetryFailed { reason: second.outcome.ending.reason() });
     Ok(first)
+}
+
+/// The observer of the second try: the input's topology was reported by the first.
+struct SecondPass<'a, O: Observer>(&'a mut O);
+
+impl<O: Observer> Observer for SecondPass<'_, O> {
+    fn iteration(&mut self, it: &crate::projection::Iteration) {
+        self.0.iteration(it)
+    }
+    fn event(&mut self, event: &Event) {
+        if !matches!(event, Event::Topology(_)) {
+            self.0.event(event)
+        }
+    }
 }
 
 /// One pass of the pipeline with the connectivity changes `options` asks for.
