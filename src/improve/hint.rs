@@ -39,6 +39,13 @@ pub fn hints(run: &Improvement, options: &ImproveOptions) -> Vec<Hint> {
         return Vec::new();
     }
     let k = options.k();
+    if k < NEAR_ONE {
+        return vec![Hint::NearOne { k }];
+    }
+    if options.reconnects_when_needed() {
+        // the second try has made the splits and flips these hints would name
+        return Vec::new();
+    }
     let last = &run.mesh;
     let over: Vec<usize> = quality::mesh_quality(last)
         .iter()
@@ -46,14 +53,7 @@ pub fn hints(run: &Improvement, options: &ImproveOptions) -> Vec<Hint> {
         .filter(|(_, q)| q.inverted() || !(q.k <= k))
         .map(|(t, _)| t)
         .collect();
-    if k < NEAR_ONE {
-        return vec![Hint::NearOne { k }];
-    }
     let mut hints = Vec::new();
-    if options.reconnects_when_needed() {
-        // the second try has made the splits and flips these hints would name
-        return hints;
-    }
     if !(options.flip_valence3 || options.fewest_flips) {
         let around = crate::remesh::flip::around_valence3_edges(last);
         let n = over.iter().filter(|&&t| around[t]).count();
