@@ -26,3 +26,10 @@ def run(work, name):
     tail = open(os.path.join(work, "logs", name + ".log")).read().strip().splitlines()[-1]
     rc, wall = tail.replace("exit ", "").replace(" s", "").split(", wall ")
     return row, int(rc), float(wall)
+
+
+def write_md_table(f, head, rows):
+    """A markdown table: the header, its rule, one line per row ('|' in a cell becomes '/')."""
+    f.write("| " + " | ".join(head) + " |\n|" + "---|" * len(head) + "\n")
+    for r in rows:
+        f.write("| " + " | ".join(str(x).replace("|", "/") for x in r) + " |\n")

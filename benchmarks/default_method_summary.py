@@ -3,7 +3,7 @@ Algorithm 1 (qp) beside the fast method, from tetbound's own report rows and the
 times the script logged. Usage: default_method_summary.py WORK RESULTS REVISION MESH..."""
 import csv, os, sys, time
 
-from bench_common import machine, run
+from bench_common import machine, run, write_md_table
 
 
 def cell(row, rc, wall):
@@ -51,9 +51,7 @@ def main():
         f.write("- Dist: the paper's Dist (Section 3, volume-normalised) from the output map to the input, the report "
                 "row's dist_to_input; boundary displ.: largest boundary "
                 "vertex move over the bounding-box diagonal\n\n")
-        f.write("| " + " | ".join(head) + " |\n|" + "---|" * len(head) + "\n")
-        for r in out_rows:
-            f.write("| " + " | ".join(r) + " |\n")
+        write_md_table(f, head, out_rows)
         f.write(f"\n{len(out_rows)} cases: qp certified {qp_ok}, fast certified {fast_ok}. "
                 f"Certified by qp only: {', '.join(only_qp) or 'none'}. Certified by fast only: {', '.join(only_fast) or 'none'}. "
                 f"Where both certify, the median qp/fast wall-time ratio is {med:.1f} ({len(both)} cases), and the "

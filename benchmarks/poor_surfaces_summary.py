@@ -2,7 +2,7 @@
 REVISION "SURFACES" "CONFIGS"."""
 import csv, os, sys, time
 
-from bench_common import machine, run
+from bench_common import machine, run, write_md_table
 
 
 def main():
@@ -40,9 +40,7 @@ def main():
         f.write("- max deviation: the output boundary vertices' largest exact distance to the input surface, "
                 "over the bounding-box diagonal; bijective: no tet inverted (exact orient3d) and no two output "
                 "boundary triangles intersecting\n\n")
-        f.write("| " + " | ".join(head) + " |\n|" + "---|" * len(head) + "\n")
-        for r in rows:
-            f.write("| " + " | ".join(str(x).replace("|", "/") for x in r) + " |\n")
+        write_md_table(f, head, rows)
         f.write("\nCertified and bijective, of " + str(len(surfaces)) + ": " +
                 ", ".join(f"{c} {ok[c]}" for c in configs) + ".\n")
 
