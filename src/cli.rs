@@ -40,6 +40,23 @@ Exit codes:
   3  the requested bound was not reached, or the output's boundary intersects itself
      (see --allow-self-intersection); no output is written (--best writes the best iterate)";
 
+const PROJECT_HELP: &str = "\
+Examples:
+  tetbound project rest.mesh deformed.mesh -o valid.mesh          # K <= 5, every vertex free
+  tetbound project rest.1 moved.1 -o untangled.vtk --pin-boundary # keep the moved boundary
+  tetbound project rest.mesh twisted.mesh -o out.mesh --pin ends.csv -K 10 --report p.csv
+
+REST and MAPPED must list the same vertices and the same tets in the same order (MAPPED is
+REST with its vertices moved: a deformation, a morph onto a new surface, a moving-mesh
+step). Tets of MAPPED may be flat or inverted; those of REST may not.
+
+Exit codes:
+  0  certified: every tet K <= the bound relative to its rest tet, none inverted, the pins
+     kept bit for bit, the boundary not self-intersecting
+  2  bad input or usage (malformed file, meshes that are not one map, bad pin file)
+  3  the bound was not reached with these constraints (the error says the lowest bound
+     that was, and --best writes that map); no output is written";
+
 const CONVERT_HELP: &str = "\
 Examples:
   tetbound convert mesh.1.node mesh.vtk         # TetGen to VTK (tets only, with K per tet)
@@ -89,6 +106,17 @@ pub enum Command {
     /// exits with code 3 (see --best).
     #[command(after_help = IMPROVE_HELP)]
     Improve(ImproveArgs),
+    /// Project a map onto the injective maps of bounded distortion (Aigerman & Lipman
+    /// 2013, Sections 4 and 5.1): move MAPPED's vertices as little as possible (in Dist)
+    /// until every tet's distortion K relative to its tet in REST is at most the bound and
+    /// none is inverted, holding pinned vertices exactly.
+    ///
+    /// When the bound is not reached from MAPPED (a tangled source under hard constraints
+    /// can stall), a continuation on K looks for a bound that is: K is doubled until a run
+    /// is certified, then tightened from that map. The output is written only when
+    /// certified at the bound asked for.
+    #[command(after_help = PROJECT_HELP)]
+    Project(ProjectArgs),
     /// Read a mesh in one format and write it in another (VTK output carries per-tet
     /// K, dihedral angles and an inverted flag for ParaView).
     #[command(after_help = CONVERT_HELP)]
@@ -283,6 +311,92 @@ pub struct ImproveArgs {
     /// No progress lines on stderr.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ProjectArgs {
+    /// The rest mesh: each of its tets is the reference shape of the same tet of MAPPED.
+    pub rest: PathBuf,
+    /// The mapped mesh: REST's tets with the vertices moved (the source map).
+    pub mapped: PathBuf,
+    /// Output mesh (MAPPED with the projected positions); format from the extension or
+    /// --to. Written only when certified. A .vtk output carries each tet's K relative to
+    /// its rest tet.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: PathBuf,
+    /// The bound on every tet's distortion K = sigma_max / sigma_min of the affine map
+    /// from its rest tet.
+    #[arg(short = 'K', long = "bound", value_name = "K", default_value_t = Settings::default().k)]
+    pub k: f64,
+    /// Keep every boundary vertex of MAPPED where MAPPED has it, bit for bit.
+    #[arg(long)]
+    pub pin_boundary: bool,
+    /// Hard positional constraints: a CSV file with one line `vertex,x,y,z` per pinned
+    /// vertex (vertex counted from 1 in MAPPED's file order; header optional). Each such
+    /// vertex ends exactly at its target. Combines with --pin-boundary (the file wins
+    /// where both hold a vertex).
+    #[arg(long, value_name = "CSV")]
+    pub pin: Option<PathBuf>,
+    /// fast (default): prefactored alternating projection with Anderson acceleration, the
+    /// last tets finished by Algorithm 1 on their neighbourhood; qp: Algorithm 1
+    /// throughout (the closest map, one convex QP per iteration).
+    #[arg(long, value_enum)]
+    pub method: Option<Method>,
+    /// Do not look for the lowest reachable bound when the bound is not reached.
+    #[arg(long)]
+    pub no_continuation: bool,
+    /// fast method: the local step aims at this fraction of K (default 0.95).
+    #[arg(long, value_name = "FRACTION")]
+    pub aim: Option<f64>,
+    /// Give up a run after this many iterations (default: 30 QPs, or 3000 fast iterations).
+    #[arg(long, value_name = "N")]
+    pub max_iterations: Option<usize>,
+    /// Append this run's row to this file (CSV, .json or .jsonl), as improve --report does.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    /// When the bound is not reached, write the best map anyway (the one certified at the
+    /// lowest bound found, else the best flip-free iterate; NOT certified at K; exit code
+    /// stays 3).
+    #[arg(long, value_name = "FILE")]
+    pub best: Option<PathBuf>,
+    /// Accept an output whose boundary intersects itself (by default a failure).
+    #[arg(long)]
+    pub allow_self_intersection: bool,
+    /// Input format of both meshes, when the extensions do not tell.
+    #[arg(long, value_enum)]
+    pub from: Option<Format>,
+    /// Output format, when the extension does not tell.
+    #[arg(long, value_enum)]
+    pub to: Option<Format>,
+    /// VTK output: also write the triangles MAPPED lists.
+    #[arg(long)]
+    pub faces: bool,
+    /// No progress lines on stderr.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+impl ProjectArgs {
+    /// The library's options, without the pins (read from --pin once MAPPED is read).
+    pub fn options(&self) -> tetbound::project::ProjectOptions {
+        let defaults = tetbound::project::ProjectOptions::default();
+        let mut o = tetbound::project::ProjectOptions {
+            projection: Settings { k: self.k, ..defaults.projection.clone() },
+            method: self.method.map_or(defaults.method, |m| match m {
+                Method::Qp => tetbound::improve::Method::Qp,
+                Method::Fast => tetbound::improve::Method::Fast,
+            }),
+            fast: tetbound::projection::fast::FastSettings { aim: self.aim, ..defaults.fast.clone() },
+            pin_boundary: self.pin_boundary,
+            continuation: !self.no_continuation,
+            require_bijective: !self.allow_self_intersection,
+            ..defaults
+        };
+        if let Some(n) = self.max_iterations {
+            o.set_max_iterations(n);
+        }
+        o
+    }
 }
 
 /// Which all-boundary tets `--split-boundary-tets` splits.

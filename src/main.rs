@@ -11,7 +11,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use cli::{format, Cli, Command, ConvertArgs, ImproveArgs, QualityArgs};
+use cli::{format, Cli, Command, ConvertArgs, ImproveArgs, ProjectArgs, QualityArgs};
 use tetbound::improve::{self, ImproveOptions, Improvement};
 use tetbound::io;
 use tetbound::measure::quality;
@@ -41,6 +41,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Quality(args) => quality_cmd(&args),
         Command::Convert(args) => convert_cmd(&args),
         Command::Improve(args) => improve_cmd(&args),
+        Command::Project(args) => project_cmd(&args),
     }
 }
 
@@ -173,4 +174,67 @@ fn convert_cmd(args: &ConvertArgs) -> Result<()> {
     let mesh = load(&args.input, args.from)?;
     print::topology_warnings(&args.input, &mesh.topology());
     io::write_with_quality(&args.output, &mesh, format(args.to), args.faces)
+}
+
+/// `tetbound project`: the map REST -> MAPPED projected onto the K-bounded injective maps.
+fn project_cmd(args: &ProjectArgs) -> Result<()> {
+    let mut options = args.options();
+    options.validate()?;
+    let mut outputs = io::check_mesh_output(&args.output, format(args.to), "--to")?;
+    if let Some(best) = &args.best {
+        outputs.extend(io::check_mesh_output(best, format(args.to), "--to")?);
+    }
+    outputs.extend(args.report.iter().cloned());
+    let mut inputs = vec![(args.rest.as_path(), args.from), (args.mapped.as_path(), args.from)];
+    if let Some(pin) = &args.pin {
+        inputs.push((pin.as_path(), None));
+    }
+    check_files(&inputs, outputs)?;
+    let rest = load(&args.rest, args.from)?;
+    let mapped = load(&args.mapped, args.from)?;
+    if let Some(m) = tetbound::project::compare(&rest, &mapped) {
+        return Err(Error::Usage(format!("{} and {}: {}", args.rest.display(), args.mapped.display(), m)));
+    }
+    if let Some(pin) = &args.pin {
+        options.pins = io::pins::read(pin, mapped.vertices.len())?;
+    }
+    let mut printer = print::Printer::new(&args.mapped, args.quiet, options.method);
+    printer.started_projection(&mapped, &options);
+    let p = tetbound::project::project(&rest, &mapped, &options, &mut printer)?;
+    if let Some(r) = &args.report {
+        let written = if p.certified() { Some(args.output.as_path()) } else { args.best.as_deref() };
+        let row = report::ProjectRow::new(
+            &report::mesh_name(&args.rest),
+            &report::mesh_name(&args.mapped),
+            &p,
+            &options,
+            written,
+        );
+        report::append(r, &[row])?;
+    }
+    if !args.quiet {
+        print::projection_summary(&p);
+    }
+    if p.certified() {
+        return io::write_with_map_quality(&args.output, &p.mesh, &p.k_per_tet, format(args.to), args.faces);
+    }
+    if let Some(best) = &args.best {
+        let mut m = p.mesh.clone();
+        m.vertices = p.outcome.best.clone();
+        io::write_with_map_quality(best, &m, &p.best_k_per_tet, format(args.to), args.faces)?;
+        eprintln!("tetbound: wrote the best map (NOT certified at K {}) to {}", options.k(), best.display());
+    }
+    let lowest = match p.lowest_k {
+        Some(k) => format!("; the lowest bound reached with these constraints is K {:.4}", k),
+        None if p.steps.len() > 1 => {
+            format!("; no bound up to K {} was reached either", p.steps.iter().map(|s| s.0).fold(0.0, f64::max))
+        }
+        None => String::new(),
+    };
+    Err(Error::NotReached(format!(
+        "{}{}; no output written to {}",
+        p.outcome.ending.reason(),
+        lowest,
+        args.output.display()
+    )))
 }

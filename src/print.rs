@@ -44,6 +44,56 @@ impl<'a> Printer<'a> {
     }
 }
 
+impl Printer<'_> {
+    /// The line that opens a projection.
+    pub fn started_projection(&mut self, mesh: &Mesh, options: &tetbound::project::ProjectOptions) {
+        if !self.quiet {
+            let held = match (options.pin_boundary, options.pins.len()) {
+                (false, 0) => "no vertex held".to_string(),
+                (true, 0) => "boundary held".to_string(),
+                (false, n) => format!("{} vertices pinned", n),
+                (true, n) => format!("boundary held, {} vertices pinned", n),
+            };
+            eprintln!(
+                "tetbound: {}: {} vertices, {} tets; projecting to K <= {} ({} method, {})",
+                self.input.display(),
+                mesh.vertices.len(),
+                mesh.tets.len(),
+                options.k(),
+                format!("{:?}", options.method).to_lowercase(),
+                held
+            );
+        }
+        self.last_line = Instant::now();
+    }
+}
+
+/// The before/after lines of a projection.
+pub fn projection_summary(p: &tetbound::project::Projection) {
+    let prefix = if p.certified() { "" } else { "NOT certified, the last map: " };
+    let k = |x: f64| if x.is_finite() { format!("{:.4}", x) } else { "inf".into() };
+    eprintln!(
+        "tetbound: {}max K {} -> {}, inverted {} -> {}, sigma in [{:.4}, {:.4}], Dist to the source {:.4e}",
+        prefix,
+        k(p.before.k_max),
+        k(p.after.k_max),
+        p.before.inverted,
+        p.after.inverted,
+        p.after.sigma_min,
+        p.after.sigma_max,
+        p.dist_to_source
+    );
+    eprintln!(
+        "tetbound: {}, {} iterations, {:.2} s; {} vertices held, {} tets with all four held; boundary {}",
+        tetbound::io::text::count_of(p.steps.len(), "run", "runs"),
+        p.iterations,
+        p.seconds,
+        p.pinned,
+        p.frozen_tets,
+        if p.bijectivity.bijective { "embedded (bijective)" } else { "self-intersecting" }
+    );
+}
+
 impl Observer for Printer<'_> {
     /// One line per QP; the fast method runs hundreds of cheap iterations: the first few,
     /// then every 25th, and at least one line every PROGRESS_EVERY.
@@ -133,6 +183,11 @@ fn stage(event: &Event) {
         Event::RetryFailed { reason } => eprintln!(
             "tetbound: the second try was not certified either ({}); what follows is the first run, on the input's connectivity",
             reason
+        ),
+        Event::Continued { k, certified } => eprintln!(
+            "tetbound: continuation: K <= {} {}",
+            k,
+            if *certified { "reached" } else { "not reached" }
         ),
         Event::UndoRound(r) => eprintln!(
             "tetbound: undo round {}: {} free, {} by local projection{}, {} flips left ({} iterations, {:.2} s)",

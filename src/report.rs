@@ -308,6 +308,85 @@ impl ImproveRow {
     }
 }
 
+/// One row of `tetbound project --report`: the paper's Table-2 columns (K before and
+/// after, Dist to the source, iterations, time) plus the constraints and the checks.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct ProjectRow {
+    /// The mapped mesh, as given (the rest mesh is `rest`).
+    pub mesh: String,
+    pub rest: String,
+    /// certified, not_reached or self_intersecting.
+    pub status: String,
+    pub reason: String,
+    pub bound: f64,
+    pub method: String,
+    pub vertices: usize,
+    pub tets: usize,
+    /// Vertices held at given positions (--pin-boundary, --pin).
+    pub pinned: usize,
+    /// Tets with all four vertices held.
+    pub frozen_tets: usize,
+    /// Largest K of the source map (inf when a tet is flat or inverted).
+    pub k_before: f64,
+    pub inverted_before: usize,
+    pub k_after: f64,
+    pub inverted_after: usize,
+    /// The output map's singular-value range over all tets.
+    pub sigma_min_after: f64,
+    pub sigma_max_after: f64,
+    /// Dist (volume-normalised, paper Section 3) from the output map to the source.
+    pub dist_to_source: f64,
+    /// Not certified: the lowest bound at which a map was certified (--best gets it).
+    pub lowest_k: Option<f64>,
+    /// Runs of the projection (1 unless the continuation on K ran).
+    pub runs: usize,
+    pub iterations: usize,
+    pub seconds: f64,
+    /// The output's boundary is embedded (Theorem 3).
+    pub bijective: bool,
+    pub written: String,
+    pub version: String,
+}
+
+impl ProjectRow {
+    /// The row of a projection of `rest` -> `mapped` (their names) made with `options`,
+    /// whose map went to `written` (None: nothing written).
+    pub fn new(
+        rest: &str,
+        mapped: &str,
+        p: &crate::project::Projection,
+        options: &crate::project::ProjectOptions,
+        written: Option<&Path>,
+    ) -> ProjectRow {
+        ProjectRow {
+            mesh: mapped.to_string(),
+            rest: rest.to_string(),
+            status: p.outcome.ending.status().into(),
+            reason: p.outcome.ending.reason(),
+            bound: options.k(),
+            method: format!("{:?}", options.method).to_lowercase(),
+            vertices: p.mesh.vertices.len(),
+            tets: p.mesh.tets.len(),
+            pinned: p.pinned,
+            frozen_tets: p.frozen_tets,
+            k_before: p.before.k_max,
+            inverted_before: p.before.inverted,
+            k_after: p.after.k_max,
+            inverted_after: p.after.inverted,
+            sigma_min_after: p.after.sigma_min,
+            sigma_max_after: p.after.sigma_max,
+            dist_to_source: p.dist_to_source,
+            lowest_k: p.lowest_k,
+            runs: p.steps.len(),
+            iterations: p.iterations,
+            seconds: p.seconds,
+            bijective: p.bijectivity.bijective,
+            written: written.map_or(String::new(), |p| p.display().to_string()),
+            version: env!("CARGO_PKG_VERSION").into(),
+        }
+    }
+}
+
 /// Appends `rows` to the report at `path` in the format its extension names
 /// (`ReportFormat`): CSV and JSON Lines get the rows appended, a JSON array is read and
 /// written again with them, each under the file's lock so that concurrent runs (`make

@@ -35,6 +35,8 @@ pub enum Event<'a> {
     Retrying { reason: String },
     /// That second try was not certified either (`reason`); the first run is the result.
     RetryFailed { reason: String },
+    /// `project`'s continuation on K: a run at bound `k` ended, `certified` or not.
+    Continued { k: f64, certified: bool },
     /// `--fewest-flips` ended; the output has `tets` tets where the input had `input_tets`.
     Restored { restoration: &'a Restoration, tets: usize, input_tets: usize },
 }

@@ -17,6 +17,7 @@ pub mod atomic;
 pub mod files;
 pub mod gmsh;
 pub mod medit;
+pub mod pins;
 pub mod tetgen;
 pub mod text;
 pub mod vtk;
@@ -192,6 +193,17 @@ pub fn write_with_quality(path: &Path, mesh: &Mesh, format: Option<Format>, face
     let dmax: Vec<f64> = q.iter().map(|t| t.dihedral_max).collect();
     let inv: Vec<bool> = q.iter().map(|t| t.inverted()).collect();
     let cells = CellData { k: &k, dihedral_min: &dmin, dihedral_max: &dmax, inverted: &inv };
+    write_as(path, mesh, format, Some(&cells), faces)
+}
+
+/// Writes a map's output mesh with `k` as each tet's K (a map's distortion relative to
+/// its rest tet, `tetbound project`) and the mesh's own dihedral angles and orientation.
+pub fn write_with_map_quality(path: &Path, mesh: &Mesh, k: &[f64], format: Option<Format>, faces: bool) -> Result<()> {
+    let q = crate::measure::quality::mesh_quality(mesh);
+    let dmin: Vec<f64> = q.iter().map(|t| t.dihedral_min).collect();
+    let dmax: Vec<f64> = q.iter().map(|t| t.dihedral_max).collect();
+    let inv: Vec<bool> = q.iter().map(|t| t.inverted()).collect();
+    let cells = CellData { k, dihedral_min: &dmin, dihedral_max: &dmax, inverted: &inv };
     write_as(path, mesh, format, Some(&cells), faces)
 }
 

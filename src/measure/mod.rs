@@ -5,5 +5,6 @@
 
 pub mod bijectivity;
 pub mod fidelity;
+pub mod map;
 pub mod quality;
 pub mod triangles;

@@ -86,7 +86,7 @@ impl Ending {
             Ending::Certified => String::new(),
             Ending::NotReached(why) => why.to_string(),
             Ending::SelfIntersecting { crossings } => format!(
-                "self-intersecting: every tet is within the bound, but {} pairs of output boundary triangles intersect, so the mesh overlaps itself (Theorem 3); the boundary moved too far (keep it with --boundary slide or pin, or accept such meshes with --allow-self-intersection)",
+                "self-intersecting: every tet is within the bound, but {} pairs of output boundary triangles intersect, so the mesh overlaps itself (Theorem 3); the boundary moved too far (hold it: improve --boundary slide or pin, project --pin-boundary; or accept such meshes with --allow-self-intersection)",
                 crossings
             ),
         }
