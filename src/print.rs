@@ -90,7 +90,11 @@ pub fn projection_summary(p: &tetbound::project::Projection) {
         p.seconds,
         p.pinned,
         p.frozen_tets,
-        if p.bijectivity.bijective { "embedded (bijective)" } else { "self-intersecting" }
+        match (&p.bijectivity, p.bijectivity.crossings.len()) {
+            (b, _) if b.bijective => "embedded (bijective)".to_string(),
+            (_, 0) => format!("not bijective ({} tets inverted)", p.bijectivity.inverted),
+            (_, n) => format!("self-intersecting ({} crossing pairs)", n),
+        }
     );
 }
 
@@ -185,7 +189,7 @@ fn stage(event: &Event) {
             reason
         ),
         Event::Continued { k, certified } => eprintln!(
-            "tetbound: continuation: K <= {} {}",
+            "tetbound: continuation: K <= {:.4} {}",
             k,
             if *certified { "reached" } else { "not reached" }
         ),

@@ -6,12 +6,14 @@
       (6 N^3 tets) and its image under f(x,y,z) = (x, y + x^2 sin(5 pi x), z + x^2 cos(5 pi x)).
       Writes OUT_PREFIX.rest.mesh and OUT_PREFIX.mapped.mesh.
 
-  maps.py twist MESH OUT_PREFIX [--angle DEG] [--ends FRACTION]
+  maps.py twist MESH OUT_PREFIX [--angle DEG] [--ends FRACTION] [--interior twist|rest]
       A twist about the mesh's longest bounding-box axis: the angle grows linearly from 0 at
       one end to DEG (default 90) at the other. The vertices within FRACTION (default 0.05)
       of the box length of either end are positional constraints (OUT_PREFIX.pins.csv, their
-      twisted positions); every vertex of OUT_PREFIX.mapped.mesh is twisted.
-      OUT_PREFIX.rest.mesh is MESH's vertices and tets.
+      twisted positions). The other vertices of OUT_PREFIX.mapped.mesh are twisted too
+      (--interior twist, the default), or left where MESH has them (--interior rest: the
+      projection must carry the twist from the pinned ends into the part; the tets between
+      a rotated end and the rest are sheared or inverted). OUT_PREFIX.rest.mesh is MESH.
 
   maps.py tangle MESH OUT_PREFIX [--amplitude A] [--interior L]
       An untangling problem: the boundary vertices are moved by a smooth large deformation
@@ -145,7 +147,7 @@ def box(verts):
     return lo, hi
 
 
-def twist(mesh, prefix, angle, ends):
+def twist(mesh, prefix, angle, ends, interior):
     verts, tets, tris = read_medit(mesh)
     lo, hi = box(verts)
     axis = max(range(3), key=lambda k: hi[k] - lo[k])
@@ -160,8 +162,9 @@ def twist(mesh, prefix, angle, ends):
         x, y = v[a1] - c1, v[a2] - c2
         p[a1] = c1 + x * math.cos(th) - y * math.sin(th)
         p[a2] = c2 + x * math.sin(th) + y * math.cos(th)
-        mapped.append(p)
-        if t <= ends or t >= 1 - ends:
+        pinned = t <= ends or t >= 1 - ends
+        mapped.append(p if pinned or interior == 'twist' else list(v[:3]))
+        if pinned:
             pins.append((i + 1, p))
     write_medit(prefix + '.rest.mesh', [v[:3] for v in verts], verts, tets, tris)
     write_medit(prefix + '.mapped.mesh', mapped, verts, tets, tris)
@@ -216,9 +219,14 @@ def main(argv):
         table2(int(args[0]), args[1])
     elif cmd == 'twist':
         angle, ends = option(args, '--angle', 90.0), option(args, '--ends', 0.05)
-        if len(args) != 2:
+        interior = 'twist'
+        if '--interior' in args:
+            i = args.index('--interior')
+            interior = args[i + 1]
+            del args[i:i + 2]
+        if len(args) != 2 or interior not in ('twist', 'rest'):
             print(__doc__, file=sys.stderr); return 2
-        twist(args[0], args[1], angle, ends)
+        twist(args[0], args[1], angle, ends, interior)
     elif cmd == 'tangle':
         amplitude, interior = option(args, '--amplitude', 0.08), option(args, '--interior', 0.3)
         if len(args) != 2:

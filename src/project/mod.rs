@@ -109,8 +109,7 @@ pub fn project(
             if direct.ending == Ending::Certified || !options.continuation {
                 direct
             } else {
-                let (o, low) =
-                    continuation(&problem, &source, k, direct, options, observer, &mut steps, &mut iterations);
+                let (o, low) = continuation(&problem, k, direct, options, observer, &mut steps, &mut iterations);
                 lowest_k = low;
                 o
             }
@@ -219,15 +218,16 @@ fn run_at(
 /// How many times K is doubled looking for a bound that is reached.
 const LOOSENINGS: usize = 8;
 
-/// Continuation on K after the direct run at `k` failed: double the bound until a run
-/// from the source is certified, then tighten from the certified map (first straight
-/// to `k`, then by bisection on log K). Returns the outcome at `k` when the tightening
-/// reaches it; otherwise the direct run's outcome, with `best` the map at the lowest
-/// bound certified, and that bound.
+/// Continuation on K after the direct run at `k` failed. Its best iterate, when no tet
+/// of it is inverted, is a map certified at its own max K; otherwise K is doubled, each
+/// run starting from the last map, until one is certified. From that certified map the
+/// bound is tightened: first straight to `k`, then by bisection on log K, each run
+/// starting from the last certified map. Returns the outcome at `k` when the tightening
+/// reaches it; otherwise the direct run's outcome with `best` the map certified at the
+/// lowest bound, and that bound.
 #[allow(clippy::too_many_arguments)]
 fn continuation(
     problem: &Problem,
-    source: &[Point],
     k: f64,
     direct: Outcome,
     options: &ProjectOptions,
@@ -242,38 +242,45 @@ fn continuation(
         Observer::event(observer, &Event::Continued { k: k_try, certified: ok });
         (o, ok)
     };
-    let mut loose = None;
-    let mut k_hi = k;
+    let certified_at = |w: &[Point], bound: f64| certify(w, problem.tets, problem.reference, bound).holds();
+    let best_k = direct.best_certificate.max_k;
+    let mut found = (best_k.is_finite() && certified_at(&direct.best, best_k)).then(|| (best_k, direct.best.clone()));
+    let mut k_up = k;
+    let mut from = direct.vertices.clone();
     for _ in 0..LOOSENINGS {
-        k_hi *= 2.0;
-        if k_hi > crate::improve::MAX_BOUND {
+        if found.is_some() {
             break;
         }
-        let (o, ok) = step(k_hi, source, observer, steps);
-        if ok {
-            loose = Some(o);
+        k_up *= 2.0;
+        if k_up > crate::improve::MAX_BOUND {
             break;
+        }
+        let (o, ok) = step(k_up, &from, observer, steps);
+        if ok {
+            found = Some((k_up, o.vertices));
+        } else {
+            from = o.vertices;
         }
     }
-    let Some(mut map) = loose else { return (direct, None) };
-    let (o, ok) = step(k, &map.vertices.clone(), observer, steps);
+    let Some((mut k_hi, mut map)) = found else { return (direct, None) };
+    let (o, ok) = step(k, &map, observer, steps);
     if ok {
         return (o, None);
     }
     let mut k_lo = k;
     for _ in 0..options.tightening_steps {
         let mid = (k_lo * k_hi).sqrt();
-        let (o, ok) = step(mid, &map.vertices.clone(), observer, steps);
+        let (o, ok) = step(mid, &map, observer, steps);
         if ok {
-            k_hi = mid;
-            map = o;
+            k_hi = certify(&o.vertices, problem.tets, problem.reference, mid).max_k;
+            map = o.vertices;
         } else {
             k_lo = mid;
         }
     }
     let mut failed = direct;
-    failed.best_certificate = certify(&map.vertices, problem.tets, problem.reference, k_hi);
-    failed.best = map.vertices;
+    failed.best_certificate = certify(&map, problem.tets, problem.reference, k_hi);
+    failed.best = map;
     (failed, Some(k_hi))
 }
 

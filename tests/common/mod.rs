@@ -93,3 +93,16 @@ pub fn independent_k(mesh: &tetbound::Mesh) -> (f64, usize) {
     }
     (worst, inverted)
 }
+
+/// The first Python interpreter that can import `module`: `python3` on the PATH, else
+/// Debian's own (/usr/bin/python3, where apt puts python3-meshio and python3-numpy when
+/// another Python comes first on the PATH).
+pub fn python_with(module: &str) -> &'static str {
+    for py in ["python3", "/usr/bin/python3"] {
+        let has = Command::new(py).args(["-c", &format!("import {}", module)]).output();
+        if has.is_ok_and(|o| o.status.success()) {
+            return py;
+        }
+    }
+    panic!("this test needs Python's {} module: apt-get install -y python3-meshio (brings python3-numpy)", module);
+}

@@ -1,0 +1,245 @@
+//! `tetbound project` end to end on maps of real meshes (CGAL Mesh_3 fixtures) and the
+//! paper's Table-2 map, each output checked by benchmarks/check_map.py, which shares no
+//! code with tetbound: exact orient3d (Python fractions), K by numpy's SVD, pins and held
+//! boundary vertices compared bit for bit.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn tetbound(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tetbound")).args(args).output().unwrap()
+}
+
+/// Writes a rest/mapped pair with pipelines/tools/maps.py; returns the prefix.
+fn maps(dir: &Path, args: &[&str], prefix: &str) -> String {
+    let p = dir.join(prefix).display().to_string();
+    let mut cmd = Command::new("python3");
+    cmd.arg(format!("{}/pipelines/tools/maps.py", ROOT)).arg(args[0]);
+    for x in &args[1..] {
+        cmd.arg(x.replace("PREFIX", &p));
+    }
+    let o = cmd.output().unwrap();
+    assert!(o.status.success(), "maps.py failed: {}", String::from_utf8_lossy(&o.stderr));
+    p
+}
+
+/// Runs the independent checker; returns (passed, its line).
+fn check(args: &[String]) -> (bool, String) {
+    let o = Command::new(common::python_with("numpy"))
+        .arg(format!("{}/benchmarks/check_map.py", ROOT))
+        .args(args)
+        .output()
+        .unwrap();
+    let line = String::from_utf8_lossy(&o.stdout).trim().to_string();
+    assert!(o.status.code().is_some_and(|c| c <= 1), "checker crashed: {}", String::from_utf8_lossy(&o.stderr));
+    (o.status.success(), line)
+}
+
+fn fixture(name: &str) -> String {
+    format!("{}/tests/data/cgal/{}.mesh", ROOT, name)
+}
+
+fn s(p: &str, ext: &str) -> String {
+    format!("{}.{}", p, ext)
+}
+
+#[test]
+fn the_table_2_map_is_projected_to_k5_by_both_methods() {
+    let dir = common::scratch("project_table2");
+    let p = maps(&dir, &["table2", "4", "PREFIX"], "cube4");
+    for method in ["fast", "qp"] {
+        let out = dir.join(format!("out-{}.mesh", method)).display().to_string();
+        let o = tetbound(&["project", &s(&p, "rest.mesh"), &s(&p, "mapped.mesh"), "-o", &out, "--method", method]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let (ok, line) = check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), out.clone(), "5".into()]);
+        assert!(ok, "{}: {}", method, line);
+    }
+    // the source map itself is far outside the bound: the checker can fail
+    let (ok, line) = check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), s(&p, "mapped.mesh"), "5".into()]);
+    assert!(!ok && line.contains("max K"), "{}", line);
+}
+
+#[test]
+fn a_tangled_map_is_untangled_with_its_boundary_kept_bit_for_bit() {
+    let dir = common::scratch("project_tangle");
+    let p = maps(&dir, &["tangle", &fixture("femur-default"), "PREFIX"], "femur");
+    let (rest, mapped) = (s(&p, "rest.mesh"), s(&p, "mapped.mesh"));
+    let (ok, line) = check(&[rest.clone(), mapped.clone(), mapped.clone(), "5".into(), "--pin-boundary".into()]);
+    assert!(!ok && line.contains("inverted"), "the source must be tangled: {}", line);
+    let out = dir.join("out.mesh").display().to_string();
+    let report = dir.join("r.csv");
+    let o = tetbound(&["project", &rest, &mapped, "-o", &out, "--pin-boundary", "--report", report.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, line) = check(&[rest, mapped, out, "5".into(), "--pin-boundary".into()]);
+    assert!(ok, "{}", line);
+    let csv = std::fs::read_to_string(report).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let col = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(col("status"), "certified");
+    assert_eq!(col("inverted_after"), "0");
+    assert!(col("inverted_before").parse::<usize>().unwrap() > 100);
+    assert_eq!(col("k_before"), "inf");
+}
+
+#[test]
+fn pinned_vertices_end_at_their_targets_bit_for_bit() {
+    let dir = common::scratch("project_pins");
+    // the ends twisted and pinned, the rest of the part left untwisted: the projection
+    // carries the twist into it
+    let p = maps(&dir, &["twist", &fixture("femur-default"), "PREFIX", "--interior", "rest"], "femur");
+    let out = dir.join("out.vtk").display().to_string();
+    let medit = dir.join("out.mesh").display().to_string();
+    let pins = s(&p, "pins.csv");
+    for o in [&out, &medit] {
+        let r = tetbound(&["project", &s(&p, "rest.mesh"), &s(&p, "mapped.mesh"), "-o", o, "--pin", &pins, "-q"]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    let (ok, line) = check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), medit, "5".into(), "--pins".into(), pins]);
+    assert!(ok, "{}", line);
+    assert!(line.contains("pinned_exact=1"), "{}", line);
+}
+
+#[test]
+fn meshes_that_are_not_one_map_are_refused_before_any_work() {
+    let dir = common::scratch("project_mismatch");
+    let out = dir.join("out.mesh");
+    let o = tetbound(&["project", &fixture("femur-default"), &fixture("hand-odt"), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("femur-default.mesh and") && err.contains("hand-odt.mesh") && err.contains("vertices"),
+        "{}",
+        err
+    );
+    // same vertices, one tet's vertices reordered
+    let text = std::fs::read_to_string(fixture("hand-odt")).unwrap();
+    let at = text.find("Tetrahedra").unwrap();
+    let mut lines: Vec<String> = text[at..].lines().map(String::from).collect();
+    let f: Vec<&str> = lines[3].split_whitespace().collect();
+    lines[3] = format!("{} {} {} {} {}", f[1], f[0], f[2], f[3], f[4]);
+    let swapped = dir.join("swapped.mesh");
+    std::fs::write(&swapped, format!("{}{}\n", &text[..at], lines.join("\n"))).unwrap();
+    let o = tetbound(&["project", &fixture("hand-odt"), swapped.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("tet 2 has vertices"), "{}", err);
+    assert!(!out.exists());
+}
+
+#[test]
+fn a_bad_pin_file_names_its_line_and_nothing_is_written() {
+    let dir = common::scratch("project_bad_pins");
+    let pins = dir.join("pins.csv");
+    let out = dir.join("out.mesh");
+    let hand = fixture("hand-odt");
+    for (text, want) in [
+        ("vertex,x,y,z\n1,0,0,0\n99999,0,0,0\n", "pins.csv:3: vertex 99999 does not exist"),
+        ("1,0,0,0\n1,1,1,1\n", "pins.csv:2: vertex 1 is pinned twice (first on line 1)"),
+        ("1,0,NaN,0\n", "pins.csv:1: expected y (a finite number), found 'NaN'"),
+    ] {
+        std::fs::write(&pins, text).unwrap();
+        let o = tetbound(&["project", &hand, &hand, "-o", out.to_str().unwrap(), "--pin", pins.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(want), "{}", err);
+        assert!(!out.exists());
+    }
+}
+
+#[test]
+fn a_bound_below_the_held_tets_fails_at_once_and_says_why() {
+    let dir = common::scratch("project_floor");
+    let p = maps(&dir, &["tangle", &fixture("femur-default"), "PREFIX"], "femur");
+    let out = dir.join("out.mesh");
+    let best = dir.join("best.mesh");
+    let o = tetbound(&[
+        "project",
+        &s(&p, "rest.mesh"),
+        &s(&p, "mapped.mesh"),
+        "-o",
+        out.to_str().unwrap(),
+        "--pin-boundary",
+        "-K",
+        "1.2",
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("below the floor") && err.contains("all on the pinned boundary"), "{}", err);
+    assert!(!out.exists() && !best.exists());
+}
+
+#[test]
+fn a_run_cut_short_reports_the_lowest_bound_it_certified() {
+    // with few iterations allowed the bound is not reached; the continuation finds the
+    // lowest bound it can certify, and --best gets that map, certified at that bound
+    let dir = common::scratch("project_lowest");
+    let p = maps(&dir, &["tangle", &fixture("femur-default"), "PREFIX"], "femur");
+    let (rest, mapped) = (s(&p, "rest.mesh"), s(&p, "mapped.mesh"));
+    let out = dir.join("out.mesh");
+    let best: PathBuf = dir.join("best.mesh");
+    let o = tetbound(&[
+        "project",
+        &rest,
+        &mapped,
+        "-o",
+        out.to_str().unwrap(),
+        "--pin-boundary",
+        "--max-iterations",
+        "6",
+        "--best",
+        best.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let at = err.find("the lowest bound reached with these constraints is K ").expect("the lowest bound is named");
+    let k: f64 = err[at + 53..].split(';').next().unwrap().trim().parse().unwrap();
+    assert!(k > 5.0 && k < 100.0, "{}", k);
+    assert!(!out.exists());
+    let (ok, line) = check(&[
+        rest.clone(),
+        mapped.clone(),
+        best.display().to_string(),
+        format!("{}", k * (1.0 + 1e-4)),
+        "--pin-boundary".into(),
+    ]);
+    assert!(ok, "{}", line);
+    let (ok, _) = check(&[rest, mapped, best.display().to_string(), "5".into(), "--pin-boundary".into()]);
+    assert!(!ok, "the best map is not within K 5");
+}
+
+#[test]
+fn an_output_that_overlaps_itself_fails_unless_allowed() {
+    // the hand's ends twisted 90 degrees and pinned, the rest left where it was: every
+    // tet can be brought within K 5, but the surface then passes through itself
+    let dir = common::scratch("project_overlap");
+    let p = maps(&dir, &["twist", &fixture("hand-odt"), "PREFIX", "--interior", "rest"], "hand");
+    let out = dir.join("out.mesh");
+    let args = |extra: &[&'static str]| {
+        let mut a = vec![
+            "project".to_string(),
+            s(&p, "rest.mesh"),
+            s(&p, "mapped.mesh"),
+            "-o".into(),
+            out.display().to_string(),
+            "--pin".into(),
+            s(&p, "pins.csv"),
+            "-q".into(),
+        ];
+        a.extend(extra.iter().map(|x| x.to_string()));
+        a
+    };
+    let run = |a: Vec<String>| Command::new(env!("CARGO_BIN_EXE_tetbound")).args(a).output().unwrap();
+    let o = run(args(&[]));
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("self-intersecting"));
+    assert!(!out.exists());
+    let o = run(args(&["--allow-self-intersection"]));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, line) = check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), out.display().to_string(), "5".into()]);
+    assert!(ok, "{}", line);
+}
