@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use tetbound::boundary::slide::SlideSettings;
 use tetbound::improve::ImproveOptions;
+use tetbound::linalg::bounded::Measure;
 use tetbound::projection::Settings;
 use tetbound::remesh::split::SplitBoundaryTets;
 
@@ -328,6 +329,11 @@ pub struct ProjectArgs {
     /// from its rest tet.
     #[arg(short = 'K', long = "bound", value_name = "K", default_value_t = Settings::default().k)]
     pub k: f64,
+    /// Bound the isometric distortion instead of K: every singular value of every tet's
+    /// map from its rest tet in [1/S, S] (Section 4.4; S = 3 implies K <= 9). Lengths,
+    /// areas and volumes then change by bounded factors, not only angles. Fast method only.
+    #[arg(long, value_name = "S", conflicts_with = "k")]
+    pub isometric: Option<f64>,
     /// Keep every boundary vertex of MAPPED where MAPPED has it, bit for bit.
     #[arg(long)]
     pub pin_boundary: bool,
@@ -381,7 +387,11 @@ impl ProjectArgs {
     pub fn options(&self) -> tetbound::project::ProjectOptions {
         let defaults = tetbound::project::ProjectOptions::default();
         let mut o = tetbound::project::ProjectOptions {
-            projection: Settings { k: self.k, ..defaults.projection.clone() },
+            projection: Settings {
+                k: self.isometric.unwrap_or(self.k),
+                measure: if self.isometric.is_some() { Measure::Isometric } else { Measure::Distortion },
+                ..defaults.projection.clone()
+            },
             method: self.method.map_or(defaults.method, |m| match m {
                 Method::Qp => tetbound::improve::Method::Qp,
                 Method::Fast => tetbound::improve::Method::Fast,

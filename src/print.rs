@@ -55,11 +55,15 @@ impl Printer<'_> {
                 (true, n) => format!("boundary held, {} vertices pinned", n),
             };
             eprintln!(
-                "tetbound: {}: {} vertices, {} tets; projecting to K <= {} ({} method, {})",
+                "tetbound: {}: {} vertices, {} tets; projecting to {} ({} method, {})",
                 self.input.display(),
                 mesh.vertices.len(),
                 mesh.tets.len(),
-                options.k(),
+                match options.projection.measure {
+                    tetbound::linalg::bounded::Measure::Distortion => format!("K <= {}", options.k()),
+                    tetbound::linalg::bounded::Measure::Isometric =>
+                        format!("every sigma in [1/{0}, {0}]", options.k()),
+                },
                 format!("{:?}", options.method).to_lowercase(),
                 held
             );

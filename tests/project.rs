@@ -243,3 +243,36 @@ fn an_output_that_overlaps_itself_fails_unless_allowed() {
     let (ok, line) = check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), out.display().to_string(), "5".into()]);
     assert!(ok, "{}", line);
 }
+
+#[test]
+fn bounded_isometric_distortion_puts_every_singular_value_in_its_range() {
+    // Section 4.4 with S = 3 on the Table-2 map: checked by numpy's SVD, and K <= S^2
+    let dir = common::scratch("project_isometric");
+    let p = maps(&dir, &["table2", "7", "PREFIX"], "cube7");
+    let out = dir.join("out.mesh").display().to_string();
+    let o = tetbound(&["project", &s(&p, "rest.mesh"), &s(&p, "mapped.mesh"), "-o", &out, "--isometric", "3"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, line) =
+        check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), out.clone(), "9".into(), "--isometric".into(), "3".into()]);
+    assert!(ok, "{}", line);
+    // the K-bounded projection at K 5 leaves singular values far outside [1/3, 3]: the
+    // check can fail
+    let k5 = dir.join("k5.mesh").display().to_string();
+    assert!(tetbound(&["project", &s(&p, "rest.mesh"), &s(&p, "mapped.mesh"), "-o", &k5, "-q"]).status.success());
+    let (ok, line) =
+        check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), k5, "9".into(), "--isometric".into(), "3".into()]);
+    assert!(!ok && line.contains("sigma in"), "{}", line);
+    let o = tetbound(&[
+        "project",
+        &s(&p, "rest.mesh"),
+        &s(&p, "mapped.mesh"),
+        "-o",
+        &out,
+        "--isometric",
+        "3",
+        "--method",
+        "qp",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--isometric works with the fast method"));
+}

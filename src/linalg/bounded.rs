@@ -81,9 +81,88 @@ pub fn closest_bounded(a: &Matrix3<f64>, k: f64) -> Matrix3<f64> {
     project_ssvd(&ssvd(a), k)
 }
 
+/// Which bounded-distortion set maps are projected onto. Both are orthogonally invariant
+/// (they depend on the singular values alone), so Theorem 1's recipe applies to each:
+/// Pr(A) = U diag(x) V^T with x the projection of the signed singular values onto the set.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Measure {
+    /// K(A) = sigma_1 / sigma_3 <= bound, det A > 0 (eqs. 2-3): the paper's bounded
+    /// distortion, scale free.
+    #[default]
+    Distortion,
+    /// Bounded isometric distortion (Section 4.4): every singular value in [1/S, S] and
+    /// det A > 0, the bound being S. It implies K <= S^2.
+    Isometric,
+}
+
+impl Measure {
+    /// The measure of a sorted signed-singular-value vector: sigma_1 / sigma_3, or
+    /// max(sigma_1, 1 / sigma_3); infinity when sigma_3 <= 0 (flat or inverted).
+    pub fn of_sigma(self, sigma: &Vector3<f64>) -> f64 {
+        if !(sigma[2] > 0.0) {
+            return f64::INFINITY;
+        }
+        match self {
+            Measure::Distortion => sigma[0] / sigma[2],
+            Measure::Isometric => sigma[0].max(1.0 / sigma[2]),
+        }
+    }
+
+    /// The nearest point of the set to sigma (sorted, sigma_3 may be negative).
+    pub fn project(self, sigma: &Vector3<f64>, bound: f64) -> Vector3<f64> {
+        match self {
+            Measure::Distortion => project_to_tk(sigma, bound),
+            Measure::Isometric => project_to_isometric(sigma, bound),
+        }
+    }
+
+    /// A stricter bound a fraction `aim` (in (0, 1]) of the way from the identity's
+    /// measure (1) to `bound`: aim x K for K (K >= 1 keeps it >= 1 for aim >= 1/K);
+    /// 1 + aim (S - 1) for S, which stays >= 1 for any aim.
+    pub fn aimed(self, bound: f64, aim: f64) -> f64 {
+        match self {
+            Measure::Distortion => aim * bound,
+            Measure::Isometric => 1.0 + aim * (bound - 1.0),
+        }
+    }
+}
+
+/// The nearest point to a sorted signed-singular-value vector sigma of
+/// I_S = { y : S >= y_1 >= y_2 >= y_3 >= 1/S } (Section 4.4). Clamping each entry to
+/// [1/S, S] is the nearest point of the box, and clamping keeps the order, so the result
+/// lies in I_S, which is inside the box: it is the nearest point of I_S. Panics unless
+/// S >= 1 (for S < 1 the set is empty).
+pub fn project_to_isometric(sigma: &Vector3<f64>, s: f64) -> Vector3<f64> {
+    assert!(s >= 1.0, "isometric bound S must be >= 1, got {s}");
+    sigma.map(|x| x.clamp(1.0 / s, s))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_isometric_projection_is_the_nearest_point_of_its_set() {
+        // the variational inequality (sigma - x) . (y - x) <= 0 for every y in the set
+        // characterises the nearest point x of a convex set
+        let mut rng = Rng::new(7);
+        for _ in 0..2000 {
+            let s = 1.0 + 4.0 * rng.uniform();
+            let sigma = random_sigma(&mut rng) * (3.0 * rng.uniform());
+            let x = project_to_isometric(&sigma, s);
+            assert!(x[0] <= s && x[2] >= 1.0 / s && x[0] >= x[1] && x[1] >= x[2], "{x} for S {s}");
+            assert!(Measure::Isometric.of_sigma(&x) <= s * (1.0 + 1e-15));
+            for _ in 0..20 {
+                let mut y = [0; 3].map(|_| 1.0 / s + (s - 1.0 / s) * rng.uniform());
+                y.sort_by(|a, b| b.total_cmp(a));
+                let y = Vector3::from(y);
+                assert!((sigma - x).dot(&(y - x)) <= 1e-12 * (1.0 + sigma.norm_squared()), "{sigma} -> {x}, {y}");
+            }
+        }
+        assert_eq!(Measure::Isometric.aimed(3.0, 0.5), 2.0);
+        assert_eq!(Measure::Isometric.of_sigma(&Vector3::new(2.0, 1.0, 0.25)), 4.0);
+        assert_eq!(Measure::Distortion.of_sigma(&Vector3::new(2.0, 1.0, -0.25)), f64::INFINITY);
+    }
     use crate::linalg::test_util::Rng;
 
     const KS: [f64; 6] = [1.0, 1.1, 2.0, 3.0, 10.0, 50.0];

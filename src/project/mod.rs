@@ -22,11 +22,12 @@ use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::improve::{Event, Method, Observer};
+use crate::linalg::bounded::Measure;
 use crate::measure::bijectivity::{self, Bijectivity};
 use crate::measure::map::{per_tet, sigma_range, SigmaRange};
 use crate::measure::quality::signed_volume;
 use crate::mesh::{scale_pow2, Mesh, Point};
-use crate::projection::certificate::certify;
+use crate::projection::certificate::certify_with;
 use crate::projection::reference::Reference;
 use crate::projection::{self, fast, Ending, Outcome, Problem, StopReason};
 
@@ -101,8 +102,8 @@ pub fn project(
     let mut steps = Vec::new();
     let mut iterations = 0;
     let mut lowest_k = None;
-    let mut outcome = match frozen_floor(&frozen, &source, &problem, k) {
-        Some(why) => refused(&problem, &source, k, why),
+    let mut outcome = match frozen_floor(&frozen, &source, &problem, k, options.projection.measure) {
+        Some(why) => refused(&problem, &source, k, options.projection.measure, why),
         None => {
             let direct = run_at(&problem, &source, k, options, observer, &mut iterations);
             steps.push((k, direct.ending == Ending::Certified));
@@ -177,7 +178,7 @@ fn rest_reference(rest: &[Point], tets: &[[u32; 4]]) -> Result<Reference> {
 }
 
 /// Why no run can succeed when tets with four held vertices are inverted or over K.
-fn frozen_floor(frozen: &[usize], source: &[Point], problem: &Problem, k: f64) -> Option<StopReason> {
+fn frozen_floor(frozen: &[usize], source: &[Point], problem: &Problem, k: f64, measure: Measure) -> Option<StopReason> {
     if frozen.is_empty() {
         return None;
     }
@@ -187,10 +188,14 @@ fn frozen_floor(frozen: &[usize], source: &[Point], problem: &Problem, k: f64) -
         weight: frozen.iter().map(|&t| problem.reference.weight[t]).collect(),
     };
     let s = sigma_range(source, &tets, &reference);
+    let floor = match measure {
+        Measure::Distortion => s.k_max,
+        Measure::Isometric => s.sigma_max.max(1.0 / s.sigma_min),
+    };
     if s.inverted > 0 {
         Some(StopReason::FrozenInverted { tets: s.inverted, sliding: false })
-    } else if s.k_max > k {
-        Some(StopReason::BelowFloor { k, floor: s.k_max, tets: frozen.len(), sliding: false })
+    } else if floor > k {
+        Some(StopReason::BelowFloor { k, floor, tets: frozen.len(), sliding: false })
     } else {
         None
     }
@@ -235,6 +240,7 @@ fn continuation(
     steps: &mut Vec<(f64, bool)>,
     iterations: &mut usize,
 ) -> (Outcome, Option<f64>) {
+    let measure = options.projection.measure;
     let mut step = |k_try: f64, from: &[Point], observer: &mut _, steps: &mut Vec<(f64, bool)>| {
         let o = run_at(problem, from, k_try, options, observer, iterations);
         let ok = o.ending == Ending::Certified;
@@ -242,7 +248,8 @@ fn continuation(
         Observer::event(observer, &Event::Continued { k: k_try, certified: ok });
         (o, ok)
     };
-    let certified_at = |w: &[Point], bound: f64| certify(w, problem.tets, problem.reference, bound).holds();
+    let certified_at =
+        |w: &[Point], bound: f64| certify_with(w, problem.tets, problem.reference, bound, measure).holds();
     let best_k = direct.best_certificate.max_k;
     let mut found = (best_k.is_finite() && certified_at(&direct.best, best_k)).then(|| (best_k, direct.best.clone()));
     let mut k_up = k;
@@ -272,25 +279,25 @@ fn continuation(
         let mid = (k_lo * k_hi).sqrt();
         let (o, ok) = step(mid, &map, observer, steps);
         if ok {
-            k_hi = certify(&o.vertices, problem.tets, problem.reference, mid).max_k;
+            k_hi = certify_with(&o.vertices, problem.tets, problem.reference, mid, measure).max_k;
             map = o.vertices;
         } else {
             k_lo = mid;
         }
     }
     let mut failed = direct;
-    failed.best_certificate = certify(&map, problem.tets, problem.reference, k_hi);
+    failed.best_certificate = certify_with(&map, problem.tets, problem.reference, k_hi, measure);
     failed.best = map;
     (failed, Some(k_hi))
 }
 
 /// The outcome of a run refused before any iteration: the source unchanged.
-fn refused(problem: &Problem, source: &[Point], k: f64, why: StopReason) -> Outcome {
+fn refused(problem: &Problem, source: &[Point], k: f64, measure: Measure, why: StopReason) -> Outcome {
     Outcome {
         ending: Ending::NotReached(why),
         vertices: source.to_vec(),
         best: source.to_vec(),
-        best_certificate: certify(source, problem.tets, problem.reference, k),
+        best_certificate: certify_with(source, problem.tets, problem.reference, k, measure),
         history: Vec::new(),
         dist_to_source: 0.0,
     }

@@ -3,13 +3,15 @@
 use crate::error::{Error, Result};
 use crate::improve::{Method, MAX_BOUND};
 use crate::io::pins::Pin;
+use crate::linalg::bounded::Measure;
 use crate::projection::{self, fast::FastSettings};
 
 /// What to project the map onto, and with which positional constraints.
 #[derive(Clone, Debug)]
 pub struct ProjectOptions {
-    /// The projection's settings; `projection.k` is the bound K on every tet's
-    /// distortion sigma_1 / sigma_3 relative to its rest tet.
+    /// The projection's settings; `projection.k` is the bound on every tet's distortion
+    /// relative to its rest tet: K = sigma_1 / sigma_3, or with `projection.measure`
+    /// Isometric, S with every sigma in [1/S, S] (Section 4.4).
     pub projection: projection::Settings,
     /// Fast by default (as for `improve`); `Method::Qp` for Algorithm 1 throughout.
     pub method: Method,
@@ -68,6 +70,11 @@ impl ProjectOptions {
             if !(0.5..=1.0).contains(&aim) {
                 return Err(Error::Options(format!("--aim {} must lie in [0.5, 1]", aim)));
             }
+        }
+        if self.projection.measure == Measure::Isometric && self.method == Method::Qp {
+            return Err(Error::Options(
+                "--isometric works with the fast method (Algorithm 1's rows bound K): drop --method qp".into(),
+            ));
         }
         if !(self.projection.margin >= 0.0 && self.projection.margin < 0.5) {
             return Err(Error::Options(format!("--margin {} must lie in [0, 0.5)", self.projection.margin)));

@@ -8,7 +8,8 @@
 use rayon::prelude::*;
 
 use super::reference::Reference;
-use crate::measure::quality::{condition_number, edge_matrix};
+use crate::linalg::bounded::Measure;
+use crate::measure::quality::{cofactor, condition_number, edge_matrix, largest_singular_value};
 use crate::mesh::Point;
 
 /// What the certificate measured on one map, or what a loop estimated of it. Only
@@ -29,6 +30,8 @@ pub struct Certificate {
     /// Volume-weighted mean of det B_j (1 when the map keeps every reference volume;
     /// near 0 when the map collapses; NaN in an estimate).
     pub volume_ratio: f64,
+    /// What `max_k` measures and `bound` bounds: K, or max(sigma_1, 1/sigma_3).
+    measure: Measure,
     /// Made by `certify`.
     independent: bool,
 }
@@ -40,6 +43,11 @@ impl Certificate {
         self.independent && self.over_bound == 0 && self.inverted == 0 && self.max_k <= self.bound
     }
 
+    /// K (the default) or the isometric distortion max(sigma_1, 1/sigma_3).
+    pub fn measure(&self) -> Measure {
+        self.measure
+    }
+
     /// Whether `certify` made this (rather than `estimate`).
     pub fn is_independent(&self) -> bool {
         self.independent
@@ -47,26 +55,66 @@ impl Certificate {
 
     /// A loop's own measurement of its map (max K, tets over the bound, inverted tets),
     /// for progress and stopping rules: it cannot hold.
-    pub(crate) fn estimate(max_k: f64, over_bound: usize, inverted: usize, bound: f64) -> Certificate {
-        Certificate { max_k, over_bound, inverted, bound, volume_ratio: f64::NAN, independent: false }
+    pub(crate) fn estimate(
+        max_k: f64,
+        over_bound: usize,
+        inverted: usize,
+        bound: f64,
+        measure: Measure,
+    ) -> Certificate {
+        Certificate { max_k, over_bound, inverted, bound, volume_ratio: f64::NAN, measure, independent: false }
     }
 }
 
-/// Distortion, orientation and det B_j of every tet's differential under `vertices`.
+/// Distortion K, orientation and det B_j of every tet's differential under `vertices`.
 pub fn per_tet(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference) -> Vec<(f64, bool, f64)> {
+    per_tet_with(vertices, tets, reference, Measure::Distortion)
+}
+
+/// `measure` (K, or max(sigma_1, 1/sigma_3) with sigma_1 = ||B||_2 and sigma_3 =
+/// |det B| / ||cof B||_2), orientation and det B_j of every tet's differential.
+fn per_tet_with(
+    vertices: &[Point],
+    tets: &[[u32; 4]],
+    reference: &Reference,
+    measure: Measure,
+) -> Vec<(f64, bool, f64)> {
     tets.par_iter()
         .enumerate()
         .map(|(j, t)| {
             let p = edge_matrix(&t.map(|v| vertices[v as usize]));
             let b = p * reference.r_inv[j];
-            (condition_number(&b), !(p.determinant() > 0.0), b.determinant())
+            let value = match measure {
+                Measure::Distortion => condition_number(&b),
+                Measure::Isometric => {
+                    let s12 = largest_singular_value(&cofactor(&b));
+                    let s3 = b.determinant().abs() / s12;
+                    if s3 > 0.0 {
+                        largest_singular_value(&b).max(1.0 / s3)
+                    } else {
+                        f64::INFINITY
+                    }
+                }
+            };
+            (value, !(p.determinant() > 0.0), b.determinant())
         })
         .collect()
 }
 
-/// Checks the map given by `vertices` against `bound`.
+/// Checks the map given by `vertices` against the bound K = `bound`.
 pub fn certify(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference, bound: f64) -> Certificate {
-    let t = per_tet(vertices, tets, reference);
+    certify_with(vertices, tets, reference, bound, Measure::Distortion)
+}
+
+/// Checks the map given by `vertices` against `bound` on `measure`.
+pub fn certify_with(
+    vertices: &[Point],
+    tets: &[[u32; 4]],
+    reference: &Reference,
+    bound: f64,
+    measure: Measure,
+) -> Certificate {
+    let t = per_tet_with(vertices, tets, reference, measure);
     Certificate {
         max_k: t.iter().map(|x| x.0).fold(1.0, f64::max),
         over_bound: t.iter().filter(|x| x.1 || !(x.0 <= bound)).count(),
@@ -74,6 +122,7 @@ pub fn certify(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference, bou
         bound,
         volume_ratio: t.iter().zip(&reference.weight).map(|(x, w)| x.2 * w).sum::<f64>()
             / reference.weight.iter().sum::<f64>(),
+        measure,
         independent: true,
     }
 }
@@ -84,7 +133,7 @@ mod tests {
 
     #[test]
     fn only_the_independent_check_can_hold() {
-        let e = Certificate::estimate(1.0, 0, 0, 5.0);
+        let e = Certificate::estimate(1.0, 0, 0, 5.0, Measure::Distortion);
         assert!(!e.holds() && !e.is_independent());
         let cube = crate::mesh::Mesh::unit_cube(2);
         let reference = Reference::regular(&cube);

@@ -25,9 +25,10 @@ use nalgebra::{Matrix3, Matrix4x3};
 use rayon::prelude::*;
 use std::time::Instant;
 
+use crate::linalg::bounded::Measure;
 use crate::linalg::ssvd::ssvd_all;
 use crate::mesh::Point;
-use certificate::{certify, Certificate};
+use certificate::{certify, certify_with, Certificate};
 pub use ending::{Ending, Last, StopReason};
 use qp::{Constraints, Unknowns};
 use reference::Reference;
@@ -51,6 +52,10 @@ pub struct Settings {
     /// Tets with K(B_j) below screen x K' get no row unless the solution violates it
     /// (0 = rows for every tet, as in the paper).
     pub screen: f64,
+    /// The set projected onto: K(B_j) <= k (the default), or bounded isometric distortion
+    /// (every sigma in [1/k, k], Section 4.4), which only the fast method supports (its
+    /// local step is Theorem 1's recipe for either set; Algorithm 1's rows are for K).
+    pub measure: Measure,
 }
 
 impl Default for Settings {
@@ -63,6 +68,7 @@ impl Default for Settings {
             constraints: Constraints::Single,
             qp: QpSettings::default(),
             screen: 0.5,
+            measure: Measure::Distortion,
         }
     }
 }
@@ -166,13 +172,15 @@ impl Part {
 }
 
 /// Projects the map given by `source` vertex positions onto the K-bounded-distortion
-/// maps (Algorithm 1). `progress` is called after every iteration.
+/// maps (Algorithm 1). `progress` is called after every iteration. Its QP rows bound K:
+/// `settings.measure` must be `Measure::Distortion` (options refuse the other).
 pub fn project(
     problem: &Problem,
     source: &[Point],
     settings: &Settings,
     mut progress: impl FnMut(&Iteration),
 ) -> Outcome {
+    debug_assert_eq!(settings.measure, Measure::Distortion, "Algorithm 1's rows bound K only");
     let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(qp::gradient_operator).collect();
     let unknowns = unknowns(problem);
     let scale = (problem.reference.weight.iter().sum::<f64>() / problem.tets.len().max(1) as f64).cbrt();
@@ -376,7 +384,13 @@ impl LoopState {
         let best_certificate = if self.best_certificate.is_independent() {
             self.best_certificate
         } else {
-            certify(&self.best, problem.tets, problem.reference, self.best_certificate.bound)
+            certify_with(
+                &self.best,
+                problem.tets,
+                problem.reference,
+                self.best_certificate.bound,
+                self.best_certificate.measure(),
+            )
         };
         Outcome { ending, vertices, best: self.best, best_certificate, history: self.history, dist_to_source }
     }

@@ -6,8 +6,9 @@ use nalgebra::{Matrix3, Matrix4x3};
 use rayon::prelude::*;
 
 use super::global::*;
+use crate::linalg::bounded::Measure;
 use crate::mesh::Point;
-use crate::projection::certificate::certify;
+use crate::projection::certificate::certify_with;
 use crate::projection::solver::QpSettings;
 use crate::projection::{Ending, Problem, Settings};
 
@@ -44,7 +45,7 @@ pub(super) fn finish_locally(
         }
     }
     let snapped = snap(problem, &out);
-    certify(&snapped, problem.tets, problem.reference, settings.k).holds().then_some(snapped)
+    certify_with(&snapped, problem.tets, problem.reference, settings.k, settings.measure).holds().then_some(snapped)
 }
 
 /// The local finish cluster by cluster: what `finish_clusters` returns.
@@ -186,7 +187,7 @@ pub(super) fn finish_cluster(
 pub(super) fn closest_to(problem: &Problem, w: &[Point], target: &[Point]) -> Option<Vec<Point>> {
     let grads: Vec<Matrix4x3<f64>> =
         problem.reference.r_inv.iter().map(crate::projection::qp::gradient_operator).collect();
-    let global = Global::new(problem, grads, crate::projection::unknowns(problem), w).ok()?;
+    let global = Global::new(problem, grads, crate::projection::unknowns(problem), w, Measure::Distortion).ok()?;
     let b = crate::projection::differentials(w, problem.tets, &global.grads);
     let b_target = crate::projection::differentials(target, problem.tets, &global.grads);
     let correction: Vec<(Option<Matrix3<f64>>, f64, f64)> =
@@ -206,11 +207,12 @@ pub(super) fn settle(
     settings: &Settings,
 ) -> Option<Vec<Point>> {
     let snapped = snap(problem, w);
-    let c = certify(&snapped, problem.tets, problem.reference, settings.k);
+    let c = certify_with(&snapped, problem.tets, problem.reference, settings.k, settings.measure);
     if c.holds() {
         return Some(snapped);
     }
-    if c.over_bound > finish_limit(problem.tets.len()) {
+    // Algorithm 1's rows bound K: the isometric measure has no local finish
+    if c.over_bound > finish_limit(problem.tets.len()) || settings.measure != Measure::Distortion {
         return None;
     }
     let local = global.local(&snapped, settings.k, aim);

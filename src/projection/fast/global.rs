@@ -7,7 +7,7 @@ use faer::Mat;
 use nalgebra::{Matrix3, Matrix4x3};
 use rayon::prelude::*;
 
-use crate::linalg::bounded::project_ssvd;
+use crate::linalg::bounded::{project_ssvd, Measure};
 use crate::linalg::cholesky::Cholesky;
 use crate::linalg::ssvd::ssvd;
 use crate::mesh::Point;
@@ -75,6 +75,8 @@ pub(super) struct Global<'a> {
     /// Per vertex: the weight mu_v s^2 of its sliding term mu_v |x_v - P_v(x_v)|^2, in
     /// scaled units (0 for vertices that do not slide).
     pub(super) mu: Vec<f64>,
+    /// The set each local step projects onto (K, or bounded isometric distortion).
+    pub(super) measure: Measure,
 }
 
 impl<'a> Global<'a> {
@@ -86,6 +88,7 @@ impl<'a> Global<'a> {
         grads: Vec<Matrix4x3<f64>>,
         unknowns: Unknowns,
         positions: &[Point],
+        measure: Measure,
     ) -> Result<Self, String> {
         let total: f64 = problem.reference.weight.iter().sum();
         let weight: Vec<f64> = problem.reference.weight.iter().map(|w| w / total).collect();
@@ -111,7 +114,7 @@ impl<'a> Global<'a> {
         }
         let factor = Cholesky::new(&upper, &points).map_err(|e| format!("the Laplacian: {}", e))?;
         let incidence = incidence(problem.tets, problem.pinned.len());
-        Ok(Global { problem, grads, weight, unknowns, scale, factor, incidence, mu })
+        Ok(Global { problem, grads, weight, unknowns, scale, factor, incidence, mu, measure })
     }
 
     /// The local step on map `w`: Pr onto each tet's K_aim (`aim[j]` x K) where needed,
@@ -125,7 +128,7 @@ impl<'a> Global<'a> {
             .zip(aim.par_iter())
             .map(|((t, g), a)| {
                 let b = nalgebra::Matrix3x4::from_fn(|r, c| w[t[c] as usize][r]) * g;
-                local_projection(&b, a * k)
+                local_projection(&b, self.measure.aimed(k, *a), self.measure)
             })
             .collect();
         let energy: f64 =
@@ -238,9 +241,19 @@ pub(super) fn sliding_weights(problem: &Problem, upper: &[(u32, u32, f64)], unkn
 
 /// For one differential B: the correction Pr_{K_aim}(B) - B when B lies outside the aim
 /// cone (or is inverted), else None; an estimate of K(B) (exact when the SSVD was
-/// needed, else an upper bound below K_aim); and det B.
-pub(super) fn local_projection(b: &Matrix3<f64>, k_aim: f64) -> (Option<Matrix3<f64>>, f64, f64) {
+/// needed, else an upper bound below K_aim); and det B. With the isometric measure,
+/// `k_aim` is S_aim, the set is sigma in [1/S_aim, S_aim] and the value is
+/// max(sigma_1, 1/sigma_3), always from the SSVD.
+pub(super) fn local_projection(b: &Matrix3<f64>, k_aim: f64, measure: Measure) -> (Option<Matrix3<f64>>, f64, f64) {
     let det = b.determinant();
+    if measure == Measure::Isometric {
+        let s = ssvd(b);
+        let value = measure.of_sigma(&s.sigma);
+        if value <= k_aim {
+            return (None, value, det);
+        }
+        return (Some(s.compose(&measure.project(&s.sigma, k_aim)) - b), value, det);
+    }
     if det > 0.0 {
         // K <= ||B||_F ||cof B||_F / det: when this bound is inside the aim cone, so is B
         let cof2 = crate::measure::quality::cofactor(b).norm_squared();

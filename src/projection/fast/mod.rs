@@ -40,7 +40,7 @@ use nalgebra::Matrix4x3;
 use rayon::prelude::*;
 use std::time::Instant;
 
-use super::certificate::{certify, Certificate};
+use super::certificate::{certify_with, Certificate};
 use super::solver::QpStatus;
 use super::{dist, Ending, Iteration, Last, LoopState, Outcome, Problem, Settings, StopReason};
 use crate::mesh::Point;
@@ -120,8 +120,8 @@ pub fn project_fast(
     let snap_tolerance = problem.slide.map_or(0.0, |s| SNAP_TOLERANCE * s.delta);
     let k = settings.k;
     let mut aim = vec![fast.aim.unwrap_or(DEFAULT_AIM).clamp(0.5, 1.0); problem.tets.len()];
-    let mut state = LoopState::new(source, certify(source, problem.tets, problem.reference, k));
-    let global = match Global::new(problem, grads.clone(), unknowns.clone(), source) {
+    let mut state = LoopState::new(source, certify_with(source, problem.tets, problem.reference, k, settings.measure));
+    let global = match Global::new(problem, grads.clone(), unknowns.clone(), source, settings.measure) {
         Ok(g) => g,
         Err(e) => {
             return state.finish(Ending::NotReached(StopReason::Factorisation(e.to_string())), problem, source, &grads)
@@ -144,7 +144,7 @@ pub fn project_fast(
         if ready || few {
             if let Some(done) = settle(problem, &global, &w, source, &aim, settings) {
                 let done = if free_gauge { super::recentre(source, done) } else { done };
-                let c = certify(&done, problem.tets, problem.reference, k);
+                let c = certify_with(&done, problem.tets, problem.reference, k, settings.measure);
                 if c.holds() {
                     state.certificate = c;
                     state.current = done;
@@ -164,7 +164,8 @@ pub fn project_fast(
             next = plain;
         }
         accepted_energy = next_local.energy;
-        let measured = Certificate::estimate(next_local.max_k, next_local.over, next_local.inverted, k);
+        let measured =
+            Certificate::estimate(next_local.max_k, next_local.over, next_local.inverted, k, settings.measure);
         let report = Iteration {
             n,
             dist: dist(&w, &next, problem.tets, &grads, &problem.reference.weight),
