@@ -35,6 +35,7 @@ pub mod io;
 pub mod linalg;
 pub mod measure;
 pub mod mesh;
+pub mod planar;
 pub mod project;
 pub mod projection;
 pub mod remesh;

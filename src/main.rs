@@ -180,6 +180,9 @@ fn convert_cmd(args: &ConvertArgs) -> Result<()> {
 fn project_cmd(args: &ProjectArgs) -> Result<()> {
     let mut options = args.options();
     options.validate()?;
+    if io::trimesh::is_triangle_mesh(&args.rest) && io::trimesh::is_triangle_mesh(&args.mapped) {
+        return project_planar_cmd(args, options);
+    }
     let mut outputs = io::check_mesh_output(&args.output, format(args.to), "--to")?;
     if let Some(best) = &args.best {
         outputs.extend(io::check_mesh_output(best, format(args.to), "--to")?);
@@ -235,6 +238,101 @@ fn project_cmd(args: &ProjectArgs) -> Result<()> {
         "{}{}; no output written to {}",
         p.outcome.ending.reason(),
         lowest,
+        args.output.display()
+    )))
+}
+
+/// `tetbound project` on triangle meshes: a planar map (Section 5.4).
+fn project_planar_cmd(args: &ProjectArgs, mut options: tetbound::project::ProjectOptions) -> Result<()> {
+    io::trimesh::check_output(&args.output)?;
+    if let Some(best) = &args.best {
+        io::trimesh::check_output(best)?;
+    }
+    let mut outputs = vec![args.output.clone()];
+    outputs.extend(args.best.iter().cloned());
+    outputs.extend(args.report.iter().cloned());
+    let mut inputs = vec![(args.rest.as_path(), None), (args.mapped.as_path(), None)];
+    if let Some(pin) = &args.pin {
+        inputs.push((pin.as_path(), None));
+    }
+    check_files(&inputs, outputs)?;
+    let rest = io::trimesh::read(&args.rest)?;
+    let mapped = io::trimesh::read(&args.mapped)?;
+    if let Some(pin) = &args.pin {
+        options.pins = io::pins::read(pin, mapped.vertices.len())?;
+    }
+    if !args.quiet {
+        eprintln!(
+            "tetbound: {}: {} vertices, {} triangles; projecting the planar map to {} <= {} (fast method)",
+            args.mapped.display(),
+            mapped.vertices.len(),
+            mapped.triangles.len(),
+            if options.projection.measure == tetbound::linalg::bounded::Measure::Isometric { "S" } else { "K" },
+            options.k()
+        );
+    }
+    let quiet = args.quiet;
+    let p = tetbound::planar::project(&rest, &mapped, &options, |n, c| {
+        if !quiet && (n <= 5 || n % 25 == 0) {
+            eprintln!("{:>4}  max {:>12.6}  over {:>8}  inverted {:>8}", n, c.max_k, c.over_bound, c.inverted);
+        }
+    })
+    .map_err(|e| match e {
+        Error::Usage(m) => Error::Usage(format!("{} and {}: {}", args.rest.display(), args.mapped.display(), m)),
+        other => other,
+    })?;
+    if let Some(r) = &args.report {
+        let written = if p.certified() { Some(args.output.as_path()) } else { args.best.as_deref() };
+        let row = report::ProjectRow::planar(
+            &report::mesh_name(&args.rest),
+            &report::mesh_name(&args.mapped),
+            &p,
+            &options,
+            written,
+        );
+        report::append(r, &[row])?;
+    }
+    if !args.quiet {
+        let k = |x: f64| if x.is_finite() { format!("{:.4}", x) } else { "inf".into() };
+        eprintln!(
+            "tetbound: {}max {} -> {}, flipped {} -> {}, sigma in [{:.4}, {:.4}], Dist to the source {:.4e}, {} iterations, {:.2} s; boundary {}{}",
+            if p.certified() { "" } else { "NOT certified, the last map: " },
+            k(p.before.k_max),
+            k(p.after.k_max),
+            p.before.inverted,
+            p.after.inverted,
+            p.after.sigma_min,
+            p.after.sigma_max,
+            p.dist_to_source,
+            p.iterations,
+            p.seconds,
+            if p.crossings == 0 { "embedded".to_string() } else { format!("self-intersecting ({} edge pairs)", p.crossings) },
+            if p.orientation < 0.0 { "; MAPPED mirrors the rest triangles: flips are counted against that" } else { "" }
+        );
+    }
+    if p.certified() {
+        return io::trimesh::write(&args.output, &p.mesh);
+    }
+    if let Some(best) = &args.best {
+        let m = tetbound::planar::TriMesh { vertices: p.best.clone(), ..p.mesh.clone() };
+        io::trimesh::write(best, &m)?;
+        eprintln!("tetbound: wrote the best map (NOT certified at {}) to {}", options.k(), best.display());
+    }
+    let lowest =
+        p.lowest_k.map_or(String::new(), |k| format!("; the lowest bound reached with these constraints is {:.4}", k));
+    let cone = match p.worst_angle_sum {
+        Some((v, sum)) if !(0.75..=1.5).contains(&(sum / 360.0)) => format!(
+            "; rest vertex {} has an angle sum of {:.1} degrees, which a planar map must make 360 (cut the patch there, or allow a larger bound)",
+            v + 1,
+            sum
+        ),
+        _ => String::new(),
+    };
+    Err(Error::NotReached(format!(
+        "{}{}{}; no output written to {}",
+        p.ending.reason(),
+        lowest,
+        cone,
         args.output.display()
     )))
 }

@@ -387,6 +387,44 @@ impl ProjectRow {
     }
 }
 
+impl ProjectRow {
+    /// The row of a planar projection (triangle meshes; `tets` counts triangles).
+    pub fn planar(
+        rest: &str,
+        mapped: &str,
+        p: &crate::planar::PlanarProjection,
+        options: &crate::project::ProjectOptions,
+        written: Option<&Path>,
+    ) -> ProjectRow {
+        ProjectRow {
+            mesh: mapped.to_string(),
+            rest: rest.to_string(),
+            status: p.ending.status().into(),
+            reason: p.ending.reason(),
+            bound: options.k(),
+            method: "fast".into(),
+            vertices: p.mesh.vertices.len(),
+            tets: p.mesh.triangles.len(),
+            pinned: p.pinned,
+            frozen_tets: p.frozen_triangles,
+            k_before: p.before.k_max,
+            inverted_before: p.before.inverted,
+            k_after: p.after.k_max,
+            inverted_after: p.after.inverted,
+            sigma_min_after: p.after.sigma_min,
+            sigma_max_after: p.after.sigma_max,
+            dist_to_source: p.dist_to_source,
+            lowest_k: p.lowest_k,
+            runs: 1,
+            iterations: p.iterations,
+            seconds: p.seconds,
+            bijective: p.bijective,
+            written: written.map_or(String::new(), |p| p.display().to_string()),
+            version: env!("CARGO_PKG_VERSION").into(),
+        }
+    }
+}
+
 /// Appends `rows` to the report at `path` in the format its extension names
 /// (`ReportFormat`): CSV and JSON Lines get the rows appended, a JSON array is read and
 /// written again with them, each under the file's lock so that concurrent runs (`make

@@ -22,6 +22,14 @@
       moved boundary and the lagging interior invert. Run `tetbound project REST MAPPED
       --pin-boundary` on the pair.
 
+  maps.py flatten SURFACE.off OUT_PREFIX [--triangles N] [--seed V]
+      A 2D problem (Section 5.4): a disk of N (default 2000) triangles grown breadth first
+      around vertex V (default 0) of a closed triangle surface, mapped into the plane by the discrete
+      harmonic map with cotangent weights, its boundary on the unit circle by arc length.
+      Cotangent weights go negative at obtuse angles, so on a poor surface triangulation
+      some triangles flip. Writes OUT_PREFIX.rest.obj (the patch in 3D) and
+      OUT_PREFIX.mapped.obj (the planar map); needs numpy (python3-numpy) for the solve.
+
 MESH is a Medit .mesh file (as CGAL Mesh_3 writes it; `tetbound convert x.1 x.mesh` turns
 a TetGen mesh into one). Coordinates are written with 17 significant digits, so the pins
 and the mapped boundary are read back bit for bit. The script prints the fraction of
@@ -200,6 +208,138 @@ def tangle(mesh, prefix, amplitude, interior):
     print('%s: %d vertices, %d tets, %d boundary vertices, %.2f%% inverted' % (prefix, len(verts), len(tets), len(on), 100 * inverted_fraction(mapped, tets)))
 
 
+def read_off(path):
+    tokens = []
+    with open(path) as f:
+        for line in f:
+            tokens.extend(line.split('#')[0].split())
+    i = 1 if tokens[0].upper() == 'OFF' else 0
+    nv, nf = int(tokens[i]), int(tokens[i + 1])
+    i += 3
+    verts = []
+    for _ in range(nv):
+        verts.append([float(tokens[i]), float(tokens[i + 1]), float(tokens[i + 2])])
+        i += 3
+    tris = []
+    for _ in range(nf):
+        k = int(tokens[i])
+        f = [int(x) for x in tokens[i + 1:i + 1 + k]]
+        i += 1 + k
+        for j in range(1, k - 1):  # fan-triangulate polygons
+            tris.append([f[0], f[j], f[j + 1]])
+    return verts, tris
+
+
+def flatten(off, prefix, size, seed):
+    import numpy as np
+    verts, tris = read_off(off)
+    by_vertex = {}
+    for t, f in enumerate(tris):
+        for v in f:
+            by_vertex.setdefault(v, []).append(t)
+
+    # grow a topological disk triangle by triangle, breadth first from a triangle of the
+    # seed vertex: a triangle joins across a boundary edge when its third vertex is new
+    # (one edge shared) or when it fills a notch (two boundary edges shared)
+    edge_tris = {}
+    for t, f in enumerate(tris):
+        for k in range(3):
+            edge_tris.setdefault(frozenset((f[k], f[(k + 1) % 3])), []).append(t)
+    first = by_vertex[seed][0]
+    inside, verts_in = {first}, set(tris[first])
+    bnd = {frozenset((tris[first][k], tris[first][(k + 1) % 3])) for k in range(3)}
+    queue = [first]
+    head = 0
+    while head < len(queue) and len(inside) < size:
+        t0 = queue[head]
+        head += 1
+        f0 = tris[t0]
+        for k in range(3):
+            e = frozenset((f0[k], f0[(k + 1) % 3]))
+            for t in edge_tris[e]:
+                if t in inside or len(inside) >= size:
+                    continue
+                f = tris[t]
+                es = [frozenset((f[m], f[(m + 1) % 3])) for m in range(3)]
+                shared = [x for x in es if x in bnd]
+                o = [v for v in f if v not in e][0]
+                ok = (len(shared) == 1 and o not in verts_in) or (len(shared) == 2)
+                if not ok:
+                    continue
+                inside.add(t)
+                verts_in.update(f)
+                for x in es:
+                    if x in bnd:
+                        bnd.remove(x)
+                    else:
+                        bnd.add(x)
+                queue.append(t)
+    ts = sorted(inside)
+    vs = sorted(verts_in)
+    directed = {}
+    for t in ts:
+        a, b, c = tris[t]
+        for x, y in ((a, b), (b, c), (c, a)):
+            if frozenset((x, y)) in bnd:
+                directed[x] = y
+    start = next(iter(directed))
+    loop, v = [start], directed[start]
+    while v != start:
+        loop.append(v)
+        v = directed[v]
+    assert len(loop) == len(bnd), "the patch boundary is not one loop"
+    r = len(ts)
+    index = {v: i for i, v in enumerate(vs)}
+    n = len(vs)
+    pts = np.array([verts[v] for v in vs])
+    # boundary on the unit circle by arc length
+    lengths = [np.linalg.norm(pts[index[loop[(i + 1) % len(loop)]]] - pts[index[loop[i]]]) for i in range(len(loop))]
+    total = sum(lengths)
+    uv = np.zeros((n, 2))
+    acc = 0.0
+    for i, v in enumerate(loop):
+        a = 2 * math.pi * acc / total
+        uv[index[v]] = [math.cos(a), math.sin(a)]
+        acc += lengths[i]
+    on = np.zeros(n, bool)
+    on[[index[v] for v in loop]] = True
+    # cotangent Laplacian
+    L = np.zeros((n, n))
+    for t in ts:
+        ids = [index[v] for v in tris[t]]
+        for k in range(3):
+            i, j, o = ids[k], ids[(k + 1) % 3], ids[(k + 2) % 3]
+            u, w = pts[i] - pts[o], pts[j] - pts[o]
+            cot = np.dot(u, w) / max(np.linalg.norm(np.cross(u, w)), 1e-300)
+            L[i, j] -= cot / 2
+            L[j, i] -= cot / 2
+            L[i, i] += cot / 2
+            L[j, j] += cot / 2
+    free = ~on
+    rhs = -L[np.ix_(free, on)] @ uv[on]
+    uv[free] = np.linalg.solve(L[np.ix_(free, free)], rhs)
+    local = [[index[v] for v in tris[t]] for t in ts]
+    with open(prefix + '.rest.obj', 'w') as f:
+        f.write('# %s: a disk of %d triangles around vertex %d\n' % (off, r, seed))
+        for p in pts:
+            f.write('v %r %r %r\n' % (float(p[0]), float(p[1]), float(p[2])))
+        for t in local:
+            f.write('f %d %d %d\n' % (t[0] + 1, t[1] + 1, t[2] + 1))
+    with open(prefix + '.mapped.obj', 'w') as f:
+        f.write('# cotangent harmonic map of %s.rest.obj, boundary on the unit circle\n' % prefix)
+        for p in uv:
+            f.write('v %r %r\n' % (float(p[0]), float(p[1])))
+        for t in local:
+            f.write('f %d %d %d\n' % (t[0] + 1, t[1] + 1, t[2] + 1))
+    def area(t):
+        a, b, c = (uv[i] for i in t)
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    signs = [area(t) for t in local]
+    major = 1 if sum(1 for a in signs if a > 0) >= len(signs) / 2 else -1
+    flipped = sum(1 for a in signs if not a * major > 0)
+    print('%s: %d triangles asked, %d vertices, %d triangles, %d boundary vertices, %d flipped (%.2f%%)' % (prefix, size, n, len(ts), len(loop), flipped, 100.0 * flipped / len(ts)))
+
+
 def option(args, name, default):
     if name in args:
         i = args.index(name)
@@ -232,6 +372,11 @@ def main(argv):
         if len(args) != 2:
             print(__doc__, file=sys.stderr); return 2
         tangle(args[0], args[1], amplitude, interior)
+    elif cmd == 'flatten':
+        size, seed = option(args, '--triangles', 2000), option(args, '--seed', 0)
+        if len(args) != 2:
+            print(__doc__, file=sys.stderr); return 2
+        flatten(args[0], args[1], int(size), int(seed))
     else:
         print(__doc__, file=sys.stderr)
         return 2

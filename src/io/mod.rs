@@ -20,6 +20,7 @@ pub mod medit;
 pub mod pins;
 pub mod tetgen;
 pub mod text;
+pub mod trimesh;
 pub mod vtk;
 
 use std::path::Path;

@@ -14,6 +14,7 @@ pub mod bounded;
 pub mod cholesky;
 pub mod ordering;
 pub mod ssvd;
+pub mod ssvd2;
 
 /// Helpers shared by the unit tests of this module: a deterministic RNG (no new crates)
 /// and random rotations / matrices built from it.

@@ -127,6 +127,51 @@ pub fn certify_with(
     }
 }
 
+/// Checks a planar map (2D positions `w` of `triangles`) against `bound` on `measure`:
+/// each triangle's orientation by exact orient2d against `frames.orientation`, and its
+/// singular values from ||B||_F and det B in closed form (sigma_1 sigma_2 = |det B|,
+/// sigma_1^2 + sigma_2^2 = ||B||_F^2), not the signed SVD the loop uses.
+pub fn certify_planar(
+    w: &[[f64; 2]],
+    triangles: &[[u32; 3]],
+    frames: &crate::planar::Frames,
+    bound: f64,
+    measure: Measure,
+) -> Certificate {
+    use crate::geom::predicates::orient2d_exact;
+    let per: Vec<(f64, bool, f64)> = triangles
+        .par_iter()
+        .enumerate()
+        .map(|(j, t)| {
+            let inverted =
+                !(orient2d_exact(w[t[0] as usize], w[t[1] as usize], w[t[2] as usize]) * frames.orientation > 0.0);
+            let b = frames.differential(w, t, j);
+            let (f2, det) = (b.norm_squared(), b.determinant().abs());
+            let s1 = 0.5 * ((f2 + 2.0 * det).max(0.0).sqrt() + (f2 - 2.0 * det).max(0.0).sqrt());
+            let s2 = if s1 > 0.0 { det / s1 } else { 0.0 };
+            let value = if inverted || !(s2 > 0.0) {
+                f64::INFINITY
+            } else {
+                match measure {
+                    Measure::Distortion => (s1 / s2).max(1.0),
+                    Measure::Isometric => s1.max(1.0 / s2),
+                }
+            };
+            (value, inverted, b.determinant())
+        })
+        .collect();
+    Certificate {
+        max_k: per.iter().map(|x| x.0).fold(1.0, f64::max),
+        over_bound: per.iter().filter(|x| x.1 || !(x.0 <= bound)).count(),
+        inverted: per.iter().filter(|x| x.1).count(),
+        bound,
+        volume_ratio: per.iter().zip(&frames.weight).map(|(x, a)| x.2 * a).sum::<f64>()
+            / frames.weight.iter().sum::<f64>(),
+        measure,
+        independent: true,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,25 +6,25 @@ use crate::projection::qp::Unknowns;
 
 /// Anderson mixing over the last `window` fixed-point steps x -> g(x) with residual
 /// f = g - x (type II, least squares on residual differences).
-pub(super) struct Anderson {
+pub(crate) struct Anderson {
     pub(super) window: usize,
     pub(super) xs: Vec<Vec<f64>>,
     pub(super) gs: Vec<Vec<f64>>,
 }
 
 impl Anderson {
-    pub(super) fn new(window: usize) -> Anderson {
+    pub(crate) fn new(window: usize) -> Anderson {
         Anderson { window, xs: Vec::new(), gs: Vec::new() }
     }
 
-    pub(super) fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         self.xs.clear();
         self.gs.clear();
     }
 
     /// Records the step x -> g and returns the mixed next iterate (g itself while the
     /// history is too short).
-    pub(super) fn mix(&mut self, x: Vec<f64>, g: Vec<f64>) -> Vec<f64> {
+    pub(crate) fn mix(&mut self, x: Vec<f64>, g: Vec<f64>) -> Vec<f64> {
         self.xs.push(x);
         self.gs.push(g);
         if self.xs.len() > self.window + 1 {

@@ -26,7 +26,7 @@
 //! Only tets outside the aim cone contribute to the right-hand side of the global step
 //! (Pr(B_j) = B_j inside it), and a cheap Frobenius bound on K spares most tets the SSVD.
 
-mod anderson;
+pub(crate) mod anderson;
 mod finish;
 mod global;
 

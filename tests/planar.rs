@@ -1,0 +1,122 @@
+//! `tetbound project` in 2D (Section 5.4): disks cut from libcgal-demo surfaces (Debian's
+//! package) and flattened by a cotangent harmonic map (pipelines/tools/maps.py), whose
+//! negative weights flip triangles on poor surface triangulations. Every output is
+//! checked by benchmarks/check_map.py: exact orient2d, numpy's SVD, exact boundary
+//! segment tests.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn tetbound(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tetbound")).args(args).output().unwrap()
+}
+
+/// A flattening of a disk around vertex `seed` of libcgal-demo's `surface`; returns its
+/// prefix and what maps.py said.
+fn flatten(dir: &Path, surface: &str, seed: &str) -> (String, String) {
+    let off = common::surface(surface, dir);
+    let prefix = dir.join(format!("{}-{}", surface, seed)).display().to_string();
+    let o = Command::new(common::python_with("numpy"))
+        .arg(format!("{}/pipelines/tools/maps.py", ROOT))
+        .args(["flatten", off.to_str().unwrap(), &prefix, "--triangles", "3000", "--seed", seed])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "maps.py: {}", String::from_utf8_lossy(&o.stderr));
+    (prefix, String::from_utf8_lossy(&o.stdout).to_string())
+}
+
+fn check(args: &[String]) -> (bool, String) {
+    let o = Command::new(common::python_with("numpy"))
+        .arg(format!("{}/benchmarks/check_map.py", ROOT))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(o.status.code().is_some_and(|c| c <= 1), "checker crashed: {}", String::from_utf8_lossy(&o.stderr));
+    (o.status.success(), String::from_utf8_lossy(&o.stdout).trim().to_string())
+}
+
+#[test]
+fn a_flattening_with_flips_becomes_a_bijective_k_bounded_map() {
+    // triceratops has triangles with 0.00-degree angles; its harmonic map flips some
+    let dir = common::scratch("planar_flatten");
+    let (p, said) = flatten(&dir, "triceratops", "500");
+    let flipped: usize = said.split(" flipped").next().unwrap().rsplit(", ").next().unwrap().parse().unwrap();
+    assert!(flipped > 0, "the source must have flips: {}", said);
+    let (rest, mapped) = (format!("{}.rest.obj", p), format!("{}.mapped.obj", p));
+    let (ok, line) = check(&[rest.clone(), mapped.clone(), mapped.clone(), "5".into()]);
+    assert!(!ok && line.contains("flipped"), "{}", line);
+    let out = format!("{}.out.obj", p);
+    let o = tetbound(&["project", &rest, &mapped, "-o", &out]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, line) = check(&[rest.clone(), mapped.clone(), out, "5".into()]);
+    assert!(ok && line.contains("boundary_embedded"), "{}", line);
+    // bounded isometric distortion in 2D too
+    let iso = format!("{}.iso.obj", p);
+    let o = tetbound(&["project", &rest, &mapped, "-o", &iso, "--isometric", "4", "-q"]);
+    if o.status.success() {
+        let (ok, line) = check(&[rest, mapped, iso, "16".into(), "--isometric".into(), "4".into()]);
+        assert!(ok, "{}", line);
+    } else {
+        assert_eq!(o.status.code(), Some(3), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+}
+
+#[test]
+fn a_spike_the_plane_cannot_take_is_named_with_the_lowest_bound_reached() {
+    // the femur disk holds a vertex whose angles sum to 91.5 degrees: no planar map keeps
+    // K <= 5 around it; the run says so, and --best gets a map certified at the bound
+    // it names
+    let dir = common::scratch("planar_spike");
+    let (p, _) = flatten(&dir, "femur", "0");
+    let (rest, mapped) = (format!("{}.rest.obj", p), format!("{}.mapped.obj", p));
+    let (out, best) = (format!("{}.out.obj", p), format!("{}.best.obj", p));
+    let o = tetbound(&["project", &rest, &mapped, "-o", &out, "--best", &best, "-q"]);
+    assert_eq!(o.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("angle sum of 91.5 degrees"), "{}", err);
+    let at = err.find("the lowest bound reached with these constraints is ").unwrap();
+    let k: f64 = err[at + 51..].split(';').next().unwrap().trim().parse().unwrap();
+    assert!(k > 5.0 && k < 20.0, "{}", k);
+    assert!(!Path::new(&out).exists());
+    let (ok, line) = check(&[rest.clone(), mapped.clone(), best.clone(), format!("{}", k * (1.0 + 1e-4))]);
+    assert!(ok, "{}", line);
+    let (ok, _) = check(&[rest, mapped, best, "5".into()]);
+    assert!(!ok);
+}
+
+#[test]
+fn triangle_meshes_that_are_not_one_map_or_not_planar_are_refused() {
+    let dir = common::scratch("planar_refused");
+    let (p, _) = flatten(&dir, "triceratops", "0");
+    let (rest, mapped) = (format!("{}.rest.obj", p), format!("{}.mapped.obj", p));
+    let out = dir.join("out.obj");
+    // the rest patch is not planar: as MAPPED it is refused, naming a vertex
+    let o = tetbound(&["project", &rest, &rest, "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("the mapped mesh is not planar: vertex"));
+    // one triangle's vertices reordered
+    let text = std::fs::read_to_string(&mapped).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let at = lines.iter().position(|l| l.starts_with("f ")).unwrap() + 4;
+    let f: Vec<&str> = lines[at].split_whitespace().collect();
+    lines[at] = format!("f {} {} {}", f[2], f[1], f[3]);
+    let swapped = dir.join("swapped.obj");
+    std::fs::write(&swapped, lines.join("\n") + "\n").unwrap();
+    let o = tetbound(&["project", &rest, swapped.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("triangle 5 has vertices"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // a bad OBJ line is named
+    std::fs::write(&swapped, "v 0 0\nv 1 0\nv 0 x\nf 1 2 3\n").unwrap();
+    let o = tetbound(&["project", swapped.to_str().unwrap(), swapped.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("swapped.obj:3: expected y (a finite number), found 'x'"));
+    assert!(!out.exists());
+}
