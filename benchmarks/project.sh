@@ -8,6 +8,8 @@
 #            the interior by 0.3 x (or 0 x) of it, so that 1-36% of the tets invert;
 #            --pin-boundary, K = 5
 #   isometric  --isometric 3 on the Table-2 map (Section 4.4: every sigma in [1/3, 3])
+#   flatten  2D (Section 5.4): disks of 3000 triangles of libcgal-demo surfaces mapped into
+#            the plane by a cotangent harmonic map (flips on poor triangulations), K = 5
 #   twist    a 90-degree twist about the long axis with the vertices of both ends pinned to
 #            their twisted positions (--pin), the rest twisted too, or left untwisted
 # Every output is checked by benchmarks/check_map.py (no tetbound code: exact orient3d in
@@ -102,6 +104,31 @@ for base in cgal-femur-0.03 cgal-elephant-0.03 cgal-armadillo-0.03 cgal-knot1-0.
     [[ -f $p.mapped.mesh ]] || $MAPS twist "$M/$base.mesh" "$p" --angle 90 --interior "$interior" >&2
     run "twist-$interior-$base" "$p.rest.mesh" "$p.mapped.mesh" "5 --pins $p.pins.csv" --pin "$p.pins.csv"
   done
+done
+
+# ---- 2D: disks of libcgal-demo surfaces flattened by a cotangent harmonic map (flips
+# where the surface triangulation is poor), projected to K = 5 with a free boundary
+for spec in femur:0 femur:500 hand:500 homer:0 homer:500 triceratops:0 triceratops:500 elephant:0 knot1:0 bunny00:0; do
+  s=${spec%%:*} seed=${spec##*:}
+  surface "$s"
+  p=$M/flatten-$s-$seed
+  [[ -f $p.mapped.obj ]] || "$PY" pipelines/tools/maps.py flatten "$M/$s.off" "$p" --triangles 3000 --seed "$seed" >&2
+  out=$W/out/flatten-$s-$seed.obj
+  mkdir -p "$W/out"; rm -f "$out" "$W/out/flatten-$s-$seed.best.obj"
+  name=flatten-$s-$seed
+  log "$name"
+  t0=$(date +%s.%N); rc=0
+  timeout "$TIMEOUT" "${NICE_CMD[@]}" "$BIN" project "$p.rest.obj" "$p.mapped.obj" -o "$out" -q --report "$W/rows/$name.csv" \
+    --best "$W/out/$name.best.obj" 2> "$W/logs/$name.log" || rc=$?
+  echo "exit $rc, wall $(echo "$(date +%s.%N) - $t0" | bc) s" >> "$W/logs/$name.log"
+  if [[ -f $out ]]; then verdict=$("$PY" benchmarks/check_map.py "$p.rest.obj" "$p.mapped.obj" "$out" 5 || true)
+  else
+    k=$(grep -o 'lowest bound reached with these constraints is [0-9.]*' "$W/logs/$name.log" | awk '{print $NF}')
+    verdict="no output"
+    if [[ -n $k ]]; then verdict="no output; best at K $k: $("$PY" benchmarks/check_map.py "$p.rest.obj" "$p.mapped.obj" "$W/out/$name.best.obj" "$(echo "$k * 1.0001" | bc -l)" || true)"; fi
+  fi
+  echo "$verdict" > "$W/rows/$name.check"
+  log "$name: exit $rc; $verdict"
 done
 
 python3 benchmarks/project_summary.py "$W" "$R/project"

@@ -16,10 +16,10 @@ PAPER = {384: (6, 1.8), 2058: (6, 10), 4374: (7, 26), 7986: (6, 48), 20250: (6, 
 
 def main(work, out):
     names = sorted(os.path.basename(p)[:-4] for p in glob.glob(os.path.join(work, "logs", "*.log")))
-    order = {"table2": 0, "isometric": 1, "tangle": 2, "twist": 3}
+    order = {"table2": 0, "isometric": 1, "tangle": 2, "twist": 3, "flatten": 4}
     def key(n):
         parts = n.split("-")
-        size = int(parts[1][1:]) if parts[0] == "table2" else 0
+        size = int(parts[1][1:]) if parts[0] in ("table2", "isometric") else 0
         return (order.get(parts[0], 9), size, n)
 
     names.sort(key=key)
@@ -34,7 +34,7 @@ def main(work, out):
             "vertices": r.get("vertices", ""), "tets": r.get("tets", ""), "pinned": r.get("pinned", ""),
             "inverted_before": r.get("inverted_before", ""), "k_before": r.get("k_before", ""),
             "k_after": r.get("k_after", ""), "sigma_after": f"[{float(r['sigma_min_after']):.3f}, {float(r['sigma_max_after']):.3f}]" if r else "",
-            "dist_to_source": f"{float(r['dist_to_source']):.4f}" if r else "", "lowest_k": r.get("lowest_k", ""),
+            "dist_to_source": f"{float(r['dist_to_source']):.4f}" if r else "", "lowest_k": fmt(r.get("lowest_k", "")),
             "runs": r.get("runs", ""), "iterations": r.get("iterations", ""), "seconds": f"{float(r['seconds']):.3f}" if r else "",
             "bijective": r.get("bijective", ""), "reason": r.get("reason", "")[:120], "check": check,
         })
@@ -62,14 +62,16 @@ def main(work, out):
         write_md_table(f, ["case", "tets", "status", "K after", "sigma", "Dist", "iterations", "seconds", "bijective", "check"],
                        [[r["case"], r["tets"], r["status"], fmt(r["k_after"]), r["sigma_after"], r["dist_to_source"],
                          r["iterations"], r["seconds"], r["bijective"], r["check"]] for r in iso])
-        for title, prefix in [("Untangling (--pin-boundary)", "tangle"), ("Twist 90 degrees, ends pinned (--pin)", "twist")]:
+        for title, prefix in [("Untangling (--pin-boundary)", "tangle"), ("Twist 90 degrees, ends pinned (--pin)", "twist"),
+                              ("2D: flattened disks (3000 triangles; `tets` counts triangles, `inverted` flipped ones)", "flatten")]:
             f.write(f"\n## {title}\n\n")
             sel = [r for r in rows if r["case"].startswith(prefix)]
             write_md_table(f, ["case", "tets", "pinned", "inverted before", "status", "K after", "sigma", "Dist",
                                "lowest K", "runs", "iterations", "seconds", "bijective", "check", "reason"],
                            [[r["case"], r["tets"], r["pinned"], r["inverted_before"], r["status"], fmt(r["k_after"]),
                              r["sigma_after"], r["dist_to_source"], r["lowest_k"], r["runs"], r["iterations"],
-                             r["seconds"], r["bijective"], r["check"][:2], r["reason"]] for r in sel])
+                             r["seconds"], r["bijective"], r["check"] if prefix == "flatten" else r["check"][:2],
+                             r["reason"]] for r in sel])
 
 
 def fmt(x):

@@ -5,13 +5,14 @@
 mod cli;
 mod print;
 mod process;
+mod project_cmd;
 
 use clap::Parser;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use cli::{format, Cli, Command, ConvertArgs, ImproveArgs, ProjectArgs, QualityArgs};
+use cli::{format, Cli, Command, ConvertArgs, ImproveArgs, QualityArgs};
 use tetbound::improve::{self, ImproveOptions, Improvement};
 use tetbound::io;
 use tetbound::measure::quality;
@@ -41,12 +42,12 @@ fn run(cli: Cli) -> Result<()> {
         Command::Quality(args) => quality_cmd(&args),
         Command::Convert(args) => convert_cmd(&args),
         Command::Improve(args) => improve_cmd(&args),
-        Command::Project(args) => project_cmd(&args),
+        Command::Project(args) => project_cmd::project(&args),
     }
 }
 
 /// Reads a mesh and prints the reader's warnings on stderr.
-fn load(path: &Path, from: Option<cli::Format>) -> Result<tetbound::Mesh> {
+pub(crate) fn load(path: &Path, from: Option<cli::Format>) -> Result<tetbound::Mesh> {
     let loaded = io::read(path, format(from))?;
     for w in &loaded.warnings {
         eprintln!("tetbound: warning: {}", w);
@@ -56,7 +57,7 @@ fn load(path: &Path, from: Option<cli::Format>) -> Result<tetbound::Mesh> {
 
 /// Checks, before any input is read, that every output can be written and that none is
 /// an input file or another output (by identity: links followed, TetGen sets whole).
-fn check_files(inputs: &[(&Path, Option<cli::Format>)], outputs: Vec<PathBuf>) -> Result<()> {
+pub(crate) fn check_files(inputs: &[(&Path, Option<cli::Format>)], outputs: Vec<PathBuf>) -> Result<()> {
     for out in &outputs {
         io::atomic::check_writable(out)?;
     }
@@ -107,6 +108,9 @@ fn quality_cmd(args: &QualityArgs) -> Result<()> {
 
 /// `tetbound improve`: the library's pipeline; the mesh is written only when certified.
 fn improve_cmd(args: &ImproveArgs) -> Result<()> {
+    if io::trimesh::is_triangle_mesh(&args.input) {
+        return project_cmd::improve_planar(args);
+    }
     let options = args.options();
     options.validate()?;
     let mut outputs = io::check_mesh_output(&args.output, format(args.to), "--to")?;
@@ -174,165 +178,4 @@ fn convert_cmd(args: &ConvertArgs) -> Result<()> {
     let mesh = load(&args.input, args.from)?;
     print::topology_warnings(&args.input, &mesh.topology());
     io::write_with_quality(&args.output, &mesh, format(args.to), args.faces)
-}
-
-/// `tetbound project`: the map REST -> MAPPED projected onto the K-bounded injective maps.
-fn project_cmd(args: &ProjectArgs) -> Result<()> {
-    let mut options = args.options();
-    options.validate()?;
-    if io::trimesh::is_triangle_mesh(&args.rest) && io::trimesh::is_triangle_mesh(&args.mapped) {
-        return project_planar_cmd(args, options);
-    }
-    let mut outputs = io::check_mesh_output(&args.output, format(args.to), "--to")?;
-    if let Some(best) = &args.best {
-        outputs.extend(io::check_mesh_output(best, format(args.to), "--to")?);
-    }
-    outputs.extend(args.report.iter().cloned());
-    let mut inputs = vec![(args.rest.as_path(), args.from), (args.mapped.as_path(), args.from)];
-    if let Some(pin) = &args.pin {
-        inputs.push((pin.as_path(), None));
-    }
-    check_files(&inputs, outputs)?;
-    let rest = load(&args.rest, args.from)?;
-    let mapped = load(&args.mapped, args.from)?;
-    if let Some(m) = tetbound::project::compare(&rest, &mapped) {
-        return Err(Error::Usage(format!("{} and {}: {}", args.rest.display(), args.mapped.display(), m)));
-    }
-    if let Some(pin) = &args.pin {
-        options.pins = io::pins::read(pin, mapped.vertices.len())?;
-    }
-    let mut printer = print::Printer::new(&args.mapped, args.quiet, options.method);
-    printer.started_projection(&mapped, &options);
-    let p = tetbound::project::project(&rest, &mapped, &options, &mut printer)?;
-    if let Some(r) = &args.report {
-        let written = if p.certified() { Some(args.output.as_path()) } else { args.best.as_deref() };
-        let row = report::ProjectRow::new(
-            &report::mesh_name(&args.rest),
-            &report::mesh_name(&args.mapped),
-            &p,
-            &options,
-            written,
-        );
-        report::append(r, &[row])?;
-    }
-    if !args.quiet {
-        print::projection_summary(&p);
-    }
-    if p.certified() {
-        return io::write_with_map_quality(&args.output, &p.mesh, &p.k_per_tet, format(args.to), args.faces);
-    }
-    if let Some(best) = &args.best {
-        let mut m = p.mesh.clone();
-        m.vertices = p.outcome.best.clone();
-        io::write_with_map_quality(best, &m, &p.best_k_per_tet, format(args.to), args.faces)?;
-        eprintln!("tetbound: wrote the best map (NOT certified at K {}) to {}", options.k(), best.display());
-    }
-    let lowest = match p.lowest_k {
-        Some(k) => format!("; the lowest bound reached with these constraints is K {:.4}", k),
-        None if p.steps.len() > 1 => {
-            format!("; no bound up to K {} was reached either", p.steps.iter().map(|s| s.0).fold(0.0, f64::max))
-        }
-        None => String::new(),
-    };
-    Err(Error::NotReached(format!(
-        "{}{}; no output written to {}",
-        p.outcome.ending.reason(),
-        lowest,
-        args.output.display()
-    )))
-}
-
-/// `tetbound project` on triangle meshes: a planar map (Section 5.4).
-fn project_planar_cmd(args: &ProjectArgs, mut options: tetbound::project::ProjectOptions) -> Result<()> {
-    io::trimesh::check_output(&args.output)?;
-    if let Some(best) = &args.best {
-        io::trimesh::check_output(best)?;
-    }
-    let mut outputs = vec![args.output.clone()];
-    outputs.extend(args.best.iter().cloned());
-    outputs.extend(args.report.iter().cloned());
-    let mut inputs = vec![(args.rest.as_path(), None), (args.mapped.as_path(), None)];
-    if let Some(pin) = &args.pin {
-        inputs.push((pin.as_path(), None));
-    }
-    check_files(&inputs, outputs)?;
-    let rest = io::trimesh::read(&args.rest)?;
-    let mapped = io::trimesh::read(&args.mapped)?;
-    if let Some(pin) = &args.pin {
-        options.pins = io::pins::read(pin, mapped.vertices.len())?;
-    }
-    if !args.quiet {
-        eprintln!(
-            "tetbound: {}: {} vertices, {} triangles; projecting the planar map to {} <= {} (fast method)",
-            args.mapped.display(),
-            mapped.vertices.len(),
-            mapped.triangles.len(),
-            if options.projection.measure == tetbound::linalg::bounded::Measure::Isometric { "S" } else { "K" },
-            options.k()
-        );
-    }
-    let quiet = args.quiet;
-    let p = tetbound::planar::project(&rest, &mapped, &options, |n, c| {
-        if !quiet && (n <= 5 || n % 25 == 0) {
-            eprintln!("{:>4}  max {:>12.6}  over {:>8}  inverted {:>8}", n, c.max_k, c.over_bound, c.inverted);
-        }
-    })
-    .map_err(|e| match e {
-        Error::Usage(m) => Error::Usage(format!("{} and {}: {}", args.rest.display(), args.mapped.display(), m)),
-        other => other,
-    })?;
-    if let Some(r) = &args.report {
-        let written = if p.certified() { Some(args.output.as_path()) } else { args.best.as_deref() };
-        let row = report::ProjectRow::planar(
-            &report::mesh_name(&args.rest),
-            &report::mesh_name(&args.mapped),
-            &p,
-            &options,
-            written,
-        );
-        report::append(r, &[row])?;
-    }
-    if !args.quiet {
-        let k = |x: f64| if x.is_finite() { format!("{:.4}", x) } else { "inf".into() };
-        eprintln!(
-            "tetbound: {}max {} -> {}, flipped {} -> {}, sigma in [{:.4}, {:.4}], Dist to the source {:.4e}, {} iterations, {:.2} s; boundary {}{}",
-            if p.certified() { "" } else { "NOT certified, the last map: " },
-            k(p.before.k_max),
-            k(p.after.k_max),
-            p.before.inverted,
-            p.after.inverted,
-            p.after.sigma_min,
-            p.after.sigma_max,
-            p.dist_to_source,
-            p.iterations,
-            p.seconds,
-            if p.crossings == 0 { "embedded".to_string() } else { format!("self-intersecting ({} edge pairs)", p.crossings) },
-            if p.orientation < 0.0 { "; MAPPED mirrors the rest triangles: flips are counted against that" } else { "" }
-        );
-    }
-    if p.certified() {
-        return io::trimesh::write(&args.output, &p.mesh);
-    }
-    if let Some(best) = &args.best {
-        let m = tetbound::planar::TriMesh { vertices: p.best.clone(), ..p.mesh.clone() };
-        io::trimesh::write(best, &m)?;
-        eprintln!("tetbound: wrote the best map (NOT certified at {}) to {}", options.k(), best.display());
-    }
-    let lowest =
-        p.lowest_k.map_or(String::new(), |k| format!("; the lowest bound reached with these constraints is {:.4}", k));
-    let cone = match p.worst_angle_sum {
-        Some((v, sum)) if !(0.75..=1.5).contains(&(sum / 360.0)) => format!(
-            "; rest vertex {} has an angle sum of {:.1} degrees, which a planar map must make 360 (cut the patch there, or allow a larger bound)",
-            v + 1,
-            sum
-        ),
-        _ => String::new(),
-    };
-    Err(Error::NotReached(format!(
-        "{}{}{}; no output written to {}",
-        p.ending.reason(),
-        lowest,
-        cone,
-        args.output.display()
-    )))
 }

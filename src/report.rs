@@ -415,7 +415,7 @@ impl ProjectRow {
             sigma_max_after: p.after.sigma_max,
             dist_to_source: p.dist_to_source,
             lowest_k: p.lowest_k,
-            runs: 1,
+            runs: p.runs,
             iterations: p.iterations,
             seconds: p.seconds,
             bijective: p.bijective,

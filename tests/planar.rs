@@ -120,3 +120,76 @@ fn triangle_meshes_that_are_not_one_map_or_not_planar_are_refused() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("swapped.obj:3: expected y (a finite number), found 'x'"));
     assert!(!out.exists());
 }
+
+#[test]
+fn a_planar_mesh_is_improved_with_its_boundary_pinned() {
+    // a jittered grid of the unit square with flipped triangles, improved to K <= 2; K of
+    // each output triangle by the closed form (a^2 + b^2 + c^2) / (4 sqrt 3 area) =
+    // (K + 1/K) / 2, an independent formula
+    let dir = common::scratch("planar_improve");
+    let (n, mut rng) = (16usize, 7u64);
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng % 10_000) as f64 / 10_000.0 - 0.5
+    };
+    let mut obj = String::new();
+    let mut pts = Vec::new();
+    for i in 0..=n {
+        for j in 0..=n {
+            let (mut x, mut y) = (i as f64 / n as f64, j as f64 / n as f64);
+            if i > 0 && i < n && j > 0 && j < n {
+                x += 0.9 * next() / n as f64;
+                y += 0.9 * next() / n as f64;
+            }
+            pts.push((x, y));
+            obj += &format!("v {:?} {:?}\n", x, y);
+        }
+    }
+    let id = |i: usize, j: usize| i * (n + 1) + j + 1;
+    for i in 0..n {
+        for j in 0..n {
+            obj += &format!(
+                "f {} {} {}\nf {} {} {}\n",
+                id(i, j),
+                id(i + 1, j),
+                id(i + 1, j + 1),
+                id(i, j),
+                id(i + 1, j + 1),
+                id(i, j + 1)
+            );
+        }
+    }
+    let input = dir.join("grid.obj");
+    std::fs::write(&input, obj).unwrap();
+    let out = dir.join("grid-k2.obj");
+    let o = tetbound(&["improve", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "-K", "2", "--pin-boundary"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let v: Vec<(f64, f64)> = text
+        .lines()
+        .filter(|l| l.starts_with("v "))
+        .map(|l| {
+            let f: Vec<f64> = l[2..].split_whitespace().map(|x| x.parse().unwrap()).collect();
+            (f[0], f[1])
+        })
+        .collect();
+    let mut worst: f64 = 1.0;
+    for l in text.lines().filter(|l| l.starts_with("f ")) {
+        let t: Vec<usize> = l[2..].split_whitespace().map(|x| x.parse::<usize>().unwrap() - 1).collect();
+        let (a, b, c) = (v[t[0]], v[t[1]], v[t[2]]);
+        let area = ((b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0)) / 2.0;
+        assert!(area > 0.0, "a flipped triangle");
+        let d2 = |p: (f64, f64), q: (f64, f64)| (p.0 - q.0).powi(2) + (p.1 - q.1).powi(2);
+        let m = (d2(a, b) + d2(b, c) + d2(c, a)) / (4.0 * 3f64.sqrt() * area);
+        worst = worst.max(m + (m * m - 1.0).max(0.0).sqrt());
+    }
+    assert!(worst <= 2.0 * (1.0 + 1e-9), "K {}", worst);
+    for (k, p) in pts.iter().enumerate() {
+        let (i, j) = (k / (n + 1), k % (n + 1));
+        if i == 0 || j == 0 || i == n || j == n {
+            assert_eq!(*p, v[k], "boundary vertex {} moved", k + 1);
+        }
+    }
+}

@@ -48,6 +48,30 @@ impl Frames {
         Ok(Frames { r_inv, weight, grads, orientation })
     }
 
+    /// Equilateral reference triangles of the areas of `mesh`'s triangles (mesh
+    /// improvement in 2D, as Section 5.3 does in 3D): K(B_j) is then the triangle's own
+    /// aspect-ratio distortion. A flat triangle gets the mean area of the others.
+    pub fn regular(mesh: &TriMesh, orientation: f64) -> Frames {
+        let area = |t: &[u32; 3]| {
+            let [a, b, c] = t.map(|v| mesh.vertices[v as usize]);
+            let e1 = nalgebra::Vector3::new(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+            let e2 = nalgebra::Vector3::new(c[0] - a[0], c[1] - a[1], c[2] - a[2]);
+            e1.cross(&e2).norm() / 2.0
+        };
+        let areas: Vec<f64> = mesh.triangles.iter().map(area).collect();
+        let positive: Vec<f64> = areas.iter().copied().filter(|a| *a > 0.0 && a.is_finite()).collect();
+        let mean = if positive.is_empty() { 1.0 } else { positive.iter().sum::<f64>() / positive.len() as f64 };
+        let weight: Vec<f64> = areas.iter().map(|&a| if a > 0.0 && a.is_finite() { a } else { mean }).collect();
+        let unit = Matrix2::new(1.0, 0.5, 0.0, orientation * 3f64.sqrt() / 2.0);
+        let unit_area = 3f64.sqrt() / 4.0;
+        let r_inv: Vec<Matrix2<f64>> = weight
+            .iter()
+            .map(|&a| (unit * (a / unit_area).sqrt()).try_inverse().unwrap_or_else(Matrix2::identity))
+            .collect();
+        let grads = r_inv.iter().map(|ri| d() * ri).collect();
+        Frames { r_inv, weight, grads, orientation }
+    }
+
     /// B_j of the map `w` (2D positions).
     pub fn differential(&self, w: &[[f64; 2]], t: &[u32; 3], j: usize) -> Matrix2<f64> {
         let [a, b, c] = t.map(|v| w[v as usize]);

@@ -48,6 +48,8 @@ pub struct PlanarProjection {
     /// Not certified: the lowest bound at which `best` is certified.
     pub lowest_k: Option<f64>,
     pub iterations: usize,
+    /// Runs of the projection (1 unless the continuation on the bound ran).
+    pub runs: usize,
     /// Area-weighted Dist between the output map and the source.
     pub dist_to_source: f64,
     /// No triangle flipped and the boundary embedded.
@@ -75,6 +77,29 @@ pub fn project(
     rest: &TriMesh,
     mapped: &TriMesh,
     options: &ProjectOptions,
+    progress: impl FnMut(usize, &Certificate),
+) -> Result<PlanarProjection> {
+    compare(rest, mapped)?;
+    solve(Some(rest), mapped, options, progress)
+}
+
+/// Improves a planar triangle mesh (Section 5.3 in 2D): every triangle's aspect-ratio
+/// distortion K (relative to an equilateral triangle of its area) brought within the
+/// bound, none flipped; `options.pin_boundary` keeps the boundary bit for bit.
+pub fn improve(
+    mesh: &TriMesh,
+    options: &ProjectOptions,
+    progress: impl FnMut(usize, &Certificate),
+) -> Result<PlanarProjection> {
+    solve(None, mesh, options, progress)
+}
+
+/// The pipeline: reference frames from `rest` (None: equilateral, mesh improvement),
+/// constraints, floor, projection with its continuation on the bound, checks.
+fn solve(
+    rest: Option<&TriMesh>,
+    mapped: &TriMesh,
+    options: &ProjectOptions,
     mut progress: impl FnMut(usize, &Certificate),
 ) -> Result<PlanarProjection> {
     let start = Instant::now();
@@ -82,7 +107,6 @@ pub fn project(
     if options.method == Method::Qp {
         return Err(Error::Options("triangle maps are projected by the fast method: drop --method qp".into()));
     }
-    compare(rest, mapped)?;
     if let Some(v) = mapped.vertices.iter().position(|p| p[2] != 0.0) {
         return Err(Error::Usage(format!(
             "the mapped mesh is not planar: vertex {} has z = {} (a map into the plane has z = 0, or 2D coordinates)",
@@ -107,13 +131,18 @@ pub fn project(
     let pinned = fixed.iter().filter(|&&f| f).count();
     let flat =
         |j: usize| Error::Usage(format!("triangle {} of the rest mesh is flat: a reference must have area", j + 1));
-    let mut frames = Frames::new(rest, 1.0).map_err(flat)?;
-    let reversed = (0..rest.triangles.len())
-        .filter(|&j| frames.differential(&source, &rest.triangles[j], j).determinant() < 0.0)
+    let frames_of = |orientation: f64| match rest {
+        Some(r) => Frames::new(r, orientation).map_err(flat),
+        None => Ok(Frames::regular(mapped, orientation)),
+    };
+    let mut frames = frames_of(1.0)?;
+    let reversed = (0..mapped.triangles.len())
+        .filter(|&j| frames.differential(&source, &mapped.triangles[j], j).determinant() < 0.0)
         .count();
-    if 2 * reversed > rest.triangles.len() {
-        frames = Frames::new(rest, -1.0).map_err(flat)?;
+    if 2 * reversed > mapped.triangles.len() {
+        frames = frames_of(-1.0)?;
     }
+    let rest = rest.unwrap_or(mapped);
     let (bound, measure) = (options.k(), options.projection.measure);
     let before = sigma_range(&source, &rest.triangles, &frames, measure);
     let frozen: Vec<usize> =
@@ -135,6 +164,11 @@ pub fn project(
         project_planar_fast(&rest.triangles, &frames, &fixed, from, &s, progress).map_err(Error::Usage)
     };
     let mut iterations = 0;
+    let runs = std::cell::Cell::new(0usize);
+    let run = |bound: f64, from: &[[f64; 2]], progress: &mut dyn FnMut(usize, &Certificate)| {
+        runs.set(runs.get() + 1);
+        run(bound, from, progress)
+    };
     let refused_early = floor.is_some();
     let mut out = match floor {
         Some(why) => refused(&source, &rest.triangles, &frames, &settings, why),
@@ -210,6 +244,7 @@ pub fn project(
         frozen_triangles: frozen.len(),
         lowest_k,
         iterations,
+        runs: runs.get(),
         bijective,
         crossings,
         worst_angle_sum: worst_angle_sum(rest),
