@@ -183,6 +183,11 @@ pub struct ImproveArgs {
     /// angle in [16.1, 148.4] degrees).
     #[arg(short = 'K', long = "bound", value_name = "K", default_value_t = Settings::default().k)]
     pub k: f64,
+    /// Bound the isometric distortion instead of K: every singular value of every tet's
+    /// map from a regular tet of its input volume in [1/S, S] (Section 4.4), so that
+    /// sizes too, not only shapes, stay within a factor. Fast method only.
+    #[arg(long, value_name = "S", conflicts_with = "k")]
+    pub isometric: Option<f64>,
     /// How boundary vertices may move: free (the paper's setting; the surface may move
     /// and the report says how far), pin (boundary vertices stay bit for bit), or slide
     /// (they move along the input surface and end within --max-deviation of it; corners
@@ -505,7 +510,8 @@ impl ImproveArgs {
                 Some(SplitWhich::Over) => SplitBoundaryTets::OverBound,
             },
             projection: Settings {
-                k: self.k,
+                k: self.isometric.unwrap_or(self.k),
+                measure: if self.isometric.is_some() { Measure::Isometric } else { Measure::Distortion },
                 margin: self.margin,
                 constraints: match self.constraints {
                     Constraints::Single => qp::Constraints::Single,

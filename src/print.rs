@@ -31,11 +31,15 @@ impl<'a> Printer<'a> {
     pub fn started(&mut self, mesh: &Mesh, options: &ImproveOptions) {
         if !self.quiet {
             eprintln!(
-                "tetbound: {}: {} vertices, {} tets; improving to K <= {} ({} method, {} boundary)",
+                "tetbound: {}: {} vertices, {} tets; improving to {} ({} method, {} boundary)",
                 self.input.display(),
                 mesh.vertices.len(),
                 mesh.tets.len(),
-                options.k(),
+                match options.projection.measure {
+                    tetbound::linalg::bounded::Measure::Distortion => format!("K <= {}", options.k()),
+                    tetbound::linalg::bounded::Measure::Isometric =>
+                        format!("every sigma in [1/{0}, {0}]", options.k()),
+                },
                 format!("{:?}", options.method()).to_lowercase(),
                 format!("{:?}", options.boundary).to_lowercase()
             );
@@ -229,10 +233,11 @@ fn stage(event: &Event) {
 pub fn summary(run: &Improvement) {
     let of = if run.certified() { "" } else { "NOT certified, the last map: " };
     eprintln!(
-        "tetbound: {}K {:.4} -> {:.4}, dihedral [{:.2}, {:.2}] -> [{:.2}, {:.2}] deg, {} iterations, {:.2} s, boundary moved up to {:.3}% of the bbox diagonal, volume {:+.3}%",
+        "tetbound: {}K {:.4} -> {:.4}, dihedral [{:.2}, {:.2}] -> [{:.2}, {:.2}] deg, sigma (against regular tets of the input volumes) in [{:.4}, {:.4}], {} iterations, {:.2} s, boundary moved up to {:.3}% of the bbox diagonal, volume {:+.3}%",
         of,
         run.before.k_max, run.after.k_max, run.before.dihedral_min, run.before.dihedral_max, run.after.dihedral_min,
-        run.after.dihedral_max, run.outcome.history.len(), run.seconds, 100.0 * run.boundary_displacement, 100.0 * run.volume_change
+        run.after.dihedral_max, run.sigma.sigma_min, run.sigma.sigma_max, run.outcome.history.len(), run.seconds,
+        100.0 * run.boundary_displacement, 100.0 * run.volume_change
     );
     let f = &run.fidelity;
     eprintln!(

@@ -276,3 +276,48 @@ fn bounded_isometric_distortion_puts_every_singular_value_in_its_range() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--isometric works with the fast method"));
 }
+
+#[test]
+fn improve_with_bounded_isometric_distortion_keeps_sizes_and_shapes_within_s() {
+    // every tet of the output, mapped from a regular tet of its input tet's volume, has
+    // singular values in [1/3, 3]: checked with nalgebra's SVD of P R^-1 (not the
+    // formulas the certificate uses)
+    let dir = common::scratch("improve_isometric");
+    let input = fixture("hand-odt");
+    let out = dir.join("hand-s3.mesh");
+    let o = tetbound(&["improve", &input, "-o", out.to_str().unwrap(), "--isometric", "3", "-q"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = tetbound::read(Path::new(&input), None).unwrap().mesh;
+    let b = tetbound::read(&out, None).unwrap().mesh;
+    let edges = |p: &[[f64; 3]; 4]| nalgebra::Matrix3::from_fn(|r, c| p[c + 1][r] - p[0][r]);
+    let regular = nalgebra::Matrix3::new(
+        1.0,
+        0.5,
+        0.5,
+        0.0,
+        3f64.sqrt() / 2.0,
+        3f64.sqrt() / 6.0,
+        0.0,
+        0.0,
+        (2.0f64 / 3.0).sqrt(),
+    );
+    let range = |m: &tetbound::Mesh| {
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for t in 0..a.tets.len() {
+            let volume = edges(&a.tet_points(t)).determinant() / 6.0;
+            let r = regular * (volume / (regular.determinant() / 6.0)).cbrt();
+            let b = edges(&m.tet_points(t)) * r.try_inverse().unwrap();
+            assert!(b.determinant() > 0.0);
+            let s = b.svd(false, false).singular_values;
+            lo = lo.min(s.min());
+            hi = hi.max(s.max());
+        }
+        (lo, hi)
+    };
+    let (lo, hi) = range(&b);
+    assert!(lo >= 1.0 / 3.0 * (1.0 - 1e-9) && hi <= 3.0 * (1.0 + 1e-9), "sigma in [{}, {}]", lo, hi);
+    let (lo, hi) = range(&a);
+    assert!(lo < 1.0 / 3.0 || hi > 3.0, "the input is already within: [{}, {}]", lo, hi);
+    let o = tetbound(&["improve", &input, "-o", out.to_str().unwrap(), "--isometric", "3", "--method", "qp"]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -8,6 +8,7 @@ use std::time::Instant;
 use crate::boundary::slide::{Census, Slide};
 use crate::boundary::{self, BoundaryMode, Floor};
 use crate::error::{Error, Result};
+use crate::linalg::bounded::Measure;
 use crate::measure::bijectivity::{self, Bijectivity};
 use crate::measure::fidelity::{self, Fidelity};
 use crate::measure::quality::{self, Summary};
@@ -50,6 +51,9 @@ pub struct Improvement {
     pub split: Option<crate::remesh::split::Split>,
     /// What `fewest_flips` undid.
     pub restoration: Option<Restoration>,
+    /// The output map's singular values against the regular reference tets (the
+    /// isometric distortion's range; `--isometric S` bounds it to [1/S, S]).
+    pub sigma: crate::measure::map::SigmaRange,
     /// The input's bounding-box diagonal.
     pub diagonal: f64,
     /// (output volume - input volume) / input volume.
@@ -117,9 +121,14 @@ pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveOptions) -
     let quality = quality::mesh_quality(mesh);
     let slide = (settings.boundary == BoundaryMode::Slide).then(|| Slide::new(mesh, topo, &settings.slide));
     let pinned = boundary::pinned(mesh, topo, settings.boundary, slide.as_ref());
-    let floor = boundary::floor(mesh, &pinned, &quality);
+    let mut floor = boundary::floor(mesh, &pinned, &quality);
     let boundary_tets = boundary::floor(mesh, &Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len()), &quality);
     let reference = Reference::regular(mesh);
+    if settings.projection.measure == Measure::Isometric {
+        // the frozen tets' isometric distortion, not their K, is what the bound meets
+        let values = projection::certificate::values(&mesh.vertices, &mesh.tets, &reference, Measure::Isometric);
+        floor.k = floor.tets.iter().map(|&t| values[t]).fold(1.0, f64::max);
+    }
     Ok(Plan { mesh, topo, quality, slide, pinned, floor, boundary_tets, reference, start })
 }
 
@@ -132,7 +141,7 @@ pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteratio
     let problem =
         Problem { tets: &mesh.tets, reference: &plan.reference, pinned: &plan.pinned, slide: plan.slide.as_ref() };
     let mut outcome = match check_floor(&plan.floor, k, plan.slide.is_some()) {
-        Err(why) => refused(&problem, &mesh.vertices, k, why),
+        Err(why) => refused(&problem, &mesh.vertices, k, settings.projection.measure, why),
         Ok(()) => match settings.method() {
             Method::Qp => {
                 let mut o = projection::project(&problem, &mesh.vertices, &settings.projection, progress);
@@ -158,7 +167,7 @@ pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteratio
     }
     let bijectivity = bijectivity::check(&out, &topo.boundary);
     if settings.require_bijective {
-        check_bijective(&problem, &bijectivity, k, &mut outcome);
+        check_bijective(&problem, &bijectivity, k, settings.projection.measure, &mut outcome);
     }
     Improvement {
         boundary_displacement: max_displacement(mesh, &out, topo),
@@ -169,6 +178,7 @@ pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteratio
         flips: None,
         split: None,
         restoration: None,
+        sigma: crate::measure::map::sigma_range(&out.vertices, &mesh.tets, &plan.reference),
         diagonal: mesh.bbox_diagonal(),
         volume_change: total_volume(&out) / total_volume(mesh) - 1.0,
         surface_before: triangles::summarize(&mesh.vertices, &topo.boundary),
@@ -216,11 +226,11 @@ fn check_deviation(slide: &Slide, out: &Mesh, topo: &Topology, outcome: &mut Out
 /// With `require_bijective`: a certified outcome whose output boundary intersects itself
 /// becomes SelfIntersecting, and its map (within the bound, only not injective) is the
 /// best iterate. (The certificate already excludes inverted tets.)
-fn check_bijective(problem: &Problem, b: &Bijectivity, k: f64, outcome: &mut Outcome) {
+fn check_bijective(problem: &Problem, b: &Bijectivity, k: f64, measure: Measure, outcome: &mut Outcome) {
     if outcome.ending == Ending::Certified && !b.bijective {
         outcome.best = outcome.vertices.clone();
         outcome.best_certificate =
-            projection::certificate::certify(&outcome.vertices, problem.tets, problem.reference, k);
+            projection::certificate::certify_with(&outcome.vertices, problem.tets, problem.reference, k, measure);
         outcome.ending = Ending::SelfIntersecting { crossings: b.crossings.len() };
     }
 }
@@ -241,8 +251,8 @@ fn snap_qp_result(problem: &Problem, k: f64, outcome: &mut Outcome) {
 const SNAP_BAND: f64 = 0.999;
 
 /// The outcome of a run refused before any iteration: the input unchanged, not reached.
-fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, why: StopReason) -> Outcome {
-    let c = projection::certificate::certify(input, problem.tets, problem.reference, k);
+fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, measure: Measure, why: StopReason) -> Outcome {
+    let c = projection::certificate::certify_with(input, problem.tets, problem.reference, k, measure);
     Outcome {
         ending: Ending::NotReached(why),
         vertices: input.to_vec(),

@@ -101,6 +101,14 @@ fn per_tet_with(
         .collect()
 }
 
+/// Each tet's value of `measure` (K, or max(sigma_1, 1/sigma_3)); infinite when inverted.
+pub fn values(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference, measure: Measure) -> Vec<f64> {
+    per_tet_with(vertices, tets, reference, measure)
+        .into_iter()
+        .map(|(v, inv, _)| if inv { f64::INFINITY } else { v })
+        .collect()
+}
+
 /// Checks the map given by `vertices` against the bound K = `bound`.
 pub fn certify(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference, bound: f64) -> Certificate {
     certify_with(vertices, tets, reference, bound, Measure::Distortion)
