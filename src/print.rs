@@ -76,10 +76,37 @@ impl Printer<'_> {
     }
 }
 
+/// A bound's value with four decimals, or inf.
+fn k(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.4}", x)
+    } else {
+        "inf".into()
+    }
+}
+
+/// The before/after line of a planar projection or improvement.
+pub fn planar_summary(p: &tetbound::planar::PlanarProjection) {
+    eprintln!(
+        "tetbound: {}max {} -> {}, flipped {} -> {}, sigma in [{:.4}, {:.4}], Dist to the source {:.4e}, {} iterations, {:.2} s; boundary {}{}",
+        if p.certified() { "" } else { "NOT certified, the last map: " },
+        k(p.before.k_max),
+        k(p.after.k_max),
+        p.before.inverted,
+        p.after.inverted,
+        p.after.sigma_min,
+        p.after.sigma_max,
+        p.dist_to_source,
+        p.iterations,
+        p.seconds,
+        if p.crossings == 0 { "embedded".to_string() } else { format!("self-intersecting ({} edge pairs)", p.crossings) },
+        if p.orientation < 0.0 { "; MAPPED mirrors the rest triangles: flips are counted against that" } else { "" }
+    );
+}
+
 /// The before/after lines of a projection.
 pub fn projection_summary(p: &tetbound::project::Projection) {
     let prefix = if p.certified() { "" } else { "NOT certified, the last map: " };
-    let k = |x: f64| if x.is_finite() { format!("{:.4}", x) } else { "inf".into() };
     eprintln!(
         "tetbound: {}max K {} -> {}, inverted {} -> {}, sigma in [{:.4}, {:.4}], Dist to the source {:.4e}",
         prefix,

@@ -77,13 +77,7 @@ pub fn project(args: &ProjectArgs) -> Result<()> {
 
 /// `tetbound project` on triangle meshes: a planar map (Section 5.4).
 fn project_planar(args: &ProjectArgs, mut options: tetbound::project::ProjectOptions) -> Result<()> {
-    io::trimesh::check_output(&args.output)?;
-    if let Some(best) = &args.best {
-        io::trimesh::check_output(best)?;
-    }
-    let mut outputs = vec![args.output.clone()];
-    outputs.extend(args.best.iter().cloned());
-    outputs.extend(args.report.iter().cloned());
+    let outputs = planar_outputs(&args.output, args.best.as_deref(), args.report.as_deref())?;
     let mut inputs = vec![(args.rest.as_path(), None), (args.mapped.as_path(), None)];
     if let Some(pin) = &args.pin {
         inputs.push((pin.as_path(), None));
@@ -119,6 +113,15 @@ fn project_planar(args: &ProjectArgs, mut options: tetbound::project::ProjectOpt
     conclude_planar(&p, &outputs, &report::mesh_name(&args.rest), &report::mesh_name(&args.mapped), &options)
 }
 
+/// The files a planar run may write, each checked before any input is read.
+fn planar_outputs(output: &Path, best: Option<&Path>, report: Option<&Path>) -> Result<Vec<std::path::PathBuf>> {
+    io::trimesh::check_output(output)?;
+    if let Some(b) = best {
+        io::trimesh::check_output(b)?;
+    }
+    Ok([Some(output), best, report].into_iter().flatten().map(Path::to_path_buf).collect())
+}
+
 /// Where a planar run's results go.
 struct Outputs<'a> {
     output: &'a Path,
@@ -141,22 +144,7 @@ fn conclude_planar(
         report::append(r, &[row])?;
     }
     if !out.quiet {
-        let k = |x: f64| if x.is_finite() { format!("{:.4}", x) } else { "inf".into() };
-        eprintln!(
-            "tetbound: {}max {} -> {}, flipped {} -> {}, sigma in [{:.4}, {:.4}], Dist to the source {:.4e}, {} iterations, {:.2} s; boundary {}{}",
-            if p.certified() { "" } else { "NOT certified, the last map: " },
-            k(p.before.k_max),
-            k(p.after.k_max),
-            p.before.inverted,
-            p.after.inverted,
-            p.after.sigma_min,
-            p.after.sigma_max,
-            p.dist_to_source,
-            p.iterations,
-            p.seconds,
-            if p.crossings == 0 { "embedded".to_string() } else { format!("self-intersecting ({} edge pairs)", p.crossings) },
-            if p.orientation < 0.0 { "; MAPPED mirrors the rest triangles: flips are counted against that" } else { "" }
-        );
+        print::planar_summary(p);
     }
     if p.certified() {
         return io::trimesh::write(out.output, &p.mesh);
@@ -212,13 +200,7 @@ pub fn improve_planar(args: &ImproveArgs) -> Result<()> {
         ..defaults
     };
     options.validate()?;
-    io::trimesh::check_output(&args.output)?;
-    if let Some(best) = &args.best {
-        io::trimesh::check_output(best)?;
-    }
-    let mut outputs = vec![args.output.clone()];
-    outputs.extend(args.best.iter().cloned());
-    outputs.extend(args.report.iter().cloned());
+    let outputs = planar_outputs(&args.output, args.best.as_deref(), args.report.as_deref())?;
     check_files(&[(args.input.as_path(), None)], outputs)?;
     let mesh = io::trimesh::read(&args.input)?;
     if !mesh.planar {
