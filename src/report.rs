@@ -243,6 +243,12 @@ pub struct ImproveRow {
     pub flips_kept: usize,
     /// Vertices added (`--split-boundary-tets`).
     pub vertices_added: usize,
+    /// What `bound` bounds: "k" (aspect-ratio distortion) or "isometric" (every singular
+    /// value in [1/bound, bound], `--isometric`).
+    pub measure: String,
+    /// The output's singular values against regular tets of the input volumes.
+    pub sigma_min_after: f64,
+    pub sigma_max_after: f64,
     /// The file the mesh was written to: the output when certified, the `--best` file
     /// when not and one was asked for, else empty.
     pub written: String,
@@ -302,6 +308,12 @@ impl ImproveRow {
             keeps_connectivity: run.keeps_connectivity(),
             flips_kept: run.flips_kept(),
             vertices_added: run.vertices_added(),
+            measure: match options.projection.measure {
+                crate::linalg::bounded::Measure::Distortion => "k".into(),
+                crate::linalg::bounded::Measure::Isometric => "isometric".into(),
+            },
+            sigma_min_after: run.sigma.sigma_min,
+            sigma_max_after: run.sigma.sigma_max,
             written: written.map_or(String::new(), |p| p.display().to_string()),
             version: env!("CARGO_PKG_VERSION").into(),
         }
