@@ -26,6 +26,8 @@ TIMEOUT=${TIMEOUT:-600}
 QP_MAX_N=${QP_MAX_N:-11}
 BENCH=project W=benchmarks/work/project
 source "$(dirname "${BASH_SOURCE[0]}")/preamble.sh"
+# the revision the binary snapshot was built from (edits during the run do not change it)
+echo "$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- src Cargo.toml || echo -dirty)" > "$W/revision"
 rm -f "$W"/rows/*.csv "$W"/logs/*.log
 PY=$(for p in python3 /usr/bin/python3; do $p -c 'import numpy' 2>/dev/null && { echo $p; break; }; done)
 [[ -n "$PY" ]] || { echo "numpy missing: apt-get install -y python3-numpy" >&2; exit 1; }

@@ -38,9 +38,12 @@ def main(work, out):
             "runs": r.get("runs", ""), "iterations": r.get("iterations", ""), "seconds": f"{float(r['seconds']):.3f}" if r else "",
             "bijective": r.get("bijective", ""), "reason": r.get("reason", "")[:120], "check": check,
         })
-    rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", "src"]).returncode != 0
-    stamp = f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; git {rev}{'-dirty' if dirty else ''}; {machine()}"
+    revision = os.path.join(work, "revision")
+    if os.path.exists(revision):
+        rev = open(revision).read().strip() + " (the binary's)"
+    else:
+        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    stamp = f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; git {rev}; {machine()}"
     with open(out + ".csv", "w", newline="") as f:
         f.write(f"# {stamp}\n# command: bash benchmarks/project.sh\n")
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))

@@ -33,6 +33,7 @@ Examples:
   tetbound improve mesh.1.node -o better.1 --to tetgen --boundary slide --max-deviation 0.005
   tetbound improve mesh.1 -o better.vtk --pin-boundary -K 10 --report table1.csv
   tetbound improve mesh.1 -o better.vtk --fewest-flips    # TetGen meshes that stall near K 5
+  tetbound improve plane.obj -o plane-k2.obj -K 2 --pin-boundary   # a planar triangle mesh
 
 Exit codes:
   0  certified: every tet K <= the bound, none inverted, boundary not self-intersecting
@@ -46,10 +47,15 @@ Examples:
   tetbound project rest.mesh deformed.mesh -o valid.mesh          # K <= 5, every vertex free
   tetbound project rest.1 moved.1 -o untangled.vtk --pin-boundary # keep the moved boundary
   tetbound project rest.mesh twisted.mesh -o out.mesh --pin ends.csv -K 10 --report p.csv
+  tetbound project patch.obj flat.obj -o flat-k5.obj     # 2D: a surface patch and its planar map
+  tetbound project rest.mesh moved.mesh -o out.vtk --isometric 3   # every sigma in [1/3, 3]
 
 REST and MAPPED must list the same vertices and the same tets in the same order (MAPPED is
 REST with its vertices moved: a deformation, a morph onto a new surface, a moving-mesh
-step). Tets of MAPPED may be flat or inverted; those of REST may not.
+step). Tets of MAPPED may be flat or inverted; those of REST may not. Triangle meshes
+(.obj, .off, a Medit file with triangles and no tets) are maps into the plane (Section
+5.4): REST may be a 3D surface patch, MAPPED has z = 0. pipelines/tools/maps.py writes
+example pairs (the paper's Table 2, twists, tangles, flattenings).
 
 Exit codes:
   0  certified: every tet K <= the bound relative to its rest tet, none inverted, the pins
