@@ -118,6 +118,13 @@ fn solve(
     let mut fixed = if options.pin_boundary { mapped.boundary_vertices() } else { vec![false; n] };
     let mut source: Vec<[f64; 2]> = mapped.vertices.iter().map(|p| [p[0], p[1]]).collect();
     for p in &options.pins {
+        if p.vertex as usize >= n {
+            return Err(Error::Usage(format!(
+                "pinned vertex {} does not exist (the mesh has {} vertices)",
+                p.vertex + 1,
+                n
+            )));
+        }
         if p.target[2] != 0.0 {
             return Err(Error::Usage(format!(
                 "pinned vertex {} has target z = {}: a planar map's targets have z = 0",
