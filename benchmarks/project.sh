@@ -69,6 +69,9 @@ done
 for n in 4 11 24; do
   run "isometric-n$n-fast" "$M/cube$n.rest.mesh" "$M/cube$n.mapped.mesh" "9 --isometric 3" --isometric 3 --allow-self-intersection
 done
+for n in 4 7 9; do
+  run "isometric-n$n-qp" "$M/cube$n.rest.mesh" "$M/cube$n.mapped.mesh" "9 --isometric 3" --isometric 3 --method qp --allow-self-intersection
+done
 
 # ---- meshes of libcgal-demo surfaces (armadillo and dragknob are not in the pipelines)
 surface() { [[ -f $M/$1.off ]] || tar -xzOf /usr/share/doc/libcgal-dev/data.tar.gz "data/meshes/$1.off" > "$M/$1.off"; }

@@ -119,9 +119,11 @@ pub enum Command {
     /// none is inverted, holding pinned vertices exactly.
     ///
     /// When the bound is not reached from MAPPED (a tangled source under hard constraints
-    /// can stall), a continuation on K looks for a bound that is: K is doubled until a run
-    /// is certified, then tightened from that map. The output is written only when
-    /// certified at the bound asked for.
+    /// can stall), a continuation on K looks for the lowest bound that is: from the run's
+    /// best flip-free map (certified at its own max K) or, without one, from the first
+    /// bound reached as K doubles, it tightens by bisection. The error names that bound and
+    /// --best writes its map. The output is written only when certified at the bound asked
+    /// for.
     #[command(after_help = PROJECT_HELP)]
     Project(ProjectArgs),
     /// Read a mesh in one format and write it in another (VTK output carries per-tet
@@ -191,7 +193,7 @@ pub struct ImproveArgs {
     pub k: f64,
     /// Bound the isometric distortion instead of K: every singular value of every tet's
     /// map from a regular tet of its input volume in [1/S, S] (Section 4.4), so that
-    /// sizes too, not only shapes, stay within a factor. Fast method only.
+    /// sizes too, not only shapes, stay within a factor. Not with --fewest-flips.
     #[arg(long, value_name = "S", conflicts_with = "k")]
     pub isometric: Option<f64>,
     /// How boundary vertices may move: free (the paper's setting; the surface may move
@@ -342,7 +344,8 @@ pub struct ProjectArgs {
     pub k: f64,
     /// Bound the isometric distortion instead of K: every singular value of every tet's
     /// map from its rest tet in [1/S, S] (Section 4.4; S = 3 implies K <= 9). Lengths,
-    /// areas and volumes then change by bounded factors, not only angles. Fast method only.
+    /// areas and volumes then change by bounded factors, not only angles. Both methods
+    /// (Algorithm 1 holds each tet's frame diagonal in the cube [1/S, S]^3).
     #[arg(long, value_name = "S", conflicts_with = "k")]
     pub isometric: Option<f64>,
     /// Keep every boundary vertex of MAPPED where MAPPED has it, bit for bit.

@@ -262,19 +262,23 @@ fn bounded_isometric_distortion_puts_every_singular_value_in_its_range() {
     let (ok, line) =
         check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), k5, "9".into(), "--isometric".into(), "3".into()]);
     assert!(!ok && line.contains("sigma in"), "{}", line);
+    // Algorithm 1 with the cube's rows (Section 4.4) gets there too, in a few QPs
+    let qp = dir.join("qp.mesh").display().to_string();
     let o = tetbound(&[
         "project",
         &s(&p, "rest.mesh"),
         &s(&p, "mapped.mesh"),
         "-o",
-        &out,
+        &qp,
         "--isometric",
         "3",
         "--method",
         "qp",
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--isometric works with the fast method"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, line) =
+        check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), qp, "9".into(), "--isometric".into(), "3".into()]);
+    assert!(ok, "{}", line);
 }
 
 #[test]
@@ -318,6 +322,7 @@ fn improve_with_bounded_isometric_distortion_keeps_sizes_and_shapes_within_s() {
     assert!(lo >= 1.0 / 3.0 * (1.0 - 1e-9) && hi <= 3.0 * (1.0 + 1e-9), "sigma in [{}, {}]", lo, hi);
     let (lo, hi) = range(&a);
     assert!(lo < 1.0 / 3.0 || hi > 3.0, "the input is already within: [{}, {}]", lo, hi);
-    let o = tetbound(&["improve", &input, "-o", out.to_str().unwrap(), "--isometric", "3", "--method", "qp"]);
+    let o = tetbound(&["improve", &input, "-o", out.to_str().unwrap(), "--isometric", "3", "--fewest-flips"]);
     assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--fewest-flips undoes flips by K alone"));
 }

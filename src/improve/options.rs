@@ -162,13 +162,8 @@ impl ImproveOptions {
         if !(p.dist_tolerance > 0.0 && p.dist_tolerance.is_finite()) {
             return bad(format!("--dist-tolerance {} must be a positive number", p.dist_tolerance));
         }
-        if self.projection.measure == Measure::Isometric
-            && (self.method() == Method::Qp || self.finish || self.fewest_flips)
-        {
-            return bad(
-                "--isometric works with the fast method (Algorithm 1's rows bound K): drop --method qp, --finish and --fewest-flips"
-                    .into(),
-            );
+        if self.projection.measure == Measure::Isometric && self.fewest_flips {
+            return bad("--fewest-flips undoes flips by K alone: it cannot be combined with --isometric".into());
         }
         if self.fewest_flips && self.boundary == BoundaryMode::Slide {
             return bad("--fewest-flips works with a free or pinned boundary, not --boundary slide".into());

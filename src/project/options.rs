@@ -3,7 +3,6 @@
 use crate::error::{Error, Result};
 use crate::improve::{Method, MAX_BOUND};
 use crate::io::pins::Pin;
-use crate::linalg::bounded::Measure;
 use crate::projection::{self, fast::FastSettings};
 
 /// What to project the map onto, and with which positional constraints.
@@ -70,11 +69,6 @@ impl ProjectOptions {
             if !(0.5..=1.0).contains(&aim) {
                 return Err(Error::Options(format!("--aim {} must lie in [0.5, 1]", aim)));
             }
-        }
-        if self.projection.measure == Measure::Isometric && self.method == Method::Qp {
-            return Err(Error::Options(
-                "--isometric works with the fast method (Algorithm 1's rows bound K): drop --method qp".into(),
-            ));
         }
         if !(self.projection.margin >= 0.0 && self.projection.margin < 0.5) {
             return Err(Error::Options(format!("--margin {} must lie in [0, 0.5)", self.projection.margin)));

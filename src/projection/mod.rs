@@ -28,7 +28,7 @@ use std::time::Instant;
 use crate::linalg::bounded::Measure;
 use crate::linalg::ssvd::ssvd_all;
 use crate::mesh::Point;
-use certificate::{certify, certify_with, Certificate};
+use certificate::{certify_with, Certificate};
 pub use ending::{Ending, Last, StopReason};
 use qp::{Constraints, Unknowns};
 use reference::Reference;
@@ -172,22 +172,23 @@ impl Part {
 }
 
 /// Projects the map given by `source` vertex positions onto the K-bounded-distortion
-/// maps (Algorithm 1). `progress` is called after every iteration. Its QP rows bound K:
-/// `settings.measure` must be `Measure::Distortion` (options refuse the other).
+/// maps (Algorithm 1), or with `settings.measure` Isometric onto the maps with every
+/// sigma in [1/S, S] (Section 4.4: the cone D_K replaced by the cube). `progress` is
+/// called after every iteration.
 pub fn project(
     problem: &Problem,
     source: &[Point],
     settings: &Settings,
     mut progress: impl FnMut(&Iteration),
 ) -> Outcome {
-    debug_assert_eq!(settings.measure, Measure::Distortion, "Algorithm 1's rows bound K only");
     let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(qp::gradient_operator).collect();
     let unknowns = unknowns(problem);
     let scale = (problem.reference.weight.iter().sum::<f64>() / problem.tets.len().max(1) as f64).cbrt();
     let hessian = qp::hessian(problem.tets, &grads, &problem.reference.weight, &unknowns, scale);
     let free_gauge = free_gauge(problem);
-    let aim = settings.k * (1.0 - settings.margin);
-    let mut state = LoopState::new(source, certify(source, problem.tets, problem.reference, settings.k));
+    let aim = settings.measure.aimed(settings.k, 1.0 - settings.margin);
+    let mut state =
+        LoopState::new(source, certify_with(source, problem.tets, problem.reference, settings.k, settings.measure));
     for n in 1..=settings.max_iterations {
         let start = Instant::now();
         let b = differentials(&state.current, problem.tets, &grads);
@@ -221,7 +222,7 @@ pub fn project(
             return state.finish(Ending::NotReached(why), problem, source, &grads);
         }
         report.dist = dist(&state.current, &next, problem.tets, &grads, &problem.reference.weight);
-        report.certificate = certify(&next, problem.tets, problem.reference, settings.k);
+        report.certificate = certify_with(&next, problem.tets, problem.reference, settings.k, settings.measure);
         report.slide_excess = slide_excess(problem, &next);
         report.seconds = start.elapsed().as_secs_f64();
         progress(&report);
@@ -254,22 +255,14 @@ impl Step<'_> {
     /// Returns the solution, the map it gives, the row count and the assembly seconds.
     fn solve(&self, current: &[Point], settings: &Settings) -> (solver::QpSolution, Vec<Point>, usize, f64) {
         let tets = self.problem.tets;
-        let mut active = qp::screened_tets(tets, self.svd, self.unknowns, self.aim, settings.screen);
+        let cone = qp::Cone { bound: self.aim, measure: settings.measure, which: settings.constraints };
+        let mut active = qp::screened_tets(tets, self.svd, self.unknowns, &cone, settings.screen);
         let mut assembly = 0.0;
         let mut solve_seconds = 0.0;
         let mut round = 0;
         loop {
             let t = Instant::now();
-            let (a, rhs, _) = qp::constraints(
-                tets,
-                self.grads,
-                self.svd,
-                self.unknowns,
-                self.aim,
-                settings.constraints,
-                self.scale,
-                &active,
-            );
+            let (a, rhs, _) = qp::constraints(tets, self.grads, self.svd, self.unknowns, &cone, self.scale, &active);
             let (a, rhs, equalities) = with_slide_rows(self.problem, a, rhs, current, self.unknowns, self.scale);
             assembly += t.elapsed().as_secs_f64();
             let mut sol = solver::solve(self.hessian, &[], &a, &rhs, equalities, &settings.qp);
@@ -277,7 +270,7 @@ impl Step<'_> {
             sol.seconds = solve_seconds;
             let next = apply(current, &sol.x, self.unknowns, self.scale, self.free_gauge);
             let missed = if sol.status.usable() && round < 3 {
-                qp::violated(&next, tets, self.grads, self.svd, &active, self.aim, settings.constraints)
+                qp::violated(&next, tets, self.grads, self.svd, &active, &cone)
             } else {
                 Vec::new()
             };
@@ -547,9 +540,13 @@ pub fn pull_back(problem: &Problem, source: &[Point], current: &[Point], setting
     let hessian = qp::hessian(problem.tets, &grads, &problem.reference.weight, &unknowns, scale);
     let q = qp::linear_term(problem.tets, &grads, &problem.reference.weight, &unknowns, scale, source, current);
     let svd = ssvd_all(&differentials(current, problem.tets, &grads));
-    let aim = settings.k * (1.0 - settings.margin);
-    let all = qp::screened_tets(problem.tets, &svd, &unknowns, aim, 0.0);
-    let (a, rhs, _) = qp::constraints(problem.tets, &grads, &svd, &unknowns, aim, settings.constraints, scale, &all);
+    let cone = qp::Cone {
+        bound: settings.measure.aimed(settings.k, 1.0 - settings.margin),
+        measure: settings.measure,
+        which: settings.constraints,
+    };
+    let all = qp::screened_tets(problem.tets, &svd, &unknowns, &cone, 0.0);
+    let (a, rhs, _) = qp::constraints(problem.tets, &grads, &svd, &unknowns, &cone, scale, &all);
     let (a, rhs, equalities) = with_slide_rows(problem, a, rhs, current, &unknowns, scale);
     let sol = solver::solve(&hessian, &q, &a, &rhs, equalities, &settings.qp);
     if !sol.status.usable() {

@@ -13,6 +13,7 @@
 //! All quantities are scaled by a length `s` (the cube root of the reference volume)
 //! so that the solver sees O(1) numbers: the unknowns are d / s.
 
+use crate::linalg::bounded::Measure;
 use clarabel::algebra::CscMatrix;
 use nalgebra::{Matrix3, Matrix4x3, Vector3};
 use rayon::prelude::*;
@@ -152,23 +153,65 @@ pub fn linear_term(
     q
 }
 
-/// The (k, l) pairs x_k <= K x_l of each tet, 0-based.
-fn pairs(c: Constraints) -> &'static [(usize, usize)] {
-    match c {
-        Constraints::Single => &[(0, 2)],
-        Constraints::All => &[(0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1)],
+/// The set each tet's frame diagonal x = diag(U_j^T B_j V_j) is held in: the cone D_K
+/// (`Measure::Distortion`, eq. 10) or the cube 1/S <= x_i <= S (`Measure::Isometric`,
+/// Section 4.4), with `bound` = K or S, and which of its rows each tet gets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cone {
+    pub bound: f64,
+    pub measure: Measure,
+    pub which: Constraints,
+}
+
+/// One inequality on a tet's frame diagonal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Row {
+    /// x_a <= K x_b.
+    Ratio(usize, usize),
+    /// x_a <= S.
+    Upper(usize),
+    /// x_a >= 1/S.
+    Lower(usize),
+}
+
+/// The rows of each tet, 0-based: Section 4.5's single row x_1 <= K x_3 (for the cube:
+/// x_1 <= S and x_3 >= 1/S, the largest and smallest), or all of them.
+fn rows_of(cone: &Cone) -> &'static [Row] {
+    use Row::*;
+    match (cone.measure, cone.which) {
+        (Measure::Distortion, Constraints::Single) => &[Ratio(0, 2)],
+        (Measure::Distortion, Constraints::All) => {
+            &[Ratio(0, 1), Ratio(0, 2), Ratio(1, 0), Ratio(1, 2), Ratio(2, 0), Ratio(2, 1)]
+        }
+        (Measure::Isometric, Constraints::Single) => &[Upper(0), Lower(2)],
+        (Measure::Isometric, Constraints::All) => &[Upper(0), Upper(1), Upper(2), Lower(0), Lower(1), Lower(2)],
+    }
+}
+
+impl Row {
+    /// Whether the frame diagonal `x` satisfies the row.
+    fn holds(&self, x: &Vector3<f64>, bound: f64) -> bool {
+        match *self {
+            Row::Ratio(a, b) => x[a] <= bound * x[b],
+            Row::Upper(a) => x[a] <= bound,
+            Row::Lower(a) => x[a] >= 1.0 / bound,
+        }
     }
 }
 
 /// The tets that get constraint rows: those with a free vertex whose differential is
 /// inverted or has K(B_j) > screen x K (screen = 0 keeps them all). Far inside the cone
 /// a row cannot bind for a small step; `violated` catches the ones that would.
-pub fn screened_tets(tets: &[[u32; 4]], svd: &[Ssvd], u: &Unknowns, k: f64, screen: f64) -> Vec<u32> {
+pub fn screened_tets(tets: &[[u32; 4]], svd: &[Ssvd], u: &Unknowns, cone: &Cone, screen: f64) -> Vec<u32> {
+    let inside = cone.measure.aimed(cone.bound, screen);
     (0..tets.len() as u32)
         .filter(|&j| tets[j as usize].iter().any(|&v| u.index[v as usize].is_some()))
         .filter(|&j| {
             let sg = &svd[j as usize].sigma;
-            !(sg[2] > 0.0) || !(sg[0] <= screen * k * sg[2])
+            match cone.measure {
+                Measure::Distortion => !(sg[2] > 0.0) || !(sg[0] <= screen * cone.bound * sg[2]),
+                Measure::Isometric => screen == 0.0 || !(cone.measure.of_sigma(sg) <= inside),
+            }
         })
         .collect()
 }
@@ -181,8 +224,7 @@ pub fn violated(
     grads: &[Matrix4x3<f64>],
     svd: &[Ssvd],
     with_rows: &[u32],
-    k: f64,
-    which: Constraints,
+    cone: &Cone,
 ) -> Vec<u32> {
     let mut has = vec![false; tets.len()];
     with_rows.iter().for_each(|&j| has[j as usize] = true);
@@ -194,7 +236,7 @@ pub fn violated(
             let b = nalgebra::Matrix3x4::from_fn(|r, c| w[t[c] as usize][r]) * grads[j as usize];
             let sv = &svd[j as usize];
             let x = Vector3::from_fn(|i, _| (sv.u.column(i).transpose() * b * sv.v.column(i))[0]);
-            pairs(which).iter().any(|&(a, bb)| x[a] > k * x[bb])
+            rows_of(cone).iter().any(|r| !r.holds(&x, cone.bound))
         })
         .collect()
 }
@@ -207,21 +249,27 @@ pub fn constraints(
     grads: &[Matrix4x3<f64>],
     svd: &[Ssvd],
     u: &Unknowns,
-    k: f64,
-    which: Constraints,
+    cone: &Cone,
     s: f64,
     active: &[u32],
 ) -> (CscMatrix<f64>, Vec<f64>, Vec<u32>) {
     let n = u.count as u32;
-    let per = pairs(which).len();
+    let rows_per = rows_of(cone);
+    let per = rows_per.len();
+    let k = cone.bound;
     let rows: Vec<(Triplets, f64)> = active
         .par_iter()
         .enumerate()
         .flat_map_iter(|(r, &j)| {
             let (tet, g, sv) = (&tets[j as usize], &grads[j as usize], &svd[j as usize]);
-            pairs(which).iter().enumerate().map(move |(p, &(a, b))| {
+            rows_per.iter().enumerate().map(move |(p, &kind)| {
                 let row = (r * per + p) as u32;
-                let coeff = row_coefficients(g, sv, a, b, k);
+                // the row as c . d <= rhs, d the displacement; x = sigma at d = 0
+                let (coeff, rhs) = match kind {
+                    Row::Ratio(a, b) => (row_coefficients(g, sv, a, Some((b, k))), k * sv.sigma[b] - sv.sigma[a]),
+                    Row::Upper(a) => (row_coefficients(g, sv, a, None), k - sv.sigma[a]),
+                    Row::Lower(a) => (row_coefficients(g, sv, a, None).map(|c| c.map(|x| -x)), sv.sigma[a] - 1.0 / k),
+                };
                 let mut t = Vec::with_capacity(12);
                 for (corner, &v) in tet.iter().enumerate() {
                     if let Some(i) = u.index[v as usize] {
@@ -230,7 +278,7 @@ pub fn constraints(
                         }
                     }
                 }
-                (t, k * sv.sigma[b] - sv.sigma[a])
+                (t, rhs)
             })
         })
         .collect();
@@ -240,16 +288,23 @@ pub fn constraints(
     (csc_from_triplets(b.len(), 3 * u.count, triplets), b, owner)
 }
 
-/// Coefficients of x_a(d) - K x_b(d) in the displacement d of each corner and coordinate,
-/// where x_i(d) = u_i^T (D G) v_i = sum over corners c and coordinates k of
-/// d_{c,k} U_{k,i} (G v_i)_c.
-fn row_coefficients(g: &Matrix4x3<f64>, sv: &Ssvd, a: usize, b: usize, k: f64) -> [[f64; 3]; 4] {
+/// Coefficients of x_a(d) - K x_b(d) (or of x_a(d) alone, `minus` None) in the
+/// displacement d of each corner and coordinate, where x_i(d) = u_i^T (D G) v_i = sum
+/// over corners c and coordinates k of d_{c,k} U_{k,i} (G v_i)_c.
+fn row_coefficients(g: &Matrix4x3<f64>, sv: &Ssvd, a: usize, minus: Option<(usize, f64)>) -> [[f64; 3]; 4] {
     let ga = g * Vector3::from(sv.v.column(a));
-    let gb = g * Vector3::from(sv.v.column(b));
     let mut out = [[0.0; 3]; 4];
     for (c, row) in out.iter_mut().enumerate() {
         for (coord, x) in row.iter_mut().enumerate() {
-            *x = sv.u[(coord, a)] * ga[c] - k * sv.u[(coord, b)] * gb[c];
+            *x = sv.u[(coord, a)] * ga[c];
+        }
+    }
+    if let Some((b, k)) = minus {
+        let gb = g * Vector3::from(sv.v.column(b));
+        for (c, row) in out.iter_mut().enumerate() {
+            for (coord, x) in row.iter_mut().enumerate() {
+                *x -= k * sv.u[(coord, b)] * gb[c];
+            }
         }
     }
     out

@@ -211,8 +211,7 @@ pub(super) fn settle(
     if c.holds() {
         return Some(snapped);
     }
-    // Algorithm 1's rows bound K: the isometric measure has no local finish
-    if c.over_bound > finish_limit(problem.tets.len()) || settings.measure != Measure::Distortion {
+    if c.over_bound > finish_limit(problem.tets.len()) {
         return None;
     }
     let local = global.local(&snapped, settings.k, aim);
