@@ -158,6 +158,10 @@ pub struct QualityArgs {
     /// Print an aligned table for people instead of CSV.
     #[arg(long)]
     pub table: bool,
+    /// Draw histograms of K (log scale) and of the dihedral angles into this SVG file
+    /// (one mesh; each bar carries its count as data-count).
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -322,6 +326,10 @@ pub struct ImproveArgs {
     /// shows the tets' range; the other formats always keep their triangles.
     #[arg(long)]
     pub faces: bool,
+    /// Draw histograms of K (log scale, the bound in red) and of the dihedral angles,
+    /// before and after, into this SVG file (after = the last map when not certified).
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
     /// No progress lines on stderr.
     #[arg(short, long)]
     pub quiet: bool,

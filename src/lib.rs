@@ -36,6 +36,7 @@ pub mod linalg;
 pub mod measure;
 pub mod mesh;
 pub mod planar;
+pub mod plot;
 pub mod project;
 pub mod projection;
 pub mod remesh;

@@ -65,13 +65,28 @@ pub(crate) fn check_files(inputs: &[(&Path, Option<cli::Format>)], outputs: Vec<
     io::files::refuse_clashes(&read, &outputs)
 }
 
+/// Refuses a --plot name that is not .svg, before any work.
+fn check_plot(plot: Option<&Path>) -> Result<()> {
+    match plot {
+        Some(p) if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) => Err(Error::Usage(format!(
+            "{}: --plot writes SVG (name the file .svg; PNG is not written yet)",
+            p.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// `tetbound quality`: one row per mesh; nothing is written unless every mesh reads.
 fn quality_cmd(args: &QualityArgs) -> Result<()> {
     if let Some(b) = args.bound.filter(|b| !(*b >= 1.0)) {
         return Err(Error::Usage(format!("--bound {} must be a number >= 1 (K of a regular tet is 1)", b)));
     }
+    if args.plot.is_some() && args.meshes.len() != 1 {
+        return Err(Error::Usage("--plot draws one mesh: give one mesh with it".into()));
+    }
+    check_plot(args.plot.as_deref())?;
     let inputs: Vec<_> = args.meshes.iter().map(|m| (m.as_path(), args.format)).collect();
-    check_files(&inputs, [&args.out, &args.per_tet].into_iter().flatten().cloned().collect())?;
+    check_files(&inputs, [&args.out, &args.per_tet, &args.plot].into_iter().flatten().cloned().collect())?;
     let (mut rows, mut per_tet) = (Vec::new(), csv::Writer::from_writer(Vec::new()));
     for path in &args.meshes {
         let mesh = load(path, args.format)?;
@@ -83,6 +98,10 @@ fn quality_cmd(args: &QualityArgs) -> Result<()> {
             report::write_tet_rows(&mut per_tet, &name, &mesh, &q).map_err(|e| Error::io(path, e))?;
         }
         rows.push(QualityRow::new(&name, &mesh, &topo, &q, args.bound));
+        if let Some(plot) = &args.plot {
+            let svg = tetbound::plot::histograms_svg(&name, &[tetbound::plot::Series::of(&name, &mesh)], args.bound);
+            io::write_atomic(plot, |w| w.write_all(svg.as_bytes()))?;
+        }
     }
     if let Some(p) = &args.per_tet {
         let bytes = per_tet.into_inner().map_err(|e| Error::io(p, e.into_error()))?;
@@ -117,13 +136,21 @@ fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     if let Some(best) = &args.best {
         outputs.extend(io::check_mesh_output(best, format(args.to), "--to")?);
     }
-    outputs.extend([&args.report, &args.log].into_iter().flatten().cloned());
+    check_plot(args.plot.as_deref())?;
+    outputs.extend([&args.report, &args.log, &args.plot].into_iter().flatten().cloned());
     check_files(&[(args.input.as_path(), args.from)], outputs)?;
     let mesh = load(&args.input, args.from)?;
     let mut printer = print::Printer::new(&args.input, args.quiet, options.method());
     printer.started(&mesh, &options);
     let run = improve::improve(&mesh, &options, &mut printer)?;
     write_reports(args, &run, &options)?;
+    if let Some(plot) = &args.plot {
+        use tetbound::plot::{histograms_svg, Series};
+        let after = if run.certified() { "after" } else { "last map (NOT certified)" };
+        let series = [Series::of("before", &mesh), Series::of(after, &run.mesh)];
+        let svg = histograms_svg(&report::mesh_name(&args.input), &series, Some(options.k()));
+        io::write_atomic(plot, |w| w.write_all(svg.as_bytes()))?;
+    }
     if !args.quiet && !run.outcome.history.is_empty() {
         print::summary(&run);
     }
