@@ -160,11 +160,11 @@ $(foreach v,$(CGAL_VARIANTS),$(eval $(call CGAL_RULE,$(v))))
 
 # ---- 3. tetbound improve: one Table-1 row per mesh, failures included ------
 $(RUNDIR)/rows/%.csv: $(B)/meshes/%.cmd $(TETBOUND) $(RUNDIR)/run.flags tools/improve_row.py
-	@mkdir -p $(RUNDIR)/rows $(RUNDIR)/out $(RUNDIR)/logs
+	@mkdir -p $(RUNDIR)/rows $(RUNDIR)/out $(RUNDIR)/logs $(RUNDIR)/plots
 	@$(PY) tools/improve_row.py --row $@ --case $* --generator $(call gen_of,$*) --cmd-file $< \
 	  --mesh $(call mesh_of,$*) --log $(RUNDIR)/logs/$*.log --timeout $(TIMEOUT) -- \
 	  $(NICE) $(TETBOUND) improve $(call mesh_of,$*) -o $(RUNDIR)/out/$*.vtk \
-	  -K $(K) --boundary $(BOUNDARY) --method $(METHOD) $(FLAGS)
+	  -K $(K) --boundary $(BOUNDARY) --method $(METHOD) --plot $(RUNDIR)/plots/$*.svg $(FLAGS)
 
 table: $(RESULTS)/table1.md
 $(RESULTS)/table1.md: $(ROWS) $(PEER_ROWS) tools/gather.py

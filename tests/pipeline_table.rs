@@ -4,7 +4,7 @@
 //! range. The CGAL rows are expected to certify; the TetGen -pq1.2Y hand reaches K = 5 with
 //! a free boundary only by folding its surface through itself, which is a failure (status
 //! self_intersecting); the -p and -pq1.2Y femur rows are known not to reach the bound and
-//! must say so (a status and a reason). Skipped when the table is absent unless
+//! must say so (a status and a reason); every row links its histograms. Skipped when the table is absent unless
 //! TETBOUND_PIPELINE_TABLE=required (CI runs `make -C pipelines small` first and sets it).
 
 use std::collections::HashMap;
@@ -77,5 +77,13 @@ fn small_pipeline_table_is_complete_and_honest() {
                 );
             }
         }
+    }
+    // every row that ran to the end links its histograms (improve --plot), beside the table
+    let md = std::fs::read_to_string(path.with_file_name("table1.md")).unwrap();
+    for r in rows.iter().filter(|r| r["status"] != "timeout" && r["status"] != "error") {
+        let link = format!("plots/{}.svg", r["case"]);
+        assert!(md.contains(&format!("({})", link)), "{}: no histograms linked in table1.md", r["case"]);
+        let svg = std::fs::read_to_string(path.with_file_name(&link)).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("<g id=\"k\">"), "{}: not our histograms", r["case"]);
     }
 }

@@ -9,6 +9,7 @@ Both outputs are written to temporary names and renamed into place.
 """
 import csv
 import os
+import shutil
 import sys
 
 
@@ -46,6 +47,16 @@ def main():
         rows.extend(r)
     rows.sort(key=lambda r: (r.get("case", ""), is_peer(r), r.get("tool", "")))
     os.makedirs(out, exist_ok=True)
+    # each tetbound row's histograms (improve --plot, beside the rows folder), copied next
+    # to the table so that its link works where the table is
+    plots = {}
+    for p in paths:
+        case = os.path.basename(p)[:-4]
+        svg = os.path.join(os.path.dirname(os.path.dirname(p)), "plots", case + ".svg")
+        if os.path.exists(svg):
+            os.makedirs(os.path.join(out, "plots"), exist_ok=True)
+            shutil.copyfile(svg, os.path.join(out, "plots", case + ".svg"))
+            plots[case] = f"plots/{case}.svg"
     tmp = os.path.join(out, f".table1.csv.{os.getpid()}")
     with open(tmp, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=cols)
@@ -57,8 +68,8 @@ def main():
     md = [header.replace("\\n", "\n"), "",
           "| mesh | generator | tool | keeps conn. | vertices | tets | K before | K after | "
           "dihedral before (deg) | dihedral after (deg) | iterations | seconds | "
-          "boundary displ. | volume change | status |",
-          "|---|---|---|---|---:|---:|---:|---:|---|---|---:|---:|---:|---:|---|"]
+          "boundary displ. | volume change | status | histograms |",
+          "|---|---|---|---|---:|---:|---:|---:|---|---|---:|---:|---:|---:|---|---|"]
     for r in rows:
         st = r.get("status", "")
         if is_peer(r) and r.get("reason"):
@@ -79,7 +90,8 @@ def main():
             f(r.get("k_before"), "{:.1f}"), f(r.get("k_after"), "{:.3f}"), dih_b, dih_a,
             r.get("iterations", ""), f(r.get("seconds"), "{:.1f}"),
             f(r.get("boundary_displacement"), "{:.4f}"), f(r.get("volume_change"), "{:+.4f}"),
-            st.replace("|", "/")]) + " |")
+            st.replace("|", "/"),
+            f"[K, angles]({plots[r['case']]})" if not is_peer(r) and r.get("case") in plots else ""]) + " |")
     peers = [r for r in rows if is_peer(r)]
     n = len(rows) - len(peers)
     ok = sum(1 for r in rows if r.get("status") == "certified" and not is_peer(r))

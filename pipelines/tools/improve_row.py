@@ -91,14 +91,14 @@ def main():
         changes = not any(" flips undone: the output has the input's connectivity" in l for l in open(a.log))
     row = {"case": a.case, "generator": a.generator, "generator_cmd": gen_cmd,
            "keeps_connectivity": "no" if changes else "yes", "exit_code": rc}
-    # tool column: the flags only (drop the binary, subcommand, input and output)
+    # tool column: the flags only (drop the binary, subcommand, input, output and picture)
     flags, skip = [], 0
     start = cmd.index("improve") + 2 if "improve" in cmd else 0
     for x in cmd[start:]:
         if skip:
             skip = 0
             continue
-        if x in ("-o", "--output"):
+        if x in ("-o", "--output", "--plot"):
             skip = 1
             continue
         flags.append(x)
