@@ -10,6 +10,8 @@ use tetbound::mesh::Topology;
 use tetbound::projection::Iteration;
 
 /// Prints progress and stage lines on stderr, nothing when `quiet` (warnings always).
+/// On a terminal the progress is one live line, rewritten in place; elsewhere (a log, a
+/// pipe, `make`) it is plain lines.
 pub struct Printer<'a> {
     /// The input mesh, named in warnings.
     input: &'a Path,
@@ -17,16 +19,62 @@ pub struct Printer<'a> {
     method: Method,
     /// When the last progress line was printed.
     last_line: Instant,
+    /// stderr is a terminal: progress as one line rewritten in place.
+    live: bool,
+    /// A live line is on the screen (to be cleared before any other line).
+    open: bool,
+    start: Instant,
 }
+
+/// How often the live line is redrawn.
+const LIVE_EVERY: Duration = Duration::from_millis(100);
 
 /// The longest a long run stays silent: a progress line at least this often.
 const PROGRESS_EVERY: Duration = Duration::from_secs(2);
 
 impl<'a> Printer<'a> {
     pub fn new(input: &'a Path, quiet: bool, method: Method) -> Self {
-        Printer { input, quiet, method, last_line: Instant::now() }
+        use std::io::IsTerminal;
+        let live = !quiet && std::io::stderr().is_terminal();
+        Printer { input, quiet, method, last_line: Instant::now(), live, open: false, start: Instant::now() }
     }
 
+    /// Clears the live line, if one is showing, so that the next line starts clean.
+    pub fn close(&mut self) {
+        if self.open {
+            eprint!("\r\x1b[2K");
+            self.open = false;
+        }
+    }
+
+    /// The live line: iteration, max K, tets over the bound, inverted, elapsed.
+    fn live_line(&mut self, it: &Iteration) {
+        if self.open && self.last_line.elapsed() < LIVE_EVERY {
+            return;
+        }
+        self.last_line = Instant::now();
+        let c = &it.certificate;
+        eprint!(
+            "\r\x1b[2Ktetbound: iteration {}  max K {:.4}  over K {}  inverted {}  {:.1} s",
+            it.n,
+            c.max_k,
+            c.over_bound,
+            c.inverted,
+            self.start.elapsed().as_secs_f64()
+        );
+        use std::io::Write;
+        let _ = std::io::stderr().flush();
+        self.open = true;
+    }
+}
+
+impl Drop for Printer<'_> {
+    fn drop(&mut self) {
+        self.close();
+    }
+}
+
+impl<'a> Printer<'a> {
     /// The line that opens a run, printed as soon as the input is read.
     pub fn started(&mut self, mesh: &Mesh, options: &ImproveOptions) {
         if !self.quiet {
@@ -137,6 +185,9 @@ impl Observer for Printer<'_> {
     /// One line per QP; the fast method runs hundreds of cheap iterations: the first few,
     /// then every 25th, and at least one line every PROGRESS_EVERY.
     fn iteration(&mut self, it: &Iteration) {
+        if self.live {
+            return self.live_line(it);
+        }
         let shown = self.method == Method::Qp
             || it.n <= 5
             || it.n.is_multiple_of(25)
@@ -161,6 +212,7 @@ impl Observer for Printer<'_> {
     }
 
     fn event(&mut self, event: &Event) {
+        self.close();
         match event {
             Event::Topology(topo) => topology_warnings(self.input, topo),
             _ if !self.quiet => stage(event),
