@@ -360,7 +360,8 @@ pub struct ProjectArgs {
     #[arg(long)]
     pub pin_boundary: bool,
     /// Hard positional constraints: a CSV file with one line `vertex,x,y,z` per pinned
-    /// vertex (vertex counted from 1 in MAPPED's file order; header optional). Each such
+    /// vertex (vertex counted from 1 in MAPPED's file order; header optional; for a planar
+    /// map `vertex,x,y`). Each such
     /// vertex ends exactly at its target. Combines with --pin-boundary (the file wins
     /// where both hold a vertex).
     #[arg(long, value_name = "CSV")]

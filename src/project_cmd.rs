@@ -87,7 +87,7 @@ fn project_planar(args: &ProjectArgs, mut options: tetbound::project::ProjectOpt
     let rest = io::trimesh::read(&args.rest)?;
     let mapped = io::trimesh::read(&args.mapped)?;
     if let Some(pin) = &args.pin {
-        options.pins = io::pins::read(pin, mapped.vertices.len())?;
+        options.pins = io::pins::read_planar(pin, mapped.vertices.len())?;
     }
     if !args.quiet {
         eprintln!(

@@ -7,6 +7,7 @@
 //! 17,1.0,0.0,2.5
 //! ```
 //!
+//! For a planar map (`read_planar`) the lines are `vertex,x,y` (a z, if given, must be 0).
 //! `vertex` counts from 1 in the order the mapped mesh's file lists its vertices (as
 //! Medit and Gmsh number them, and TetGen unless `-z`). The header is optional; blank
 //! lines and lines starting with `#` are skipped; fields may be separated by commas or
@@ -28,11 +29,17 @@ pub struct Pin {
 
 /// Reads a pin file for a mesh of `n_vertices` vertices.
 pub fn read(path: &Path, n_vertices: usize) -> Result<Vec<Pin>> {
-    parse(path, &super::read_text(path)?, n_vertices)
+    parse(path, &super::read_text(path)?, n_vertices, 3)
 }
 
-/// Parses the text of a pin file (`path` names it in errors).
-pub fn parse(path: &Path, text: &str, n_vertices: usize) -> Result<Vec<Pin>> {
+/// Reads a pin file for a planar map: lines `vertex,x,y` (a fourth field z, if given,
+/// must be 0).
+pub fn read_planar(path: &Path, n_vertices: usize) -> Result<Vec<Pin>> {
+    parse(path, &super::read_text(path)?, n_vertices, 2)
+}
+
+/// Parses the text of a pin file (`path` names it in errors) of `dimension` 2 or 3.
+pub fn parse(path: &Path, text: &str, n_vertices: usize, dimension: usize) -> Result<Vec<Pin>> {
     let mut pins = Vec::new();
     let mut first_line = vec![0usize; n_vertices];
     for (i, raw) in text.lines().enumerate() {
@@ -47,8 +54,9 @@ pub fn parse(path: &Path, text: &str, n_vertices: usize) -> Result<Vec<Pin>> {
             continue; // the header
         }
         let err = |msg: String| Error::parse(path, line, msg);
-        if fields.len() != 4 {
-            return Err(err(format!("expected 4 fields (vertex, x, y, z), found {}", fields.len())));
+        let want = if dimension == 2 { "3 fields (vertex, x, y)" } else { "4 fields (vertex, x, y, z)" };
+        if !(fields.len() == 4 || (dimension == 2 && fields.len() == 3)) {
+            return Err(err(format!("expected {}, found {}", want, fields.len())));
         }
         let index: i64 = fields[0]
             .parse()
@@ -65,10 +73,13 @@ pub fn parse(path: &Path, text: &str, n_vertices: usize) -> Result<Vec<Pin>> {
         }
         first_line[v] = line;
         let mut target = [0.0; 3];
-        for (c, name) in ["x", "y", "z"].iter().enumerate() {
+        for (c, name) in ["x", "y", "z"].iter().enumerate().take(fields.len() - 1) {
             let tok = fields[c + 1];
             target[c] =
                 parse_f64(tok).ok_or_else(|| err(format!("expected {} (a finite number), found '{}'", name, tok)))?;
+        }
+        if dimension == 2 && target[2] != 0.0 {
+            return Err(err(format!("a planar map's pin has z = 0 (or no z), found z = {}", target[2])));
         }
         pins.push(Pin { vertex: v as u32, target });
     }
@@ -80,7 +91,7 @@ mod tests {
     use super::*;
 
     fn p(text: &str) -> Result<Vec<Pin>> {
-        parse(Path::new("pins.csv"), text, 3)
+        parse(Path::new("pins.csv"), text, 3, 3)
     }
 
     #[test]
@@ -103,6 +114,13 @@ mod tests {
         assert_eq!(msg("2,0,0,0\n\n2,1,1,1\n"), "pins.csv:3: vertex 2 is pinned twice (first on line 1)");
         assert_eq!(msg("1,0,nan,0\n"), "pins.csv:1: expected y (a finite number), found 'nan'");
         assert_eq!(msg("1,0,0\n"), "pins.csv:1: expected 4 fields (vertex, x, y, z), found 3");
+        let planar = |t: &str| parse(Path::new("pins.csv"), t, 3, 2);
+        assert_eq!(planar("2,0.5,1\n").unwrap(), vec![Pin { vertex: 1, target: [0.5, 1.0, 0.0] }]);
+        assert_eq!(
+            planar("2,0.5,1,2\n").unwrap_err().to_string(),
+            "pins.csv:1: a planar map's pin has z = 0 (or no z), found z = 2"
+        );
+        assert_eq!(planar("2,0.5\n").unwrap_err().to_string(), "pins.csv:1: expected 3 fields (vertex, x, y), found 2");
         assert_eq!(msg("a,0,0,0\n"), "pins.csv:1: expected a vertex index (an integer from 1), found 'a'");
         assert_eq!(msg("1,0,0,inf\n"), "pins.csv:1: expected z (a finite number), found 'inf'");
     }
