@@ -47,7 +47,7 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 /// Reads a mesh and prints the reader's warnings on stderr.
-pub(crate) fn load(path: &Path, from: Option<cli::Format>) -> Result<tetbound::Mesh> {
+fn load(path: &Path, from: Option<cli::Format>) -> Result<tetbound::Mesh> {
     let loaded = io::read(path, format(from))?;
     for w in &loaded.warnings {
         eprintln!("tetbound: warning: {}", w);

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use crate::cli::{format, ImproveArgs, ProjectArgs};
-use crate::{check_files, load, print};
+use crate::{check_files, print};
 use tetbound::io;
 use tetbound::report;
 use tetbound::{Error, Result};
@@ -26,8 +26,11 @@ pub fn project(args: &ProjectArgs) -> Result<()> {
         inputs.push((pin.as_path(), None));
     }
     check_files(&inputs, outputs)?;
-    let rest = load(&args.rest, args.from)?;
-    let mapped = load(&args.mapped, args.from)?;
+    let (rest, mapped) = io::read_map(&args.rest, &args.mapped, crate::cli::format(args.from))?;
+    for w in rest.warnings.iter().chain(&mapped.warnings) {
+        eprintln!("tetbound: warning: {}", w);
+    }
+    let (rest, mapped) = (rest.mesh, mapped.mesh);
     if let Some(m) = tetbound::project::compare(&rest, &mapped) {
         return Err(Error::Usage(format!("{} and {}: {}", args.rest.display(), args.mapped.display(), m)));
     }

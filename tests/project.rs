@@ -326,3 +326,50 @@ fn improve_with_bounded_isometric_distortion_keeps_sizes_and_shapes_within_s() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--fewest-flips undoes flips by K alone"));
 }
+
+#[test]
+fn a_mirrored_map_is_read_as_written_and_untangled() {
+    // every tet of the mirror image is inverted relative to the rest mesh: a map to
+    // untangle, not a file whose tets should be flipped on read
+    let dir = common::scratch("project_mirror");
+    let p = maps(&dir, &["table2", "4", "PREFIX"], "cube4");
+    let text = std::fs::read_to_string(s(&p, "mapped.mesh")).unwrap();
+    let (mut out, mut in_vertices, mut count_next) = (String::new(), false, false);
+    for line in text.lines() {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        if count_next {
+            count_next = false;
+            in_vertices = true;
+            out += line;
+        } else if in_vertices && f.len() == 4 {
+            let x: f64 = f[0].parse().unwrap();
+            out += &format!("{:?} {} {} {}", -x, f[1], f[2], f[3]);
+        } else {
+            in_vertices = false;
+            count_next = line.trim() == "Vertices";
+            out += line;
+        }
+        out.push('\n');
+    }
+    let mirror = dir.join("mirror.mesh").display().to_string();
+    std::fs::write(&mirror, out).unwrap();
+    let res = dir.join("out.mesh").display().to_string();
+    let o = tetbound(&[
+        "project",
+        &s(&p, "rest.mesh"),
+        &mirror,
+        "-o",
+        &res,
+        "--report",
+        dir.join("r.csv").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("flipped on read"));
+    let csv = std::fs::read_to_string(dir.join("r.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let col = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(col("inverted_before"), "384");
+    let (ok, line) = check(&[s(&p, "rest.mesh"), mirror, res, "5".into()]);
+    assert!(ok, "{}", line);
+}

@@ -128,10 +128,33 @@ pub fn check_mesh_output(path: &Path, format: Option<Format>, flag: &str) -> Res
 
 /// Reads a mesh, checks it (`Mesh::validate`) and normalises its orientation.
 pub fn read(path: &Path, format: Option<Format>) -> Result<Loaded> {
+    let (mut loaded, shown) = read_checked(path, format)?;
+    if let Some(w) = normalise_orientation(&mut loaded.mesh) {
+        loaded.warnings.push(format!("{}: {}", shown.display(), w));
+    }
+    Ok(loaded)
+}
+
+/// A map's pair of meshes (`tetbound project`): both read and checked as `read` does, with
+/// their tets' vertex order as written, since a map's orientation is relative to its rest
+/// mesh (a mirrored map is all inverted, not a file to flip). When the rest mesh is
+/// consistently inverted, both are flipped alike, so that they stay one map.
+pub fn read_map(rest: &Path, mapped: &Path, format: Option<Format>) -> Result<(Loaded, Loaded)> {
+    let (mut r, shown) = read_checked(rest, format)?;
+    let (mut m, _) = read_checked(mapped, format)?;
+    if let Some(w) = normalise_orientation(&mut r.mesh) {
+        m.mesh.flip_all();
+        r.warnings.push(format!("{}: {} (and so was every tet of {})", shown.display(), w, mapped.display()));
+    }
+    Ok((r, m))
+}
+
+/// Reads and validates a mesh; returns it with the file to name in messages.
+fn read_checked(path: &Path, format: Option<Format>) -> Result<(Loaded, std::path::PathBuf)> {
     let format = Format::for_reading(path, format)?;
     let mut warnings = Vec::new();
     let w = &mut warnings;
-    let (mut mesh, shown) = match format {
+    let (mesh, shown) = match format {
         Format::Tetgen => {
             let m = tetgen::read(path, w)?;
             (m, tetgen::with_ext(path, "ele"))
@@ -150,10 +173,7 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Loaded> {
         }
     };
     mesh.validate(&shown)?;
-    if let Some(w) = normalise_orientation(&mut mesh) {
-        warnings.push(format!("{}: {}", shown.display(), w));
-    }
-    Ok(Loaded { mesh, warnings })
+    Ok((Loaded { mesh, warnings }, shown))
 }
 
 /// Reads a whole file as text, naming the file on failure.
