@@ -29,16 +29,6 @@ fn flatten(dir: &Path, surface: &str, seed: &str) -> (String, String) {
     (prefix, String::from_utf8_lossy(&o.stdout).to_string())
 }
 
-fn check(args: &[String]) -> (bool, String) {
-    let o = Command::new(common::python_with("numpy"))
-        .arg(format!("{}/benchmarks/check_map.py", ROOT))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(o.status.code().is_some_and(|c| c <= 1), "checker crashed: {}", String::from_utf8_lossy(&o.stderr));
-    (o.status.success(), String::from_utf8_lossy(&o.stdout).trim().to_string())
-}
-
 #[test]
 fn a_flattening_with_flips_becomes_a_bijective_k_bounded_map() {
     // triceratops has triangles with 0.00-degree angles; its harmonic map flips some
@@ -47,18 +37,18 @@ fn a_flattening_with_flips_becomes_a_bijective_k_bounded_map() {
     let flipped: usize = said.split(" flipped").next().unwrap().rsplit(", ").next().unwrap().parse().unwrap();
     assert!(flipped > 0, "the source must have flips: {}", said);
     let (rest, mapped) = (format!("{}.rest.obj", p), format!("{}.mapped.obj", p));
-    let (ok, line) = check(&[rest.clone(), mapped.clone(), mapped.clone(), "5".into()]);
+    let (ok, line) = common::check_map(&[rest.clone(), mapped.clone(), mapped.clone(), "5".into()]);
     assert!(!ok && line.contains("flipped"), "{}", line);
     let out = format!("{}.out.obj", p);
     let o = tetbound(&["project", &rest, &mapped, "-o", &out]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (ok, line) = check(&[rest.clone(), mapped.clone(), out, "5".into()]);
+    let (ok, line) = common::check_map(&[rest.clone(), mapped.clone(), out, "5".into()]);
     assert!(ok && line.contains("boundary_embedded"), "{}", line);
     // bounded isometric distortion in 2D too
     let iso = format!("{}.iso.obj", p);
     let o = tetbound(&["project", &rest, &mapped, "-o", &iso, "--isometric", "4", "-q"]);
     if o.status.success() {
-        let (ok, line) = check(&[rest, mapped, iso, "16".into(), "--isometric".into(), "4".into()]);
+        let (ok, line) = common::check_map(&[rest, mapped, iso, "16".into(), "--isometric".into(), "4".into()]);
         assert!(ok, "{}", line);
     } else {
         assert_eq!(o.status.code(), Some(3), "{}", String::from_utf8_lossy(&o.stderr));
@@ -82,9 +72,9 @@ fn a_spike_the_plane_cannot_take_is_named_with_the_lowest_bound_reached() {
     let k: f64 = err[at + 51..].split(';').next().unwrap().trim().parse().unwrap();
     assert!(k > 5.0 && k < 20.0, "{}", k);
     assert!(!Path::new(&out).exists());
-    let (ok, line) = check(&[rest.clone(), mapped.clone(), best.clone(), format!("{}", k * (1.0 + 1e-4))]);
+    let (ok, line) = common::check_map(&[rest.clone(), mapped.clone(), best.clone(), format!("{}", k * (1.0 + 1e-4))]);
     assert!(ok, "{}", line);
-    let (ok, _) = check(&[rest, mapped, best, "5".into()]);
+    let (ok, _) = common::check_map(&[rest, mapped, best, "5".into()]);
     assert!(!ok);
 }
 

@@ -27,18 +27,6 @@ fn maps(dir: &Path, args: &[&str], prefix: &str) -> String {
     p
 }
 
-/// Runs the independent checker; returns (passed, its line).
-fn check(args: &[String]) -> (bool, String) {
-    let o = Command::new(common::python_with("numpy"))
-        .arg(format!("{}/benchmarks/check_map.py", ROOT))
-        .args(args)
-        .output()
-        .unwrap();
-    let line = String::from_utf8_lossy(&o.stdout).trim().to_string();
-    assert!(o.status.code().is_some_and(|c| c <= 1), "checker crashed: {}", String::from_utf8_lossy(&o.stderr));
-    (o.status.success(), line)
-}
-
 fn fixture(name: &str) -> String {
     format!("{}/tests/data/cgal/{}.mesh", ROOT, name)
 }
@@ -55,11 +43,11 @@ fn the_table_2_map_is_projected_to_k5_by_both_methods() {
         let out = dir.join(format!("out-{}.mesh", method)).display().to_string();
         let o = tetbound(&["project", &s(&p, "rest.mesh"), &s(&p, "mapped.mesh"), "-o", &out, "--method", method]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let (ok, line) = check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), out.clone(), "5".into()]);
+        let (ok, line) = common::check_map(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), out.clone(), "5".into()]);
         assert!(ok, "{}: {}", method, line);
     }
     // the source map itself is far outside the bound: the checker can fail
-    let (ok, line) = check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), s(&p, "mapped.mesh"), "5".into()]);
+    let (ok, line) = common::check_map(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), s(&p, "mapped.mesh"), "5".into()]);
     assert!(!ok && line.contains("max K"), "{}", line);
 }
 
@@ -68,13 +56,14 @@ fn a_tangled_map_is_untangled_with_its_boundary_kept_bit_for_bit() {
     let dir = common::scratch("project_tangle");
     let p = maps(&dir, &["tangle", &fixture("femur-default"), "PREFIX"], "femur");
     let (rest, mapped) = (s(&p, "rest.mesh"), s(&p, "mapped.mesh"));
-    let (ok, line) = check(&[rest.clone(), mapped.clone(), mapped.clone(), "5".into(), "--pin-boundary".into()]);
+    let (ok, line) =
+        common::check_map(&[rest.clone(), mapped.clone(), mapped.clone(), "5".into(), "--pin-boundary".into()]);
     assert!(!ok && line.contains("inverted"), "the source must be tangled: {}", line);
     let out = dir.join("out.mesh").display().to_string();
     let report = dir.join("r.csv");
     let o = tetbound(&["project", &rest, &mapped, "-o", &out, "--pin-boundary", "--report", report.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (ok, line) = check(&[rest, mapped, out, "5".into(), "--pin-boundary".into()]);
+    let (ok, line) = common::check_map(&[rest, mapped, out, "5".into(), "--pin-boundary".into()]);
     assert!(ok, "{}", line);
     let csv = std::fs::read_to_string(report).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
@@ -99,7 +88,8 @@ fn pinned_vertices_end_at_their_targets_bit_for_bit() {
         let r = tetbound(&["project", &s(&p, "rest.mesh"), &s(&p, "mapped.mesh"), "-o", o, "--pin", &pins, "-q"]);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     }
-    let (ok, line) = check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), medit, "5".into(), "--pins".into(), pins]);
+    let (ok, line) =
+        common::check_map(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), medit, "5".into(), "--pins".into(), pins]);
     assert!(ok, "{}", line);
     assert!(line.contains("pinned_exact=1"), "{}", line);
 }
@@ -200,7 +190,7 @@ fn a_run_cut_short_reports_the_lowest_bound_it_certified() {
     let k: f64 = err[at + 53..].split(';').next().unwrap().trim().parse().unwrap();
     assert!(k > 5.0 && k < 100.0, "{}", k);
     assert!(!out.exists());
-    let (ok, line) = check(&[
+    let (ok, line) = common::check_map(&[
         rest.clone(),
         mapped.clone(),
         best.display().to_string(),
@@ -208,7 +198,7 @@ fn a_run_cut_short_reports_the_lowest_bound_it_certified() {
         "--pin-boundary".into(),
     ]);
     assert!(ok, "{}", line);
-    let (ok, _) = check(&[rest, mapped, best.display().to_string(), "5".into(), "--pin-boundary".into()]);
+    let (ok, _) = common::check_map(&[rest, mapped, best.display().to_string(), "5".into(), "--pin-boundary".into()]);
     assert!(!ok, "the best map is not within K 5");
 }
 
@@ -240,7 +230,8 @@ fn an_output_that_overlaps_itself_fails_unless_allowed() {
     assert!(!out.exists());
     let o = run(args(&["--allow-self-intersection"]));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (ok, line) = check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), out.display().to_string(), "5".into()]);
+    let (ok, line) =
+        common::check_map(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), out.display().to_string(), "5".into()]);
     assert!(ok, "{}", line);
 }
 
@@ -252,15 +243,27 @@ fn bounded_isometric_distortion_puts_every_singular_value_in_its_range() {
     let out = dir.join("out.mesh").display().to_string();
     let o = tetbound(&["project", &s(&p, "rest.mesh"), &s(&p, "mapped.mesh"), "-o", &out, "--isometric", "3"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (ok, line) =
-        check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), out.clone(), "9".into(), "--isometric".into(), "3".into()]);
+    let (ok, line) = common::check_map(&[
+        s(&p, "rest.mesh"),
+        s(&p, "mapped.mesh"),
+        out.clone(),
+        "9".into(),
+        "--isometric".into(),
+        "3".into(),
+    ]);
     assert!(ok, "{}", line);
     // the K-bounded projection at K 5 leaves singular values far outside [1/3, 3]: the
     // check can fail
     let k5 = dir.join("k5.mesh").display().to_string();
     assert!(tetbound(&["project", &s(&p, "rest.mesh"), &s(&p, "mapped.mesh"), "-o", &k5, "-q"]).status.success());
-    let (ok, line) =
-        check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), k5, "9".into(), "--isometric".into(), "3".into()]);
+    let (ok, line) = common::check_map(&[
+        s(&p, "rest.mesh"),
+        s(&p, "mapped.mesh"),
+        k5,
+        "9".into(),
+        "--isometric".into(),
+        "3".into(),
+    ]);
     assert!(!ok && line.contains("sigma in"), "{}", line);
     // Algorithm 1 with the cube's rows (Section 4.4) gets there too, in a few QPs
     let qp = dir.join("qp.mesh").display().to_string();
@@ -276,8 +279,14 @@ fn bounded_isometric_distortion_puts_every_singular_value_in_its_range() {
         "qp",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (ok, line) =
-        check(&[s(&p, "rest.mesh"), s(&p, "mapped.mesh"), qp, "9".into(), "--isometric".into(), "3".into()]);
+    let (ok, line) = common::check_map(&[
+        s(&p, "rest.mesh"),
+        s(&p, "mapped.mesh"),
+        qp,
+        "9".into(),
+        "--isometric".into(),
+        "3".into(),
+    ]);
     assert!(ok, "{}", line);
 }
 
@@ -370,6 +379,6 @@ fn a_mirrored_map_is_read_as_written_and_untangled() {
     let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
     let col = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
     assert_eq!(col("inverted_before"), "384");
-    let (ok, line) = check(&[s(&p, "rest.mesh"), mirror, res, "5".into()]);
+    let (ok, line) = common::check_map(&[s(&p, "rest.mesh"), mirror, res, "5".into()]);
     assert!(ok, "{}", line);
 }

@@ -106,3 +106,16 @@ pub fn python_with(module: &str) -> &'static str {
     }
     panic!("this test needs Python's {} module: apt-get install -y python3-meshio (brings python3-numpy)", module);
 }
+
+/// Runs benchmarks/check_map.py (the independent checker of `tetbound project` outputs)
+/// with `args`; returns whether the output passed and the checker's line. A crash of the
+/// checker itself fails the test.
+pub fn check_map(args: &[String]) -> (bool, String) {
+    let o = Command::new(python_with("numpy"))
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/benchmarks/check_map.py"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(o.status.code().is_some_and(|c| c <= 1), "checker crashed: {}", String::from_utf8_lossy(&o.stderr));
+    (o.status.success(), String::from_utf8_lossy(&o.stdout).trim().to_string())
+}
