@@ -511,7 +511,11 @@ impl ImproveArgs {
                 (_, Boundary::Free) => BoundaryMode::Free,
                 (_, Boundary::Slide) => BoundaryMode::Slide,
             },
-            slide: SlideSettings { max_deviation: self.max_deviation, feature_angle: self.feature_angle },
+            slide: SlideSettings {
+                max_deviation: self.max_deviation,
+                feature_angle: self.feature_angle,
+                ..Default::default()
+            },
             method: self.method.map(|m| match m {
                 Method::Qp => tetbound::improve::Method::Qp,
                 Method::Fast => tetbound::improve::Method::Fast,

@@ -349,3 +349,40 @@ fn a_held_boundary_run_that_stalls_is_tried_again_with_connectivity_help() {
     assert!(worst <= 0.005 * mesh.bbox_diagonal(), "deviation {}", worst / mesh.bbox_diagonal());
     assert!(run.bijectivity.bijective);
 }
+
+/// TetGen -pq1.2Y homer (its input surface has 0.51-degree triangles): with the splits
+/// and flips of the second try, every tet reaches K 5 while, without the fold guard, 43
+/// pairs of boundary triangles came to cross (the boundary folded within the band). With
+/// the guard (on whenever a sliding run changes the connectivity) the result is certified
+/// and bijective; K by SVD, the deviation by brute force, the boundary triangulation
+/// unchanged.
+#[test]
+fn the_fold_guard_keeps_homers_reconnected_boundary_embedded() {
+    let prefix = common::tetgen_mesh("homer", "-pq1.2Y", "slide_fold_guard_homer");
+    let mesh = io::read(&prefix, None).unwrap().mesh;
+    let topo = mesh.topology();
+    let options = ImproveOptions {
+        require_bijective: true,
+        split_boundary_tets: tetbound::remesh::split::SplitBoundaryTets::OverBound,
+        flip_valence3: true,
+        ..settings(0.005)
+    };
+    assert!(options.slide_settings().guard_folds);
+    let run = improve(&mesh, &options, &mut ()).unwrap();
+    assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
+    let (k, inverted) = common::independent_k(&run.mesh);
+    assert!(inverted == 0 && k <= 5.0 * (1.0 + 1e-12), "K {} inverted {}", k, inverted);
+    let key = |f: &[u32; 3]| {
+        let mut k = *f;
+        k.sort_unstable();
+        k
+    };
+    let mut before: Vec<[u32; 3]> = topo.boundary.iter().map(key).collect();
+    let mut after: Vec<[u32; 3]> = run.mesh.topology().boundary.iter().map(key).collect();
+    before.sort_unstable();
+    after.sort_unstable();
+    assert_eq!(before, after, "the boundary triangulation changed");
+    let worst = max_deviation(&mesh, &run.mesh, &topo.boundary);
+    assert!(worst <= 0.005 * mesh.bbox_diagonal(), "deviation {}", worst / mesh.bbox_diagonal());
+    assert!(run.bijectivity.bijective, "{:?}", run.bijectivity);
+}

@@ -10,6 +10,7 @@
 
 pub mod slide;
 pub mod surface;
+pub mod tangent;
 
 use crate::boundary::slide::Slide;
 use crate::measure::quality::TetQuality;

@@ -28,6 +28,7 @@ use std::sync::Arc;
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
 use crate::boundary::surface::{self, closest_on_segment, dist2, dot, normal, sub, Surface};
+use crate::boundary::tangent::Tangent;
 use crate::mesh::{Mesh, Point, Topology};
 
 /// Settings of the sliding boundary.
@@ -37,11 +38,16 @@ pub struct SlideSettings {
     pub max_deviation: f64,
     /// Boundary edges sharper than this (degrees between face normals) are features.
     pub feature_angle: f64,
+    /// The fast method pulls boundary faces that turn away from the input surface back
+    /// into its tangent plane (`crate::boundary::tangent`). On in runs that change the
+    /// connectivity near the boundary (splits, flips), where the boundary was measured to
+    /// fold over itself without it; off otherwise, where it only slowed runs down.
+    pub guard_folds: bool,
 }
 
 impl Default for SlideSettings {
     fn default() -> Self {
-        SlideSettings { max_deviation: 0.005, feature_angle: 75.0 }
+        SlideSettings { max_deviation: 0.005, feature_angle: 75.0, guard_folds: false }
     }
 }
 
@@ -94,6 +100,10 @@ pub struct Slide {
     pub census: Census,
     surface: Arc<Surface>,
     segments: Arc<RTree<Segment>>,
+    /// The boundary faces with their tangent planes on the input surface.
+    pub tangent: Tangent,
+    /// `SlideSettings::guard_folds`.
+    pub guard_folds: bool,
 }
 
 impl Slide {
@@ -111,6 +121,8 @@ impl Slide {
             census: Census { feature_edges: feature.len(), ..Census::default() },
             surface: Arc::new(Surface::new(v, faces)),
             segments: Arc::new(RTree::new()),
+            tangent: Tangent::new(v, faces, &patches),
+            guard_folds: settings.guard_folds,
         };
         slide.classify(v, faces, &patches, &feature, cos_limit, mesh.bbox_diagonal());
         slide
@@ -221,6 +233,8 @@ impl Slide {
             census: self.census,
             surface: Arc::clone(&self.surface),
             segments: Arc::clone(&self.segments),
+            tangent: self.tangent.restricted(vertices),
+            guard_folds: self.guard_folds,
         }
     }
 

@@ -107,6 +107,13 @@ impl ImproveOptions {
         FastSettings { aim: Some(aim), ..self.fast.clone() }
     }
 
+    /// The sliding boundary's settings with the fold guard resolved: on when the run
+    /// changes the connectivity (splits or flips, as the second try does).
+    pub fn slide_settings(&self) -> SlideSettings {
+        let reconnects = self.flip_valence3 || self.fewest_flips || self.split_boundary_tets != SplitBoundaryTets::No;
+        SlideSettings { guard_folds: self.slide.guard_folds || reconnects, ..self.slide }
+    }
+
     /// Whether a run that is not certified is tried again with connectivity help: the
     /// boundary is held (pin or slide), no connectivity change was asked for, and
     /// `keep_connectivity` is off.

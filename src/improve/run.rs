@@ -119,7 +119,7 @@ pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveOptions) -
         return Err(Error::Usage(format!("the bound K must be a finite number > 1 (got {})", k)));
     }
     let quality = quality::mesh_quality(mesh);
-    let slide = (settings.boundary == BoundaryMode::Slide).then(|| Slide::new(mesh, topo, &settings.slide));
+    let slide = (settings.boundary == BoundaryMode::Slide).then(|| Slide::new(mesh, topo, &settings.slide_settings()));
     let pinned = boundary::pinned(mesh, topo, settings.boundary, slide.as_ref());
     let mut floor = boundary::floor(mesh, &pinned, &quality);
     let boundary_tets = boundary::floor(mesh, &Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len()), &quality);

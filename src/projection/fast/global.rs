@@ -14,6 +14,8 @@ use crate::mesh::Point;
 use crate::projection::qp::Unknowns;
 use crate::projection::Problem;
 
+use super::faces::FaceTerms;
+
 /// The result of one local step on a map.
 pub(super) struct Local {
     /// AP energy E(w), volume-normalised.
@@ -77,18 +79,22 @@ pub(super) struct Global<'a> {
     pub(super) mu: Vec<f64>,
     /// The set each local step projects onto (K, or bounded isometric distortion).
     pub(super) measure: Measure,
+    /// A sliding boundary's face terms (`super::faces`), when the loop uses them.
+    pub(super) faces: Option<FaceTerms>,
 }
 
 impl<'a> Global<'a> {
     /// Assembles and factors L_ff = sum_j w_j s^2 G_j G_j^T over the free vertices
     /// (sequentially, so the bits do not depend on the thread count), its fill-reducing
-    /// order guided by the vertices' `positions`.
+    /// order guided by the vertices' `positions`. With `with_faces` and a sliding
+    /// boundary, the boundary faces' terms join (`super::faces`).
     pub(super) fn new(
         problem: &'a Problem<'a>,
         grads: Vec<Matrix4x3<f64>>,
         unknowns: Unknowns,
         positions: &[Point],
         measure: Measure,
+        with_faces: bool,
     ) -> Result<Self, String> {
         let total: f64 = problem.reference.weight.iter().sum();
         let weight: Vec<f64> = problem.reference.weight.iter().map(|w| w / total).collect();
@@ -106,6 +112,13 @@ impl<'a> Global<'a> {
                 .filter(|&(_, m)| m > 0.0)
                 .map(|(i, m)| (i, i, m)),
         );
+        let faces = problem
+            .slide
+            .filter(|s| with_faces && s.guard_folds && !s.tangent.faces.is_empty())
+            .map(|s| FaceTerms::new(&s.tangent, total, scale));
+        if let Some(f) = &faces {
+            upper.extend(f.laplacian(&unknowns, scale));
+        }
         let mut points = vec![[0.0; 3]; unknowns.count];
         for (p, i) in positions.iter().zip(&unknowns.index) {
             if let Some(i) = i {
@@ -114,7 +127,7 @@ impl<'a> Global<'a> {
         }
         let factor = Cholesky::new(&upper, &points).map_err(|e| format!("the Laplacian: {}", e))?;
         let incidence = incidence(problem.tets, problem.pinned.len());
-        Ok(Global { problem, grads, weight, unknowns, scale, factor, incidence, mu, measure })
+        Ok(Global { problem, grads, weight, unknowns, scale, factor, incidence, mu, measure, faces })
     }
 
     /// The local step on map `w`: Pr onto each tet's K_aim (`aim[j]` x K) where needed,
@@ -141,7 +154,20 @@ impl<'a> Global<'a> {
         let volume = per_tet.iter().zip(&self.weight).map(|(p, w)| w * p.2).sum();
         let mut rhs = self.rhs(&per_tet);
         let (slide_energy, slide_excess) = self.slide_terms(w, &mut rhs);
-        Local { energy: energy + slide_energy, rhs, projected, over, inverted, max_k, stubborn, volume, slide_excess }
+        let face_energy = self.faces.as_ref().map_or(0.0, |f| {
+            f.local(w, self.measure.aimed(k, FACE_AIM), self.measure, &self.unknowns, self.scale, &mut rhs)
+        });
+        Local {
+            energy: energy + slide_energy + face_energy,
+            rhs,
+            projected,
+            over,
+            inverted,
+            max_k,
+            stubborn,
+            volume,
+            slide_excess,
+        }
     }
 
     /// The sliding boundary's part of the local step: per sliding vertex the correction
@@ -211,6 +237,9 @@ impl<'a> Global<'a> {
             .collect()
     }
 }
+
+/// The boundary faces' terms aim at this fraction of the bound.
+pub(super) const FACE_AIM: f64 = super::DEFAULT_AIM;
 
 /// Sliding vertices aim at their band narrowed to this fraction of the deviation bound,
 /// so the iterates enter the band instead of creeping towards its edge.

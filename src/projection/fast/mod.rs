@@ -27,6 +27,7 @@
 //! (Pr(B_j) = B_j inside it), and a cheap Frobenius bound on K spares most tets the SSVD.
 
 pub(crate) mod anderson;
+mod faces;
 mod finish;
 mod global;
 
@@ -121,7 +122,7 @@ pub fn project_fast(
     let k = settings.k;
     let mut aim = vec![fast.aim.unwrap_or(DEFAULT_AIM).clamp(0.5, 1.0); problem.tets.len()];
     let mut state = LoopState::new(source, certify_with(source, problem.tets, problem.reference, k, settings.measure));
-    let global = match Global::new(problem, grads.clone(), unknowns.clone(), source, settings.measure) {
+    let global = match Global::new(problem, grads.clone(), unknowns.clone(), source, settings.measure, true) {
         Ok(g) => g,
         Err(e) => {
             return state.finish(Ending::NotReached(StopReason::Factorisation(e.to_string())), problem, source, &grads)
