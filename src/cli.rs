@@ -68,6 +68,7 @@ const CONVERT_HELP: &str = "\
 Examples:
   tetbound convert mesh.1.node mesh.vtk         # TetGen to VTK (tets only, with K per tet)
   tetbound convert out.mesh out.msh             # CGAL Mesh_3 (Medit) to Gmsh 4.1
+  tetbound convert out.mesh out.vtu             # to VTK XML, what ParaView opens first
   tetbound convert in.vtk copy.1 --to tetgen    # writes copy.1.node, copy.1.ele, copy.1.face
 
 Exit codes:
@@ -176,10 +177,10 @@ pub struct ConvertArgs {
     /// Output format, when the extension does not tell.
     #[arg(long, value_enum)]
     pub to: Option<Format>,
-    /// VTK output: also write the triangles the input lists (TetGen .face, Medit
-    /// Triangles, VTK or Gmsh triangles) after the tets, each carrying the quality of the
-    /// worst tet it bounds. Without it a .vtk file holds the tets alone, so colouring by K
-    /// shows the tets' range; the other formats always keep their triangles.
+    /// VTK output (.vtk or .vtu): also write the triangles the input lists (TetGen .face,
+    /// Medit Triangles, VTK or Gmsh triangles) after the tets, each carrying the quality of
+    /// the worst tet it bounds. Without it a VTK file holds the tets alone, so colouring by
+    /// K shows the tets' range; the other formats always keep their triangles.
     #[arg(long)]
     pub faces: bool,
 }
@@ -320,10 +321,10 @@ pub struct ImproveArgs {
     /// Output format, when the extension does not tell.
     #[arg(long, value_enum)]
     pub to: Option<Format>,
-    /// VTK output: also write the triangles the input lists (TetGen .face, Medit
-    /// Triangles, VTK or Gmsh triangles) after the tets, each carrying the quality of the
-    /// worst tet it bounds. Without it a .vtk file holds the tets alone, so colouring by K
-    /// shows the tets' range; the other formats always keep their triangles.
+    /// VTK output (.vtk or .vtu): also write the triangles the input lists (TetGen .face,
+    /// Medit Triangles, VTK or Gmsh triangles) after the tets, each carrying the quality of
+    /// the worst tet it bounds. Without it a VTK file holds the tets alone, so colouring by
+    /// K shows the tets' range; the other formats always keep their triangles.
     #[arg(long)]
     pub faces: bool,
     /// Draw histograms of K (log scale, the bound in red) and of the dihedral angles,
@@ -452,6 +453,8 @@ pub enum Format {
     Vtk,
     /// Gmsh .msh, 4.1 ASCII (2.2 ASCII is read too).
     Gmsh,
+    /// VTK XML unstructured grid .vtu (ASCII), what current ParaView opens first; written, not read.
+    Vtu,
 }
 
 impl From<Format> for tetbound::io::Format {
@@ -461,6 +464,7 @@ impl From<Format> for tetbound::io::Format {
             Format::Medit => tetbound::io::Format::Medit,
             Format::Vtk => tetbound::io::Format::Vtk,
             Format::Gmsh => tetbound::io::Format::Gmsh,
+            Format::Vtu => tetbound::io::Format::Vtu,
         }
     }
 }

@@ -79,3 +79,36 @@ print(int((k[1] > 0).all()), int(k[1].max() <= k[0].max()))
     let stdout = String::from_utf8_lossy(&py.stdout);
     assert_eq!(stdout.trim(), "tetra:6049 triangle:4644\n1 1", "{}", stdout);
 }
+
+/// The same run written as VTK XML (.vtu): meshio reads the tets alone, K recomputed by
+/// numpy matches, and the other arrays are there; reading a .vtu back is refused clearly.
+#[test]
+fn readme_example_as_vtu_holds_tets_with_k_that_meshio_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("hand-k5.vtu");
+    let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+        .args(["improve", "tests/data/cgal/hand-odt.mesh", "-o"])
+        .arg(&out)
+        .args(["-K", "5", "-q"])
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let py = python(CHECK, &out);
+    assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
+    let tets: usize = String::from_utf8_lossy(&py.stdout).split_whitespace().next().unwrap().parse().unwrap();
+    assert_eq!(tets, 6049);
+    let arrays = r#"
+import sys, meshio, numpy as np
+m = meshio.read(sys.argv[1])
+print(" ".join(sorted(m.cell_data)), int(np.asarray(m.cell_data["inverted"][0]).max()))
+d = np.asarray(m.cell_data["dihedral_min"][0])
+print(int(d.min() > 16.0))
+"#;
+    let py = python(arrays, &out);
+    assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
+    assert_eq!(String::from_utf8_lossy(&py.stdout).trim(), "K dihedral_max dihedral_min inverted label 0\n1");
+    let back = Command::new(env!("CARGO_BIN_EXE_tetbound")).arg("quality").arg(&out).output().unwrap();
+    assert_eq!(back.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&back.stderr);
+    assert!(err.contains("hand-k5.vtu") && err.contains("does not read"), "{}", err);
+}

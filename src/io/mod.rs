@@ -22,6 +22,7 @@ pub mod tetgen;
 pub mod text;
 pub mod trimesh;
 pub mod vtk;
+pub mod vtu;
 
 use std::path::Path;
 
@@ -41,6 +42,8 @@ pub enum Format {
     Vtk,
     /// Gmsh .msh, 4.1 ASCII (2.2 ASCII is read too).
     Gmsh,
+    /// VTK XML unstructured grid (.vtu, ASCII): written, not read.
+    Vtu,
 }
 
 /// Per-tet quality written alongside the mesh by formats that can hold cell data (VTK).
@@ -71,6 +74,7 @@ impl Format {
             "mesh" => Some(Format::Medit),
             "vtk" => Some(Format::Vtk),
             "msh" => Some(Format::Gmsh),
+            "vtu" => Some(Format::Vtu),
             _ => None,
         }
     }
@@ -160,6 +164,12 @@ fn read_checked(path: &Path, format: Option<Format>) -> Result<(Loaded, std::pat
             (m, tetgen::with_ext(path, "ele"))
         }
         Format::Medit => (medit::read(path, &read_text(path)?, w)?, path.to_path_buf()),
+        Format::Vtu => {
+            return Err(Error::Usage(format!(
+                "{}: tetbound writes VTU (XML) files but does not read them; give it the mesh as .vtk, .mesh, .msh or TetGen .node/.ele",
+                path.display()
+            )))
+        }
         other => {
             // binary VTK/Gmsh files start with an ASCII header that the readers refuse
             // clearly; lossy decoding lets them see it
@@ -241,5 +251,6 @@ fn write_as(path: &Path, mesh: &Mesh, format: Option<Format>, cells: Option<&Cel
         Format::Medit => write_atomic(path, |w| medit::write(w, mesh)),
         Format::Vtk => write_atomic(path, |w| vtk::write(w, mesh, cells, faces)),
         Format::Gmsh => write_atomic(path, |w| gmsh::write(w, mesh)),
+        Format::Vtu => write_atomic(path, |w| vtu::write(w, mesh, cells, faces)),
     }
 }

@@ -268,7 +268,7 @@ pub fn insert_cells(
         Format::Vtk => insert_vtk(text, &cells, other.vtk),
         Format::Gmsh => insert_gmsh(text, &cells, other.gmsh, if other.volume { 3 } else { 2 }),
         Format::Medit => insert_medit(text, &cells, other.medit?),
-        Format::Tetgen => None,
+        Format::Tetgen | Format::Vtu => None,
     }
 }
 
