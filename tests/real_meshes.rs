@@ -91,6 +91,7 @@ fn through(mesh: &Mesh, format: Format, dir: &Path, name: &str) -> Mesh {
         Format::Medit => "mesh",
         Format::Vtk => "vtk",
         Format::Gmsh => "msh",
+        Format::Vtu => unreachable!("VTU is written, not read"),
     };
     let path = dir.join(format!("{}.{}", name, ext));
     io::write(&path, mesh, None, None).unwrap();
