@@ -8,6 +8,7 @@
 //! - `Slide`: boundary vertices move along the input surface, no further from it than a
 //!   deviation bound (`slide`), on the input surface held in an R-tree (`surface`).
 
+pub mod features;
 pub mod slide;
 pub mod surface;
 pub mod tangent;

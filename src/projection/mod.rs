@@ -16,9 +16,12 @@ pub mod certificate;
 pub mod ending;
 pub mod fast;
 pub mod ipm;
+mod part;
 pub mod qp;
 pub mod reference;
 pub mod solver;
+
+pub use part::Part;
 
 use clarabel::algebra::CscMatrix;
 use nalgebra::{Matrix3, Matrix4x3};
@@ -123,52 +126,6 @@ pub struct Problem<'a> {
     pub pinned: &'a [bool],
     /// A sliding boundary: its vertices stay in their admissible sets.
     pub slide: Option<&'a crate::boundary::slide::Slide>,
-}
-
-/// A part of a problem as a problem of its own: the tets `near` over their own vertices,
-/// renumbered, those not `moving` held where they are (the rest of the mesh becomes a
-/// fixed boundary). For local runs: a neighbourhood's map, put back, changes only tets
-/// of `near`.
-pub struct Part {
-    /// The whole problem's number of each of the part's vertices, ascending.
-    pub vertices: Vec<u32>,
-    pub tets: Vec<[u32; 4]>,
-    pub reference: Reference,
-    pub fixed: Vec<bool>,
-    pub slide: Option<crate::boundary::slide::Slide>,
-}
-
-impl Part {
-    /// The tets `near` of `problem` (indices), with the vertices for which `moving` is
-    /// false held as well as the pinned ones.
-    pub fn new(problem: &Problem, near: &[usize], moving: impl Fn(u32) -> bool) -> Part {
-        let mut vertices: Vec<u32> = near.iter().flat_map(|&j| problem.tets[j]).collect();
-        vertices.sort_unstable();
-        vertices.dedup();
-        let local = |v: u32| vertices.binary_search(&v).expect("a vertex of the part's tets") as u32;
-        let tets = near.iter().map(|&j| problem.tets[j].map(local)).collect();
-        let reference = Reference {
-            r_inv: near.iter().map(|&j| problem.reference.r_inv[j]).collect(),
-            weight: near.iter().map(|&j| problem.reference.weight[j]).collect(),
-        };
-        let fixed = vertices.iter().map(|&v| problem.pinned[v as usize] || !moving(v)).collect();
-        let slide = problem.slide.map(|s| s.restricted(&vertices));
-        Part { vertices, tets, reference, fixed, slide }
-    }
-
-    pub fn problem(&self) -> Problem<'_> {
-        Problem { tets: &self.tets, reference: &self.reference, pinned: &self.fixed, slide: self.slide.as_ref() }
-    }
-
-    /// The part's vertices' positions in the whole map `w`.
-    pub fn positions(&self, w: &[Point]) -> Vec<Point> {
-        self.vertices.iter().map(|&v| w[v as usize]).collect()
-    }
-
-    /// The moving vertices' positions in the part's map `local`, by whole-problem number.
-    pub fn moved(&self, local: &[Point]) -> Vec<(u32, Point)> {
-        self.vertices.iter().zip(local).zip(&self.fixed).filter(|(_, &f)| !f).map(|((&v, &p), _)| (v, p)).collect()
-    }
 }
 
 /// Projects the map given by `source` vertex positions onto the K-bounded-distortion
@@ -566,28 +523,5 @@ pub fn map_dist(problem: &Problem, a: &[Point], b: &[Point]) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_part_renumbers_its_tets_and_holds_what_does_not_move() {
-        let tets = [[0, 1, 2, 3], [1, 2, 3, 4], [2, 3, 4, 5]];
-        let reference = Reference {
-            r_inv: (0..3).map(|j| Matrix3::identity() * (j + 1) as f64).collect(),
-            weight: vec![1.0, 2.0, 3.0],
-        };
-        let pinned = [false, false, false, true, false, false];
-        let problem = Problem { tets: &tets, reference: &reference, pinned: &pinned, slide: None };
-        // vertex 3 would move but is pinned; vertex 0 moves but is in no tet of the part
-        let part = Part::new(&problem, &[1, 2], |v| [0, 3, 4].contains(&v));
-        assert_eq!(part.vertices, vec![1, 2, 3, 4, 5]);
-        assert_eq!(part.tets, vec![[0, 1, 2, 3], [1, 2, 3, 4]]);
-        assert_eq!(part.fixed, vec![true, true, true, false, true]);
-        assert_eq!(part.reference.weight, vec![2.0, 3.0]);
-        assert_eq!(part.reference.r_inv[1], Matrix3::identity() * 3.0);
-        let w: Vec<Point> = (0..6).map(|v| [v as f64, 10.0 * v as f64, 0.5]).collect();
-        assert_eq!(part.positions(&w), w[1..].to_vec());
-        let local: Vec<Point> = (0..5).map(|k| [-(k as f64), 0.0, 0.0]).collect();
-        assert_eq!(part.moved(&local), vec![(4, [-3.0, 0.0, 0.0])]);
-    }
-}
+#[path = "mod_tests.rs"]
+mod tests;

@@ -1,7 +1,7 @@
 //! Command-line arguments (clap). Everything here is parsing and help text; the work is
 //! done by library calls in `main.rs`.
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
 use tetbound::boundary::slide::SlideSettings;
@@ -433,124 +433,7 @@ impl ProjectArgs {
     }
 }
 
-/// Which all-boundary tets `--split-boundary-tets` splits.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum SplitWhich {
-    /// Every tet with all four vertices on the boundary.
-    All,
-    /// Only those whose K is over the bound (or inverted).
-    Over,
-}
+mod options;
+mod values;
 
-/// A mesh file format (tetbound::io::Format).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Format {
-    /// TetGen .node/.ele (+ .face).
-    Tetgen,
-    /// Medit .mesh (ASCII), as written by CGAL Mesh_3.
-    Medit,
-    /// Legacy VTK unstructured grid (ASCII).
-    Vtk,
-    /// Gmsh .msh, 4.1 ASCII (2.2 ASCII is read too).
-    Gmsh,
-    /// VTK XML unstructured grid .vtu (ASCII), what current ParaView opens first; written, not read.
-    Vtu,
-}
-
-impl From<Format> for tetbound::io::Format {
-    fn from(f: Format) -> Self {
-        match f {
-            Format::Tetgen => tetbound::io::Format::Tetgen,
-            Format::Medit => tetbound::io::Format::Medit,
-            Format::Vtk => tetbound::io::Format::Vtk,
-            Format::Gmsh => tetbound::io::Format::Gmsh,
-            Format::Vtu => tetbound::io::Format::Vtu,
-        }
-    }
-}
-
-/// How boundary vertices may move (tetbound::boundary::BoundaryMode).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Boundary {
-    /// Every vertex moves (the paper's setting).
-    Free,
-    /// Boundary vertices keep their input coordinates bit for bit.
-    Pin,
-    /// Boundary vertices move along the input surface, within --max-deviation of it.
-    Slide,
-}
-
-/// Which projection runs (tetbound::improve::Method).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Method {
-    /// Algorithm 1: one convex QP per iteration (closest result, quadratic convergence).
-    Qp,
-    /// Prefactored alternating projection with Anderson acceleration (fast on large meshes).
-    Fast,
-}
-
-/// Which inequalities each tet contributes to a QP (tetbound::projection::qp::Constraints).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Constraints {
-    /// x1 <= K x3 only (the paper's Section 4.5).
-    Single,
-    /// All six x_k <= K x_l.
-    All,
-}
-
-/// Input and output formats as the library takes them.
-pub fn format(f: Option<Format>) -> Option<tetbound::io::Format> {
-    f.map(Into::into)
-}
-
-impl ImproveArgs {
-    /// The library's options: its defaults, overridden by the flags given.
-    pub fn options(&self) -> ImproveOptions {
-        use tetbound::boundary::BoundaryMode;
-        use tetbound::projection::qp;
-        let defaults = ImproveOptions::default();
-        let mut o = ImproveOptions {
-            boundary: match (self.pin_boundary, self.boundary) {
-                (true, _) | (_, Boundary::Pin) => BoundaryMode::Pin,
-                (_, Boundary::Free) => BoundaryMode::Free,
-                (_, Boundary::Slide) => BoundaryMode::Slide,
-            },
-            slide: SlideSettings {
-                max_deviation: self.max_deviation,
-                feature_angle: self.feature_angle,
-                ..Default::default()
-            },
-            method: self.method.map(|m| match m {
-                Method::Qp => tetbound::improve::Method::Qp,
-                Method::Fast => tetbound::improve::Method::Fast,
-            }),
-            fast: tetbound::projection::fast::FastSettings { aim: self.aim, window: self.anderson, ..defaults.fast },
-            finish: self.finish,
-            require_bijective: !self.allow_self_intersection,
-            flip_valence3: self.flip_valence3,
-            fewest_flips: self.fewest_flips,
-            keep_connectivity: self.keep_connectivity,
-            split_boundary_tets: match self.split_boundary_tets {
-                None => SplitBoundaryTets::No,
-                Some(SplitWhich::All) => SplitBoundaryTets::All,
-                Some(SplitWhich::Over) => SplitBoundaryTets::OverBound,
-            },
-            projection: Settings {
-                k: self.isometric.unwrap_or(self.k),
-                measure: if self.isometric.is_some() { Measure::Isometric } else { Measure::Distortion },
-                margin: self.margin,
-                constraints: match self.constraints {
-                    Constraints::Single => qp::Constraints::Single,
-                    Constraints::All => qp::Constraints::All,
-                },
-                screen: self.screen,
-                dist_tolerance: self.dist_tolerance,
-                ..defaults.projection
-            },
-        };
-        if let Some(n) = self.max_iterations {
-            o.set_max_iterations(n);
-        }
-        o
-    }
-}
+pub use values::*;

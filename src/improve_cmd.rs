@@ -1,0 +1,82 @@
+//! `tetbound improve`: options from the flags, outputs checked before any work, the
+//! library's pipeline, then the reports, the plot and the mesh (only when certified).
+
+use crate::cli::{format, ImproveArgs};
+use crate::{check_files, check_plot, load, print, project_cmd};
+use tetbound::improve::{self, ImproveOptions, Improvement};
+use tetbound::report;
+use tetbound::{io, Error, Result};
+
+/// `tetbound improve`: the library's pipeline; the mesh is written only when certified.
+pub(crate) fn improve_cmd(args: &ImproveArgs) -> Result<()> {
+    if io::trimesh::is_triangle_mesh(&args.input) {
+        return project_cmd::improve_planar(args);
+    }
+    let options = args.options();
+    options.validate()?;
+    let mut outputs = io::check_mesh_output(&args.output, format(args.to), "--to")?;
+    if let Some(best) = &args.best {
+        outputs.extend(io::check_mesh_output(best, format(args.to), "--to")?);
+    }
+    check_plot(args.plot.as_deref())?;
+    outputs.extend([&args.report, &args.log, &args.plot].into_iter().flatten().cloned());
+    check_files(&[(args.input.as_path(), args.from)], outputs)?;
+    let mesh = load(&args.input, args.from)?;
+    let mut printer = print::Printer::new(&args.input, args.quiet, options.method());
+    printer.started(&mesh, &options);
+    let run = improve::improve(&mesh, &options, &mut printer)?;
+    printer.close();
+    write_reports(args, &run, &options)?;
+    if let Some(plot) = &args.plot {
+        use tetbound::plot::{histograms_svg, Series};
+        let after = if run.certified() { "after" } else { "last map (NOT certified)" };
+        let series = [Series::of("before", &mesh), Series::of(after, &run.mesh)];
+        let svg = histograms_svg(&report::mesh_name(&args.input), &series, Some(options.k()));
+        io::write_atomic(plot, |w| w.write_all(svg.as_bytes()))?;
+    }
+    if !args.quiet && !run.outcome.history.is_empty() {
+        print::summary(&run);
+    }
+    conclude(args, &run, &options)
+}
+
+/// The per-iteration log (`--log`) and the Table-1 row (`--report`), when asked for.
+fn write_reports(args: &ImproveArgs, run: &Improvement, options: &ImproveOptions) -> Result<()> {
+    let name = report::mesh_name(&args.input);
+    if let Some(log) = &args.log {
+        let rows: Vec<_> = run.outcome.history.iter().map(|it| report::IterationRow::new(&name, it)).collect();
+        io::write_atomic(log, |w| report::write_csv(w, &rows))?;
+    }
+    if let Some(r) = &args.report {
+        let written = if run.certified() { Some(args.output.as_path()) } else { args.best.as_deref() };
+        report::append(r, &[report::ImproveRow::new(&name, run, options, written)])?;
+    }
+    Ok(())
+}
+
+/// Writes the certified mesh; otherwise writes the best iterate if `--best` asks for it
+/// and returns the not-reached error (with the flip hint where it applies).
+fn conclude(args: &ImproveArgs, run: &Improvement, options: &ImproveOptions) -> Result<()> {
+    if run.certified() {
+        return io::write_with_quality(&args.output, &run.mesh, format(args.to), args.faces);
+    }
+    if let Some(best) = &args.best {
+        let mut m = run.mesh.clone();
+        m.vertices = run.outcome.best.clone();
+        io::write_with_quality(best, &m, format(args.to), args.faces)?;
+        let c = &run.outcome.best_certificate;
+        eprintln!(
+            "tetbound: wrote the best iterate (NOT certified: max K {:.4}, {} inverted) to {}",
+            c.max_k,
+            c.inverted,
+            best.display()
+        );
+    }
+    let hint = print::hints(&improve::hints(run, options));
+    Err(Error::NotReached(format!(
+        "{}; no output written to {}{}",
+        run.outcome.ending.reason(),
+        args.output.display(),
+        hint
+    )))
+}

@@ -1,0 +1,60 @@
+//! `tetbound quality`: one row per mesh, as CSV, JSON or a table, with optional per-tet
+//! rows and histograms.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::cli::QualityArgs;
+use crate::{check_files, check_plot, load, print};
+use tetbound::measure::quality;
+use tetbound::report::{self, QualityRow};
+use tetbound::{io, Error, Result};
+
+/// `tetbound quality`: one row per mesh; nothing is written unless every mesh reads.
+pub(crate) fn quality_cmd(args: &QualityArgs) -> Result<()> {
+    if let Some(b) = args.bound.filter(|b| !(*b >= 1.0)) {
+        return Err(Error::Usage(format!("--bound {} must be a number >= 1 (K of a regular tet is 1)", b)));
+    }
+    if args.plot.is_some() && args.meshes.len() != 1 {
+        return Err(Error::Usage("--plot draws one mesh: give one mesh with it".into()));
+    }
+    check_plot(args.plot.as_deref())?;
+    let inputs: Vec<_> = args.meshes.iter().map(|m| (m.as_path(), args.format)).collect();
+    check_files(&inputs, [&args.out, &args.per_tet, &args.plot].into_iter().flatten().cloned().collect())?;
+    let (mut rows, mut per_tet) = (Vec::new(), csv::Writer::from_writer(Vec::new()));
+    for path in &args.meshes {
+        let mesh = load(path, args.format)?;
+        let topo = mesh.topology();
+        print::topology_warnings(path, &topo);
+        let q = quality::mesh_quality(&mesh);
+        let name = report::mesh_name(path);
+        if args.per_tet.is_some() {
+            report::write_tet_rows(&mut per_tet, &name, &mesh, &q).map_err(|e| Error::io(path, e))?;
+        }
+        rows.push(QualityRow::new(&name, &mesh, &topo, &q, args.bound));
+        if let Some(plot) = &args.plot {
+            let svg = tetbound::plot::histograms_svg(&name, &[tetbound::plot::Series::of(&name, &mesh)], args.bound);
+            io::write_atomic(plot, |w| w.write_all(svg.as_bytes()))?;
+        }
+    }
+    if let Some(p) = &args.per_tet {
+        let bytes = per_tet.into_inner().map_err(|e| Error::io(p, e.into_error()))?;
+        io::write_atomic(p, |w| w.write_all(&bytes))?;
+    }
+    let format = match &args.out {
+        _ if args.json => report::ReportFormat::Json,
+        Some(p) => report::ReportFormat::of(p),
+        None => report::ReportFormat::Csv,
+    };
+    let render = |w: &mut dyn Write| {
+        if args.table {
+            report::write_table(w, &rows)
+        } else {
+            report::write_rows(w, &rows, format)
+        }
+    };
+    match &args.out {
+        Some(p) => io::write_atomic(p, render),
+        None => render(&mut std::io::stdout().lock()).map_err(|e| Error::io(Path::new("<stdout>"), e)),
+    }
+}

@@ -1,0 +1,63 @@
+//! Tests of `unflip`.
+
+use super::spread;
+use crate::linalg::test_util::Rng;
+use crate::remesh::flip::Flip;
+
+/// The tets of an n x n x n grid of cubes, six per cube (Kuhn), on (n+1)^3 vertices.
+fn grid(n: u32) -> Vec<[u32; 4]> {
+    let id = |x: u32, y: u32, z: u32| x + (n + 1) * (y + (n + 1) * z);
+    let mut tets = vec![];
+    for (x, y, z) in (0..n).flat_map(|x| (0..n).flat_map(move |y| (0..n).map(move |z| (x, y, z)))) {
+        let c = |i: u32| id(x + (i & 1), y + ((i >> 1) & 1), z + ((i >> 2) & 1));
+        for p in [[1, 2, 4], [1, 4, 2], [2, 1, 4], [2, 4, 1], [4, 1, 2], [4, 2, 1]] {
+            let (a, b) = (p[0], p[0] | p[1]);
+            tets.push([c(0), c(a), c(b), c(7)]);
+        }
+    }
+    tets
+}
+
+#[test]
+fn spread_flips_have_apart_neighbourhoods_and_every_other_flip_meets_one() {
+    let tets = grid(8);
+    let vertices = 9 * 9 * 9;
+    let mut rng = Rng::new(5);
+    // flips over random triples of tets: spread only looks at their vertices
+    let made: Vec<Flip> = (0..300)
+        .map(|_| {
+            let mut pick = || tets[(rng.next_u64() % tets.len() as u64) as usize];
+            let t0 = pick();
+            Flip { old: [t0, t0, t0], new: [t0, t0], region: 0 }
+        })
+        .collect();
+    let costly: Vec<usize> = (0..made.len()).collect();
+    let picked = spread(&made, &costly, &tets, vertices, 1);
+    // brute force: the vertices a flip's local projection may move are those sharing
+    // a tet with its vertices
+    let moving = |i: usize| -> Vec<bool> {
+        let own: Vec<u32> = made[i].old.iter().flatten().copied().collect();
+        let mut m = vec![false; vertices];
+        for t in tets.iter().filter(|t| t.iter().any(|v| own.contains(v))) {
+            t.iter().for_each(|&v| m[v as usize] = true);
+        }
+        m
+    };
+    let touches_both = |a: &[bool], b: &[bool]| {
+        tets.iter().any(|t| t.iter().any(|&v| a[v as usize]) && t.iter().any(|&v| b[v as usize]))
+    };
+    assert!(picked.len() > 1 && picked.len() < made.len(), "{} picked", picked.len());
+    for (x, &i) in picked.iter().enumerate() {
+        for &j in &picked[x + 1..] {
+            assert!(!touches_both(&moving(i), &moving(j)), "flips {} and {} share a tet", i, j);
+        }
+    }
+    // greedy in order: a flip left out meets an earlier picked one
+    for i in (0..made.len()).filter(|i| !picked.contains(i)) {
+        assert!(
+            picked.iter().filter(|&&j| j < i).any(|&j| touches_both(&moving(i), &moving(j))),
+            "flip {} left out for nothing",
+            i
+        );
+    }
+}
