@@ -478,6 +478,9 @@ fn degenerate_boundary_triangles_are_reported_with_themselves() {
 
 #[test]
 fn tetgen_mesh_of_a_real_surface_has_an_embedded_boundary() {
+    if !common::have_meshing_tools("tetgen_mesh_of_a_real_surface_has_an_embedded_boundary") {
+        return;
+    }
     let prefix = common::tetgen_mesh("hand", "pq1.2", "bij_hand");
     let mesh = tetbound::io::read(&prefix, None).unwrap().mesh;
     let boundary = mesh.topology().boundary;
@@ -541,6 +544,9 @@ fn timing_100k_triangles() {
 /// writes it and exits 0 (at fca5a9d this exited 0 without any flag).
 #[test]
 fn a_result_whose_surface_crosses_itself_fails_unless_allowed() {
+    if !common::have_meshing_tools("a_result_whose_surface_crosses_itself_fails_unless_allowed") {
+        return;
+    }
     use std::process::Command;
     let prefix = common::tetgen_mesh("hand", "pq1.2Y", "bij_require");
     let dir = prefix.parent().unwrap().to_path_buf();

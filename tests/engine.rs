@@ -50,6 +50,9 @@ fn assert_certified(input: &Mesh, output: &Mesh, bound: f64) {
 
 #[test]
 fn free_boundary_tetgen_hand_reaches_k5_with_quadratic_convergence() {
+    if !common::have_meshing_tools("free_boundary_tetgen_hand_reaches_k5_with_quadratic_convergence") {
+        return;
+    }
     let prefix = common::tetgen_mesh("hand", "pq1.2Y", "engine_hand_free");
     let mesh = io::read(&prefix, None).unwrap().mesh;
     assert!(common::independent_k(&mesh).0 > 100.0, "the input should be poor");
@@ -102,6 +105,9 @@ const BOX_OFF: &str = "OFF\n8 12 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 
 
 #[test]
 fn pinned_boundary_tetgen_box_reaches_k10_and_refuses_k5_up_front() {
+    if !common::have_meshing_tools("pinned_boundary_tetgen_box_reaches_k10_and_refuses_k5_up_front") {
+        return;
+    }
     let dir = common::scratch("engine_box");
     let off = dir.join("box.off");
     std::fs::write(&off, BOX_OFF).unwrap();

@@ -112,6 +112,9 @@ fn a_flip_that_would_invert_a_tet_is_not_made() {
 
 #[test]
 fn flips_on_a_tetgen_mesh_keep_vertices_surface_and_volume_and_never_worsen_k() {
+    if !common::have_meshing_tools("flips_on_a_tetgen_mesh_keep_vertices_surface_and_volume_and_never_worsen_k") {
+        return;
+    }
     let prefix = common::tetgen_mesh("fandisk", "pq1.2Y", "flip_fandisk");
     let m = io::read(&prefix, None).unwrap().mesh;
     let before = interior_valence3(&m);
@@ -134,6 +137,9 @@ fn flips_on_a_tetgen_mesh_keep_vertices_surface_and_volume_and_never_worsen_k() 
 
 #[test]
 fn with_flips_tetgen_fandisk_pq12y_is_certified_at_k5() {
+    if !common::have_meshing_tools("with_flips_tetgen_fandisk_pq12y_is_certified_at_k5") {
+        return;
+    }
     let prefix = common::tetgen_mesh("fandisk", "pq1.2Y", "flip_fandisk_cli");
     let out = prefix.with_file_name("fandisk-k5.vtk");
     let status = Command::new(env!("CARGO_BIN_EXE_tetbound"))
@@ -151,6 +157,9 @@ fn with_flips_tetgen_fandisk_pq12y_is_certified_at_k5() {
 
 #[test]
 fn a_run_that_stops_over_the_bound_names_the_valence3_remedy() {
+    if !common::have_meshing_tools("a_run_that_stops_over_the_bound_names_the_valence3_remedy") {
+        return;
+    }
     let prefix = common::tetgen_mesh("fandisk", "pq1.2Y", "flip_fandisk_hint");
     let out = prefix.with_file_name("never.vtk");
     let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
@@ -172,6 +181,9 @@ fn a_run_that_stops_over_the_bound_names_the_valence3_remedy() {
 
 #[test]
 fn flipped_and_improved_output_is_the_same_with_one_and_two_threads() {
+    if !common::have_meshing_tools("flipped_and_improved_output_is_the_same_with_one_and_two_threads") {
+        return;
+    }
     let prefix = common::tetgen_mesh("elephant", "pq1.2Y", "flip_elephant_threads");
     let run = |threads: &str| {
         let out = prefix.with_file_name(format!("out-{}.node", threads));
@@ -242,6 +254,11 @@ fn fewest_flips(prefix: &std::path::Path, threads: &str, extra: &[&str]) -> (Mes
 
 #[test]
 fn fewest_flips_gives_tetgen_hand_back_its_own_connectivity_certified_and_thread_independent() {
+    if !common::have_meshing_tools(
+        "fewest_flips_gives_tetgen_hand_back_its_own_connectivity_certified_and_thread_independent",
+    ) {
+        return;
+    }
     let prefix = common::tetgen_mesh("hand", "pq1.2Y", "fewest_flips_hand");
     let input = io::read(&prefix, None).unwrap().mesh;
     assert!(flip_valence3_edges(&input).1.flips > 100, "the test needs a mesh with many flips to undo");
@@ -258,6 +275,9 @@ fn fewest_flips_gives_tetgen_hand_back_its_own_connectivity_certified_and_thread
 
 #[test]
 fn fewest_flips_certifies_tetgen_fandisk_pq12y_changing_only_a_few_edges() {
+    if !common::have_meshing_tools("fewest_flips_certifies_tetgen_fandisk_pq12y_changing_only_a_few_edges") {
+        return;
+    }
     // keeping its connectivity this mesh stalls over K = 5 (benchmarks/results/flip.md);
     // --flip-valence3 makes some 2500 flips
     let prefix = common::tetgen_mesh("fandisk", "pq1.2Y", "fewest_flips_fandisk");

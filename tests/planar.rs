@@ -31,6 +31,9 @@ fn flatten(dir: &Path, surface: &str, seed: &str) -> (String, String) {
 
 #[test]
 fn a_flattening_with_flips_becomes_a_bijective_k_bounded_map() {
+    if !common::have_meshing_tools("a_flattening_with_flips_becomes_a_bijective_k_bounded_map") {
+        return;
+    }
     // triceratops has triangles with 0.00-degree angles; its harmonic map flips some
     let dir = common::scratch("planar_flatten");
     let (p, said) = flatten(&dir, "triceratops", "500");
@@ -57,6 +60,9 @@ fn a_flattening_with_flips_becomes_a_bijective_k_bounded_map() {
 
 #[test]
 fn a_spike_the_plane_cannot_take_is_named_with_the_lowest_bound_reached() {
+    if !common::have_meshing_tools("a_spike_the_plane_cannot_take_is_named_with_the_lowest_bound_reached") {
+        return;
+    }
     // the femur disk holds a vertex whose angles sum to 91.5 degrees: no planar map keeps
     // K <= 5 around it; the run says so, and --best gets a map certified at the bound
     // it names
@@ -80,6 +86,9 @@ fn a_spike_the_plane_cannot_take_is_named_with_the_lowest_bound_reached() {
 
 #[test]
 fn triangle_meshes_that_are_not_one_map_or_not_planar_are_refused() {
+    if !common::have_meshing_tools("triangle_meshes_that_are_not_one_map_or_not_planar_are_refused") {
+        return;
+    }
     let dir = common::scratch("planar_refused");
     let (p, _) = flatten(&dir, "triceratops", "0");
     let (rest, mapped) = (format!("{}.rest.obj", p), format!("{}.mapped.obj", p));

@@ -97,6 +97,9 @@ fn table2_map_on_a_unit_cube_projects_to_k5_all_six_constraints() {
 
 #[test]
 fn an_already_bounded_map_is_certified_without_moving() {
+    if !common::have_meshing_tools("an_already_bounded_map_is_certified_without_moving") {
+        return;
+    }
     let mesh = cube_mesh("rest_identity", "0.01");
     let reference = Reference::rest(&mesh.vertices, &mesh.tets).unwrap();
     let pinned = vec![false; mesh.vertices.len()];

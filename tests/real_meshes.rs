@@ -16,6 +16,9 @@ fn header_counts(path: &Path) -> Vec<usize> {
 
 #[test]
 fn tetgen_mesh_of_hand_reads_by_node_ele_and_prefix() {
+    if !common::have_meshing_tools("tetgen_mesh_of_hand_reads_by_node_ele_and_prefix") {
+        return;
+    }
     let prefix = common::tetgen_mesh("hand", "pq1.2YA", "real_hand");
     let node = io::tetgen::with_ext(&prefix, "node");
     let ele = io::tetgen::with_ext(&prefix, "ele");
@@ -48,6 +51,9 @@ fn sorted(mut f: [u32; 3]) -> [u32; 3] {
 
 #[test]
 fn boundary_faces_point_outward_so_the_enclosed_volume_is_the_mesh_volume() {
+    if !common::have_meshing_tools("boundary_faces_point_outward_so_the_enclosed_volume_is_the_mesh_volume") {
+        return;
+    }
     // divergence theorem: sum over outward boundary triangles of (a . (b x c)) / 6 is the
     // enclosed volume, computed independently of the tets' own volumes
     let prefix = common::tetgen_mesh("hand", "pq1.2", "real_hand_outward");
@@ -112,6 +118,9 @@ fn assert_same(a: &Mesh, b: &Mesh, format: Format) {
 
 #[test]
 fn round_trips_across_all_formats_preserve_everything() {
+    if !common::have_meshing_tools("round_trips_across_all_formats_preserve_everything") {
+        return;
+    }
     let dir = common::scratch("real_round_trip");
     let mut meshes = vec![io::read(&common::tetgen_mesh("femur", "pq1.4aA", "real_rt_femur"), None).unwrap().mesh];
     meshes.extend(common::cgal_fixtures().iter().map(|p| io::read(p, None).unwrap().mesh));

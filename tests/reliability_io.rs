@@ -315,6 +315,9 @@ const CUBE_OFF: &str = "OFF\n8 12 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1
 
 #[test]
 fn what_debian_tetgen_writes_is_read_without_warnings() {
+    if !common::have_meshing_tools("what_debian_tetgen_writes_is_read_without_warnings") {
+        return;
+    }
     for switches in ["-pq1.2", "-pq1.2nn", "-pq1.2A", "-pq1.2nnAfe", "-pq1.2nnB"] {
         let dir = common::scratch(&format!("reliability_io_tetgen{}", switches));
         let off: PathBuf = dir.join("cube.off");

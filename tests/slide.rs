@@ -131,6 +131,9 @@ fn face_normal(m: &Mesh, f: &[u32; 3]) -> Point {
 
 #[test]
 fn fandisk_keeps_flat_faces_flat_and_edges_on_their_lines() {
+    if !common::have_meshing_tools("fandisk_keeps_flat_faces_flat_and_edges_on_their_lines") {
+        return;
+    }
     let prefix = common::tetgen_mesh("fandisk", "pq2Y", "slide_fandisk");
     let (input, output, boundary) = slide_and_check(&prefix, 0.005);
     let diag = input.bbox_diagonal();
@@ -321,6 +324,9 @@ fn cli_rejects_bad_slide_flags_before_reading_the_mesh() {
 /// brute force, the boundary triangulation unchanged, and the output bijective.
 #[test]
 fn a_held_boundary_run_that_stalls_is_tried_again_with_connectivity_help() {
+    if !common::have_meshing_tools("a_held_boundary_run_that_stalls_is_tried_again_with_connectivity_help") {
+        return;
+    }
     let prefix = common::tetgen_mesh("eight", "-pq1.2Y", "slide_retry_eight");
     let mesh = io::read(&prefix, None).unwrap().mesh;
     let topo = mesh.topology();
@@ -358,6 +364,9 @@ fn a_held_boundary_run_that_stalls_is_tried_again_with_connectivity_help() {
 /// unchanged.
 #[test]
 fn the_fold_guard_keeps_homers_reconnected_boundary_embedded() {
+    if !common::have_meshing_tools("the_fold_guard_keeps_homers_reconnected_boundary_embedded") {
+        return;
+    }
     let prefix = common::tetgen_mesh("homer", "-pq1.2Y", "slide_fold_guard_homer");
     let mesh = io::read(&prefix, None).unwrap().mesh;
     let topo = mesh.topology();

@@ -2,10 +2,11 @@
 //! the signed SVD of a 2x2 matrix in closed form, and Theorem 1's projection onto the
 //! K-bounded (or isometric-bounded) 2x2 matrices.
 //!
-//! A = [[a, b], [c, d]] = R(phi) diag(s1, s2) R(theta) with rotations R, s1 >= |s2| and
-//! s2 < 0 exactly when det A < 0: writing A = E [[1,0],[0,1]] + F [[1,0],[0,-1]] +
-//! G [[0,1],[1,0]] + H [[0,-1],[1,0]] (E, H the conformal part, F, G the anti-conformal
-//! part), s1 = Q + R and s2 = Q - R with Q = |(E, H)| and R = |(F, G)|.
+//! `A = [[a, b], [c, d]] = R(phi) diag(s1, s2) R(theta)` with rotations R, s1 >= |s2| and
+//! s2 < 0 exactly when det A < 0: writing
+//! `A = E [[1,0],[0,1]] + F [[1,0],[0,-1]] + G [[0,1],[1,0]] + H [[0,-1],[1,0]]`
+//! (E, H the conformal part, F, G the anti-conformal part), s1 = Q + R and s2 = Q - R
+//! with Q = |(E, H)| and R = |(F, G)|.
 
 use nalgebra::{Matrix2, Vector2};
 

@@ -26,6 +26,21 @@ pub fn surface(name: &str, dir: &Path) -> PathBuf {
     out
 }
 
+/// Whether TetGen and libcgal-demo's surfaces are installed. When they are not, a test
+/// that needs them is skipped with a message naming the packages, unless
+/// TETBOUND_TOOLS=required (as `.ci/run` sets it), where their absence fails the test.
+pub fn have_meshing_tools(test: &str) -> bool {
+    let tetgen = Command::new("tetgen").arg("-h").output().is_ok();
+    let cgal = Path::new(CGAL_DATA).exists();
+    if tetgen && cgal {
+        return true;
+    }
+    let missing = "needs tetgen and libcgal-demo: apt-get install -y tetgen libcgal-dev libcgal-demo";
+    assert!(std::env::var("TETBOUND_TOOLS").as_deref() != Ok("required"), "{}: {}", test, missing);
+    eprintln!("skipped {}: {}", test, missing);
+    false
+}
+
 /// Meshes libcgal-demo's surface `name` with `tetgen <switches>` in a scratch dir and
 /// returns the output prefix (`<dir>/<name>.1`).
 pub fn tetgen_mesh(name: &str, switches: &str, test: &str) -> PathBuf {
