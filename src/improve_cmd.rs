@@ -21,7 +21,9 @@ pub(crate) fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     check_plot(args.plot.as_deref())?;
     outputs.extend([&args.report, &args.log, &args.plot].into_iter().flatten().cloned());
     check_files(&[(args.input.as_path(), args.from)], outputs)?;
+    let reading = std::time::Instant::now();
     let mesh = load(&args.input, args.from)?;
+    let read_seconds = reading.elapsed().as_secs_f64();
     let mut printer = print::Printer::new(&args.input, args.quiet, options.method());
     printer.started(&mesh, &options);
     let run = improve::improve(&mesh, &options, &mut printer)?;
@@ -37,7 +39,13 @@ pub(crate) fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     if !args.quiet && !run.outcome.history.is_empty() {
         print::summary(&run);
     }
-    conclude(args, &run, &options)
+    let writing = std::time::Instant::now();
+    let result = conclude(args, &run, &options);
+    if !args.quiet {
+        let write = writing.elapsed().as_secs_f64();
+        eprintln!("tetbound: time: read {:.2} s, {}, write {:.2} s", read_seconds, run.phases, write);
+    }
+    result
 }
 
 /// The per-iteration log (`--log`) and the Table-1 row (`--report`), when asked for.

@@ -24,6 +24,12 @@ fn a_pinned_boundary_below_its_floor_is_refused_and_above_it_certified() {
     above.projection.k = 16.0;
     let run = improve(&mesh, &above, &mut ()).unwrap();
     assert_eq!(run.outcome.ending, Ending::Certified);
+    // the phase split names the stages in the order they ran, and no stage is negative
+    let names: Vec<&str> = run.phases.0.iter().map(|p| p.0).collect();
+    let order = ["topology", "quality", "reference", "setup", "iterations", "bijectivity", "fidelity", "measures"];
+    let at: Vec<usize> = order.iter().map(|n| names.iter().position(|m| m == n).expect(n)).collect();
+    assert!(at.windows(2).all(|w| w[0] < w[1]), "{:?}", names);
+    assert!(run.phases.0.iter().all(|p| p.1 >= 0.0) && run.phases.total() > 0.0);
     let on = tetbound::Mesh::boundary_vertices(&run.topology.boundary, mesh.vertices.len());
     assert!(
         (0..mesh.vertices.len()).filter(|&v| on[v]).all(|v| run.mesh.vertices[v] == mesh.vertices[v]),

@@ -12,6 +12,7 @@
 mod hint;
 mod observer;
 mod options;
+mod phases;
 mod pipeline;
 mod restore;
 mod run;
@@ -19,6 +20,7 @@ mod run;
 pub use hint::{hints, Hint, NEAR_ONE};
 pub use observer::{Event, Observer};
 pub use options::{ImproveOptions, Method, AIM_FREE_OR_PINNED, MAX_BOUND};
+pub use phases::Phases;
 pub use pipeline::improve;
 pub use restore::Restoration;
 pub use run::{plan, run, Improvement, Plan};

@@ -10,6 +10,7 @@ use crate::remesh::split::SplitBoundaryTets;
 
 use super::observer::{Event, Observer};
 use super::options::ImproveOptions;
+use super::phases::Phases;
 use super::restore::restore_connectivity;
 use super::run::{self, Improvement};
 
@@ -24,17 +25,21 @@ use super::run::{self, Improvement};
 /// over the bound and 3-2 flips (`ImproveOptions::reconnects_when_needed`); that second
 /// run is the result when it is certified.
 pub fn improve(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observer) -> Result<Improvement> {
-    let first = improve_once(mesh, options, observer)?;
+    let mut first = improve_once(mesh, options, observer)?;
     let overlapping = matches!(first.outcome.ending, Ending::SelfIntersecting { .. });
     if first.certified() || overlapping || !options.reconnects_when_needed() {
         return Ok(first);
     }
     observer.event(&Event::Retrying { reason: first.outcome.ending.reason() });
-    let second = improve_once(mesh, &options.with_connectivity_help(), &mut SecondPass(observer))?;
+    let mut second = improve_once(mesh, &options.with_connectivity_help(), &mut SecondPass(observer))?;
     if second.certified() {
+        let mut phases = first.phases.clone();
+        phases.extend(&second.phases);
+        second.phases = phases;
         return Ok(second);
     }
     observer.event(&Event::RetryFailed { reason: second.outcome.ending.reason() });
+    first.phases.extend(&second.phases);
     Ok(first)
 }
 
@@ -55,7 +60,8 @@ impl<O: Observer> Observer for SecondPass<'_, O> {
 /// One pass of the pipeline with the connectivity changes `options` asks for.
 fn improve_once(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observer) -> Result<Improvement> {
     options.validate()?;
-    let topo = mesh.topology();
+    let mut phases = Phases::default();
+    let topo = phases.time("topology", || mesh.topology());
     observer.event(&Event::Topology(&topo));
     let mut work = mesh.clone();
     let frame = work.frame_exponent();
@@ -68,13 +74,15 @@ fn improve_once(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Obser
     // the input's quality, reported as "before" even when flips or splits change the mesh
     let input_quality = reconnecting.then(|| quality::summarize(&quality::mesh_quality(&work)));
     let input = options.fewest_flips.then(|| (work.clone(), topo.clone()));
-    let (work, topo, flips, split) = reconnect(options, work, topo, observer);
+    let (work, topo, flips, split) = phases.time("reconnect", || reconnect(options, work, topo, observer));
     let plan = run::plan(&work, &topo, options)?;
     observer.event(&Event::Planned { boundary_tets: &plan.boundary_tets, slide: plan.slide() });
     let mut run = run::run(plan, options, |it| observer.iteration(it));
+    phases.extend(&run.phases);
     if let (Some((input, input_topo)), Some(flips)) = (&input, &flips) {
-        let restored =
-            restore_connectivity(&mut run, input, input_topo, flips, options, |r| observer.event(&Event::UndoRound(r)));
+        let restored = phases.time("undo flips", || {
+            restore_connectivity(&mut run, input, input_topo, flips, options, |r| observer.event(&Event::UndoRound(r)))
+        });
         if let Some(r) = &restored {
             observer.event(&Event::Restored {
                 restoration: r,
@@ -89,6 +97,7 @@ fn improve_once(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Obser
     }
     run.flips = flips;
     run.split = split;
+    run.phases = phases;
     if frame != 0 {
         unscale(&mut run, frame);
     }

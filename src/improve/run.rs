@@ -17,6 +17,7 @@ use crate::mesh::{Mesh, Topology};
 use crate::projection::{self, reference::Reference, Ending, Iteration, Outcome, Problem, StopReason};
 
 use super::options::{ImproveOptions, Method};
+use super::phases::Phases;
 use super::restore::Restoration;
 
 /// An improvement run: the output mesh (certified when `outcome.ending` is Certified)
@@ -59,6 +60,8 @@ pub struct Improvement {
     /// (output volume - input volume) / input volume.
     pub volume_change: f64,
     pub seconds: f64,
+    /// Where the time went, stage by stage.
+    pub phases: Phases,
 }
 
 impl Improvement {
@@ -102,6 +105,7 @@ pub struct Plan<'m> {
     pub boundary_tets: Floor,
     reference: Reference,
     start: Instant,
+    phases: Phases,
 }
 
 impl Plan<'_> {
@@ -118,18 +122,21 @@ pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveOptions) -
     if !(k > 1.0) || !k.is_finite() {
         return Err(Error::Usage(format!("the bound K must be a finite number > 1 (got {})", k)));
     }
-    let quality = quality::mesh_quality(mesh);
-    let slide = (settings.boundary == BoundaryMode::Slide).then(|| Slide::new(mesh, topo, &settings.slide_settings()));
+    let mut phases = Phases::default();
+    let quality = phases.time("quality", || quality::mesh_quality(mesh));
+    let slide = phases.time("surface", || {
+        (settings.boundary == BoundaryMode::Slide).then(|| Slide::new(mesh, topo, &settings.slide_settings()))
+    });
     let pinned = boundary::pinned(mesh, topo, settings.boundary, slide.as_ref());
     let mut floor = boundary::floor(mesh, &pinned, &quality);
     let boundary_tets = boundary::floor(mesh, &Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len()), &quality);
-    let reference = Reference::regular(mesh);
+    let reference = phases.time("reference", || Reference::regular(mesh));
     if settings.projection.measure == Measure::Isometric {
         // the frozen tets' isometric distortion, not their K, is what the bound meets
         let values = projection::certificate::values(&mesh.vertices, &mesh.tets, &reference, Measure::Isometric);
         floor.k = floor.tets.iter().map(|&t| values[t]).fold(1.0, f64::max);
     }
-    Ok(Plan { mesh, topo, quality, slide, pinned, floor, boundary_tets, reference, start })
+    Ok(Plan { mesh, topo, quality, slide, pinned, floor, boundary_tets, reference, start, phases })
 }
 
 /// Runs a planned improvement. A pinned run whose frozen tets already exceed the bound
@@ -140,6 +147,8 @@ pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteratio
     let (mesh, topo, k) = (plan.mesh, plan.topo, settings.projection.k);
     let problem =
         Problem { tets: &mesh.tets, reference: &plan.reference, pinned: &plan.pinned, slide: plan.slide.as_ref() };
+    let mut phases = plan.phases.clone();
+    let projecting = Instant::now();
     let mut outcome = match check_floor(&plan.floor, k, plan.slide.is_some()) {
         Err(why) => refused(&problem, &mesh.vertices, k, settings.projection.measure, why),
         Ok(()) => match settings.method() {
@@ -157,21 +166,31 @@ pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteratio
             ),
         },
     };
+    // the fast method's first iteration carries its setup (ordering, factorisation)
+    let setup = match settings.method() {
+        Method::Fast => outcome.history.first().map_or(0.0, |it| it.assembly_seconds),
+        Method::Qp => 0.0,
+    };
+    phases.add("setup", setup);
+    phases.add("iterations", projecting.elapsed().as_secs_f64() - setup);
     if settings.finish && settings.method() == Method::Fast && outcome.ending == Ending::Certified {
-        finish(&problem, &mesh.vertices, &settings.projection, &mut outcome);
+        phases.time("finish", || finish(&problem, &mesh.vertices, &settings.projection, &mut outcome));
     }
     let mut out = mesh.clone();
     out.vertices = outcome.vertices.clone();
     if let Some(s) = &plan.slide {
-        check_deviation(s, &out, topo, &mut outcome);
+        phases.time("deviation", || check_deviation(s, &out, topo, &mut outcome));
     }
-    let bijectivity = bijectivity::check(&out, &topo.boundary);
+    let bijectivity = phases.time("bijectivity", || bijectivity::check(&out, &topo.boundary));
     if settings.require_bijective {
         check_bijective(&problem, &bijectivity, k, settings.projection.measure, &mut outcome);
     }
+    let fidelity = phases
+        .time("fidelity", || fidelity::fidelity(&mesh.vertices, &out.vertices, &topo.boundary, mesh.bbox_diagonal()));
+    let measuring = Instant::now();
     Improvement {
         boundary_displacement: max_displacement(mesh, &out, topo),
-        fidelity: fidelity::fidelity(&mesh.vertices, &out.vertices, &topo.boundary, mesh.bbox_diagonal()),
+        fidelity,
         slide: plan.slide(),
         bijectivity,
         topology: topo.clone(),
@@ -190,6 +209,10 @@ pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteratio
         mesh: out,
         outcome,
         seconds: plan.start.elapsed().as_secs_f64(),
+        phases: {
+            phases.add("measures", measuring.elapsed().as_secs_f64());
+            phases
+        },
     }
 }
 
