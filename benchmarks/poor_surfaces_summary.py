@@ -29,13 +29,14 @@ def main():
                          f"{100 * float(row['max_deviation']):.3f}%", row["bijective"], row["crossings"],
                          row["reason"][:160]])
     stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    command = f'CONFIGS="{" ".join(configs)}" bash benchmarks/poor_surfaces.sh'
     with open(os.path.join(results, "poor_surfaces.csv"), "w", newline="") as f:
-        f.write(f"# machine: {machine()}\n# date: {stamp}; git revision {rev}\n# command: bash benchmarks/poor_surfaces.sh\n")
+        f.write(f"# machine: {machine()}\n# date: {stamp}; git revision {rev}\n# command: {command}\n")
         csv.writer(f).writerows([head] + rows)
     with open(os.path.join(results, "poor_surfaces.md"), "w") as f:
         f.write("# Poor surfaces: TetGen -pq1.2Y meshes at K = 5, free against sliding (0.5%)\n\n")
         f.write(f"- machine: {machine()}\n- date: {stamp}; git revision {rev}\n")
-        f.write("- command: `bash benchmarks/poor_surfaces.sh` (one run per cell, under `nice -n 10`, timeout 300 s; "
+        f.write(f"- command: `{command}` (one run per cell, under `nice -n 10`, timeout 300 s; "
                 "wall = the whole process; x free = wall over the free run's on the same mesh)\n")
         f.write("- max deviation: the output boundary vertices' largest exact distance to the input surface, "
                 "over the bounding-box diagonal; bijective: no tet inverted (exact orient3d) and no two output "
