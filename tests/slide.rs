@@ -339,7 +339,16 @@ fn a_held_boundary_run_that_stalls_is_tried_again_with_connectivity_help() {
     assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
     assert!(!run.keeps_connectivity() && run.vertices_added() + run.flips_kept() > 0);
     assert_eq!(run.mesh.vertices.len(), mesh.vertices.len() + run.vertices_added());
-    let (k, inverted) = common::independent_k(&run.mesh);
+    check_reconnected(&mesh, &topo, &run.mesh);
+    assert!(run.bijectivity.bijective);
+}
+
+/// What a certified run that added interior vertices and flips promises: K <= 5 by an
+/// independent SVD, nothing inverted, the boundary triangulation of the input (as sets
+/// of vertex triples), every boundary vertex within 0.5% of the input surface by brute
+/// force.
+fn check_reconnected(mesh: &Mesh, topo: &tetbound::mesh::Topology, out: &Mesh) {
+    let (k, inverted) = common::independent_k(out);
     assert!(inverted == 0 && k <= 5.0 * (1.0 + 1e-12), "K {} inverted {}", k, inverted);
     let key = |f: &[u32; 3]| {
         let mut k = *f;
@@ -347,13 +356,12 @@ fn a_held_boundary_run_that_stalls_is_tried_again_with_connectivity_help() {
         k
     };
     let mut before: Vec<[u32; 3]> = topo.boundary.iter().map(key).collect();
-    let mut after: Vec<[u32; 3]> = run.mesh.topology().boundary.iter().map(key).collect();
+    let mut after: Vec<[u32; 3]> = out.topology().boundary.iter().map(key).collect();
     before.sort_unstable();
     after.sort_unstable();
     assert_eq!(before, after, "the boundary triangulation changed");
-    let worst = max_deviation(&mesh, &run.mesh, &topo.boundary);
+    let worst = max_deviation(mesh, out, &topo.boundary);
     assert!(worst <= 0.005 * mesh.bbox_diagonal(), "deviation {}", worst / mesh.bbox_diagonal());
-    assert!(run.bijectivity.bijective);
 }
 
 /// TetGen -pq1.2Y homer (its input surface has 0.51-degree triangles): with the splits
@@ -379,19 +387,6 @@ fn the_fold_guard_keeps_homers_reconnected_boundary_embedded() {
     assert!(options.slide_settings().guard_folds);
     let run = improve(&mesh, &options, &mut ()).unwrap();
     assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
-    let (k, inverted) = common::independent_k(&run.mesh);
-    assert!(inverted == 0 && k <= 5.0 * (1.0 + 1e-12), "K {} inverted {}", k, inverted);
-    let key = |f: &[u32; 3]| {
-        let mut k = *f;
-        k.sort_unstable();
-        k
-    };
-    let mut before: Vec<[u32; 3]> = topo.boundary.iter().map(key).collect();
-    let mut after: Vec<[u32; 3]> = run.mesh.topology().boundary.iter().map(key).collect();
-    before.sort_unstable();
-    after.sort_unstable();
-    assert_eq!(before, after, "the boundary triangulation changed");
-    let worst = max_deviation(&mesh, &run.mesh, &topo.boundary);
-    assert!(worst <= 0.005 * mesh.bbox_diagonal(), "deviation {}", worst / mesh.bbox_diagonal());
+    check_reconnected(&mesh, &topo, &run.mesh);
     assert!(run.bijectivity.bijective, "{:?}", run.bijectivity);
 }

@@ -35,10 +35,9 @@ assert np.allclose(k, k_file, rtol=1e-9, atol=0), np.abs(k - k_file).max()
 print(len(t), k.max())
 "#;
 
-#[test]
-fn readme_example_vtk_holds_tets_with_k_that_meshio_reads() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("hand-k5.vtk");
+/// Runs README's example with the output named `name` in `dir`; returns its path.
+fn readme_example(dir: &std::path::Path, name: &str) -> std::path::PathBuf {
+    let out = dir.join(name);
     let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
         .args(["improve", "tests/data/cgal/hand-odt.mesh", "-o"])
         .arg(&out)
@@ -46,6 +45,13 @@ fn readme_example_vtk_holds_tets_with_k_that_meshio_reads() {
         .output()
         .unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    out
+}
+
+#[test]
+fn readme_example_vtk_holds_tets_with_k_that_meshio_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = readme_example(dir.path(), "hand-k5.vtk");
     let py = python(CHECK, &out);
     assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
     let stdout = String::from_utf8_lossy(&py.stdout);
@@ -85,14 +91,7 @@ print(int((k[1] > 0).all()), int(k[1].max() <= k[0].max()))
 #[test]
 fn readme_example_as_vtu_holds_tets_with_k_that_meshio_reads() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("hand-k5.vtu");
-    let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
-        .args(["improve", "tests/data/cgal/hand-odt.mesh", "-o"])
-        .arg(&out)
-        .args(["-K", "5", "-q"])
-        .output()
-        .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let out = readme_example(dir.path(), "hand-k5.vtu");
     let py = python(CHECK, &out);
     assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
     let tets: usize = String::from_utf8_lossy(&py.stdout).split_whitespace().next().unwrap().parse().unwrap();
