@@ -1,8 +1,8 @@
 //! `tetbound improve`: options from the flags, outputs checked before any work, the
-//! library's pipeline, then the reports, the plot and the mesh (only when certified).
+//! library's pipeline, then the reports, the pictures and the mesh (only when certified).
 
 use crate::cli::{format, ImproveArgs};
-use crate::{check_files, check_plot, load, print, project_cmd};
+use crate::{check_files, check_svg, load, print, project_cmd};
 use tetbound::improve::{self, ImproveOptions, Improvement};
 use tetbound::report;
 use tetbound::{io, Error, Result};
@@ -10,6 +10,9 @@ use tetbound::{io, Error, Result};
 /// `tetbound improve`: the library's pipeline; the mesh is written only when certified.
 pub(crate) fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     if io::trimesh::is_triangle_mesh(&args.input) {
+        if args.plot.is_some() || args.render.is_some() {
+            return Err(Error::Usage("--plot and --render draw tet meshes, not triangle meshes".into()));
+        }
         return project_cmd::improve_planar(args);
     }
     let options = args.options();
@@ -18,8 +21,9 @@ pub(crate) fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     if let Some(best) = &args.best {
         outputs.extend(io::check_mesh_output(best, format(args.to), "--to")?);
     }
-    check_plot(args.plot.as_deref())?;
-    outputs.extend([&args.report, &args.log, &args.plot].into_iter().flatten().cloned());
+    check_svg("--plot", args.plot.as_deref())?;
+    check_svg("--render", args.render.as_deref())?;
+    outputs.extend([&args.report, &args.log, &args.plot, &args.render].into_iter().flatten().cloned());
     check_files(&[(args.input.as_path(), args.from)], outputs)?;
     let reading = std::time::Instant::now();
     let mesh = load(&args.input, args.from)?;
@@ -36,12 +40,18 @@ pub(crate) fn improve_cmd(args: &ImproveArgs) -> Result<()> {
         let svg = histograms_svg(&report::mesh_name(&args.input), &series, Some(options.k()));
         io::write_atomic(plot, |w| w.write_all(svg.as_bytes()))?;
     }
+    if let Some(render) = &args.render {
+        let after = if run.certified() { "after" } else { "last map (NOT certified)" };
+        let panels = [("before", &mesh), (after, &run.mesh)];
+        let svg = tetbound::render::render_svg(&report::mesh_name(&args.input), &panels, options.k());
+        io::write_atomic(render, |w| w.write_all(svg.as_bytes()))?;
+    }
     if !args.quiet && !run.outcome.history.is_empty() {
         print::summary(&run);
     }
     let writing = std::time::Instant::now();
     let result = conclude(args, &run, &options);
-    if !args.quiet {
+    if !args.quiet && !run.outcome.history.is_empty() {
         let write = writing.elapsed().as_secs_f64();
         eprintln!("tetbound: time: read {:.2} s, {}, write {:.2} s", read_seconds, run.phases, write);
     }

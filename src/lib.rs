@@ -40,6 +40,7 @@ pub mod plot;
 pub mod project;
 pub mod projection;
 pub mod remesh;
+pub mod render;
 pub mod report;
 
 pub use boundary::BoundaryMode;

@@ -63,12 +63,13 @@ pub(crate) fn check_files(inputs: &[(&Path, Option<cli::Format>)], outputs: Vec<
     io::files::refuse_clashes(&read, &outputs)
 }
 
-/// Refuses a --plot name that is not .svg, before any work.
-pub(crate) fn check_plot(plot: Option<&Path>) -> Result<()> {
-    match plot {
+/// Refuses a --plot or --render name that is not .svg, before any work.
+pub(crate) fn check_svg(flag: &str, path: Option<&Path>) -> Result<()> {
+    match path {
         Some(p) if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) => Err(Error::Usage(format!(
-            "{}: --plot writes SVG (name the file .svg; PNG is not written yet)",
-            p.display()
+            "{}: {} writes SVG (name the file .svg; PNG is not written yet)",
+            p.display(),
+            flag
         ))),
         _ => Ok(()),
     }

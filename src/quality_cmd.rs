@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::cli::QualityArgs;
-use crate::{check_files, check_plot, load, print};
+use crate::{check_files, check_svg, load, print};
 use tetbound::measure::quality;
 use tetbound::report::{self, QualityRow};
 use tetbound::{io, Error, Result};
@@ -15,12 +15,16 @@ pub(crate) fn quality_cmd(args: &QualityArgs) -> Result<()> {
     if let Some(b) = args.bound.filter(|b| !(*b >= 1.0)) {
         return Err(Error::Usage(format!("--bound {} must be a number >= 1 (K of a regular tet is 1)", b)));
     }
-    if args.plot.is_some() && args.meshes.len() != 1 {
-        return Err(Error::Usage("--plot draws one mesh: give one mesh with it".into()));
+    if (args.plot.is_some() || args.render.is_some()) && args.meshes.len() != 1 {
+        return Err(Error::Usage("--plot and --render draw one mesh: give one mesh with them".into()));
     }
-    check_plot(args.plot.as_deref())?;
+    check_svg("--plot", args.plot.as_deref())?;
+    check_svg("--render", args.render.as_deref())?;
     let inputs: Vec<_> = args.meshes.iter().map(|m| (m.as_path(), args.format)).collect();
-    check_files(&inputs, [&args.out, &args.per_tet, &args.plot].into_iter().flatten().cloned().collect())?;
+    check_files(
+        &inputs,
+        [&args.out, &args.per_tet, &args.plot, &args.render].into_iter().flatten().cloned().collect(),
+    )?;
     let (mut rows, mut per_tet) = (Vec::new(), csv::Writer::from_writer(Vec::new()));
     for path in &args.meshes {
         let mesh = load(path, args.format)?;
@@ -35,6 +39,10 @@ pub(crate) fn quality_cmd(args: &QualityArgs) -> Result<()> {
         if let Some(plot) = &args.plot {
             let svg = tetbound::plot::histograms_svg(&name, &[tetbound::plot::Series::of(&name, &mesh)], args.bound);
             io::write_atomic(plot, |w| w.write_all(svg.as_bytes()))?;
+        }
+        if let Some(render) = &args.render {
+            let svg = tetbound::render::render_svg(&name, &[(&name, &mesh)], args.bound.unwrap_or(5.0));
+            io::write_atomic(render, |w| w.write_all(svg.as_bytes()))?;
         }
     }
     if let Some(p) = &args.per_tet {

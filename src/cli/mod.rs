@@ -163,6 +163,10 @@ pub struct QualityArgs {
     /// (one mesh; each bar carries its count as data-count).
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// Draw the mesh into this SVG file as the paper's Figure 7 does: the boundary surface
+    /// half transparent, the tets over --bound (default 5) or inverted in red (one mesh).
+    #[arg(long, value_name = "FILE.svg")]
+    pub render: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -331,6 +335,11 @@ pub struct ImproveArgs {
     /// before and after, into this SVG file (after = the last map when not certified).
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// Draw the mesh before and after into this SVG file as the paper's Figure 7 does: the
+    /// boundary surface half transparent, the tets over the bound or inverted in red, seen
+    /// along the bounding box's shortest axis (after = the last map when not certified).
+    #[arg(long, value_name = "FILE.svg")]
+    pub render: Option<PathBuf>,
     /// No progress lines on stderr.
     #[arg(short, long)]
     pub quiet: bool,
