@@ -41,7 +41,8 @@ pub(crate) fn quality_cmd(args: &QualityArgs) -> Result<()> {
             io::write_atomic(plot, |w| w.write_all(svg.as_bytes()))?;
         }
         if let Some(render) = &args.render {
-            let svg = tetbound::render::render_svg(&name, &[(&name, &mesh)], args.bound.unwrap_or(5.0));
+            let label = path.file_name().map_or(name.clone(), |f| f.to_string_lossy().into_owned());
+            let svg = tetbound::render::render_svg(&name, &[(&label, &mesh)], args.bound.unwrap_or(5.0));
             io::write_atomic(render, |w| w.write_all(svg.as_bytes()))?;
         }
     }
