@@ -216,7 +216,8 @@ fn log_ticks(top: f64) -> Vec<f64> {
     out
 }
 
-fn escape(text: &str) -> String {
+/// Text for SVG content (`&`, `<` and `>` escaped).
+pub(crate) fn escape(text: &str) -> String {
     text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 

@@ -10,8 +10,10 @@
 
 use std::fmt::Write;
 
+use crate::boundary::surface::normal;
 use crate::measure::quality::mesh_quality;
 use crate::mesh::{Mesh, Point, OPPOSITE_FACE};
+use crate::plot::escape;
 
 /// Width and height of one panel, pixels.
 const PANEL: f64 = 460.0;
@@ -41,7 +43,7 @@ pub fn render_svg(title: &str, panels: &[(&str, &Mesh)], bound: f64) -> String {
         let mut polygons: Vec<(f64, String)> = Vec::new();
         for f in &mesh.topology().boundary {
             let p = f.map(|x| mesh.vertices[x as usize]);
-            let n = normal(&p);
+            let n = normal(&p[0], &p[1], &p[2]).0;
             let shade = (90.0 + 150.0 * n[axis].abs()).round() as u8;
             let fill = format!("rgb({shade},{shade},{shade})");
             let attrs = format!(r#"fill="{fill}" fill-opacity="0.45" stroke="{fill}" stroke-width="0.2""#);
@@ -99,18 +101,6 @@ fn depth(p: &[Point; 3], axis: usize) -> f64 {
     (p[0][axis] + p[1][axis] + p[2][axis]) / 3.0
 }
 
-/// The unit normal of a triangle (zero when flat).
-fn normal(p: &[Point; 3]) -> Point {
-    let (a, b) = ([0, 1, 2].map(|k| p[1][k] - p[0][k]), [0, 1, 2].map(|k| p[2][k] - p[0][k]));
-    let n = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-    let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-    if len > 0.0 {
-        n.map(|c| c / len)
-    } else {
-        [0.0; 3]
-    }
-}
-
 /// One SVG polygon of class `class`.
 fn polygon(p: &[Point; 3], to_screen: &impl Fn(&Point) -> (f64, f64), class: &str, attrs: &str) -> String {
     let pts: Vec<String> = p
@@ -121,11 +111,6 @@ fn polygon(p: &[Point; 3], to_screen: &impl Fn(&Point) -> (f64, f64), class: &st
         })
         .collect();
     format!(r#"<polygon class="{class}" points="{}" {attrs}/>"#, pts.join(" "))
-}
-
-/// Text for SVG content.
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
 #[cfg(test)]
