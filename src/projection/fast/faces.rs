@@ -5,6 +5,14 @@
 //!   E(w) = sum_j w_j ||B_j - Pr(B_j)||^2 + sum_f w_f ||J_f - F_f Pr(F_f^T J_f)||^2 + slide terms,
 //! so the global step's Laplacian gains w_f G_f G_f^T per face and the Anderson safeguard
 //! keeps working on the whole energy.
+//!
+//! Only a face that has turned past its limit (`Tangent::turn`: 60 degrees from the
+//! tangent plane) is projected; any other face is its own target and adds nothing to the
+//! right-hand side. Its G_f G_f^T stays in the Laplacian, though, which stiffens the
+//! boundary: on TetGen -pq1.2Y femur's second try the guard left about 220 tets over the
+//! bound where 64 were left without it (neither certifies), and an always-on guard made
+//! fandisk's failing first try 4x slower. Hence the guard only in runs that change the
+//! connectivity (`SlideSettings::guard_folds`), where the folds were measured.
 
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector3};
 use rayon::prelude::*;
