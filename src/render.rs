@@ -117,8 +117,8 @@ fn polygon(p: &[Point; 3], to_screen: &impl Fn(&Point) -> (f64, f64), class: &st
 mod tests {
     use super::*;
 
-    /// A cube of two tets' worth... here one good and one flat tet: the flat one is drawn
-    /// red (four faces), the good one not, and the surface has one polygon per face.
+    /// One good and one flat tet: the flat one is drawn red (four faces), the good one not,
+    /// and the surface has one polygon per boundary face (eight).
     #[test]
     fn the_bad_tets_are_drawn_in_red_and_the_surface_once() {
         let mesh = Mesh {
