@@ -2,7 +2,7 @@
 //! library's pipeline, then the reports, the pictures and the mesh (only when certified).
 
 use crate::cli::{format, ImproveArgs};
-use crate::{check_files, check_svg, load, print, project_cmd};
+use crate::{check_files, check_picture, load, print, project_cmd, write_picture};
 use tetbound::improve::{self, ImproveOptions, Improvement};
 use tetbound::report;
 use tetbound::{io, Error, Result};
@@ -21,8 +21,8 @@ pub(crate) fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     if let Some(best) = &args.best {
         outputs.extend(io::check_mesh_output(best, format(args.to), "--to")?);
     }
-    check_svg("--plot", args.plot.as_deref())?;
-    check_svg("--render", args.render.as_deref())?;
+    check_picture("--plot", args.plot.as_deref())?;
+    check_picture("--render", args.render.as_deref())?;
     outputs.extend([&args.report, &args.log, &args.plot, &args.render].into_iter().flatten().cloned());
     check_files(&[(args.input.as_path(), args.from)], outputs)?;
     let reading = std::time::Instant::now();
@@ -38,13 +38,13 @@ pub(crate) fn improve_cmd(args: &ImproveArgs) -> Result<()> {
         let after = if run.certified() { "after" } else { "last map (NOT certified)" };
         let series = [Series::of("before", &mesh), Series::of(after, &run.mesh)];
         let svg = histograms_svg(&report::mesh_name(&args.input), &series, Some(options.k()));
-        io::write_atomic(plot, |w| w.write_all(svg.as_bytes()))?;
+        write_picture(plot, &svg)?;
     }
     if let Some(render) = &args.render {
         let after = if run.certified() { "after" } else { "last map (NOT certified)" };
         let panels = [("before", &mesh), (after, &run.mesh)];
         let svg = tetbound::render::render_svg(&report::mesh_name(&args.input), &panels, options.k());
-        io::write_atomic(render, |w| w.write_all(svg.as_bytes()))?;
+        write_picture(render, &svg)?;
     }
     if !args.quiet && !run.outcome.history.is_empty() {
         print::summary(&run);

@@ -63,16 +63,26 @@ pub(crate) fn check_files(inputs: &[(&Path, Option<cli::Format>)], outputs: Vec<
     io::files::refuse_clashes(&read, &outputs)
 }
 
-/// Refuses a --plot or --render name that is not .svg, before any work.
-pub(crate) fn check_svg(flag: &str, path: Option<&Path>) -> Result<()> {
+/// Refuses a --plot or --render name that is neither .svg nor .png, before any work.
+pub(crate) fn check_picture(flag: &str, path: Option<&Path>) -> Result<()> {
     match path {
-        Some(p) if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) => Err(Error::Usage(format!(
-            "{}: {} writes SVG (name the file .svg; PNG is not written yet)",
-            p.display(),
-            flag
-        ))),
+        Some(p) if io::picture::Picture::of(p).is_none() => {
+            Err(Error::Usage(format!("{}: {} writes SVG or PNG (name the file .svg or .png)", p.display(), flag)))
+        }
         _ => Ok(()),
     }
+}
+
+/// Writes a picture (SVG, or PNG by the name) and warns when a PNG had to go without its
+/// labels.
+pub(crate) fn write_picture(path: &Path, svg: &str) -> Result<()> {
+    if io::picture::write_picture(path, svg)? == io::picture::Labels::NoFont {
+        eprintln!(
+            "tetbound: warning: {}: drawn without labels, as this system has no font (e.g. apt-get install fonts-dejavu-core)",
+            path.display()
+        );
+    }
+    Ok(())
 }
 
 /// `tetbound convert`: read, then write in the output's format (VTK gets quality data).

@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::cli::QualityArgs;
-use crate::{check_files, check_svg, load, print};
+use crate::{check_files, check_picture, load, print, write_picture};
 use tetbound::measure::quality;
 use tetbound::report::{self, QualityRow};
 use tetbound::{io, Error, Result};
@@ -18,8 +18,8 @@ pub(crate) fn quality_cmd(args: &QualityArgs) -> Result<()> {
     if (args.plot.is_some() || args.render.is_some()) && args.meshes.len() != 1 {
         return Err(Error::Usage("--plot and --render draw one mesh: give one mesh with them".into()));
     }
-    check_svg("--plot", args.plot.as_deref())?;
-    check_svg("--render", args.render.as_deref())?;
+    check_picture("--plot", args.plot.as_deref())?;
+    check_picture("--render", args.render.as_deref())?;
     let inputs: Vec<_> = args.meshes.iter().map(|m| (m.as_path(), args.format)).collect();
     check_files(
         &inputs,
@@ -38,12 +38,12 @@ pub(crate) fn quality_cmd(args: &QualityArgs) -> Result<()> {
         rows.push(QualityRow::new(&name, &mesh, &topo, &q, args.bound));
         if let Some(plot) = &args.plot {
             let svg = tetbound::plot::histograms_svg(&name, &[tetbound::plot::Series::of(&name, &mesh)], args.bound);
-            io::write_atomic(plot, |w| w.write_all(svg.as_bytes()))?;
+            write_picture(plot, &svg)?;
         }
         if let Some(render) = &args.render {
             let label = path.file_name().map_or(name.clone(), |f| f.to_string_lossy().into_owned());
             let svg = tetbound::render::render_svg(&name, &[(&label, &mesh)], args.bound.unwrap_or(5.0));
-            io::write_atomic(render, |w| w.write_all(svg.as_bytes()))?;
+            write_picture(render, &svg)?;
         }
     }
     if let Some(p) = &args.per_tet {

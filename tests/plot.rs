@@ -50,15 +50,110 @@ fn the_histograms_count_every_tet_and_show_the_bound() {
     let right = |l: &str| l.split_whitespace().nth(1).unwrap().parse::<usize>().unwrap();
     assert!(right(&lines[0]) > 0, "{:?}", lines);
     assert_eq!(right(&lines[1]), 0, "{:?}", lines);
-    // a name that is not .svg is refused before any work
-    let png = dir.join("hand.png");
+    // a name that is neither .svg nor .png is refused before any work
+    let jpg = dir.join("hand.jpg");
     let start = std::time::Instant::now();
     let o = Command::new(env!("CARGO_BIN_EXE_tetbound"))
-        .args(["improve", input, "-o", out.to_str().unwrap(), "--plot", png.to_str().unwrap()])
+        .args(["improve", input, "-o", out.to_str().unwrap(), "--plot", jpg.to_str().unwrap()])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(start.elapsed().as_secs_f64() < 1.0 && !png.exists());
+    assert!(start.elapsed().as_secs_f64() < 1.0 && !jpg.exists());
+}
+
+/// A PNG decoder of its own (zlib, then PNG's five row filters), in Python with numpy, so
+/// the test reads the pixels without the crate that wrote them. It prints the size, then,
+/// for each colour given as hex, how many pixels of that colour (within 3 per channel) lie
+/// in the left and in the right half ("red": red exceeding green and blue by 80).
+const PNG_PIXELS: &str = r#"
+import sys, struct, zlib, numpy as np
+data = open(sys.argv[1], 'rb').read()
+assert data[:8] == b'\x89PNG\r\n\x1a\n'
+pos, idat = 8, b''
+while pos < len(data):
+    n, kind = struct.unpack('>I4s', data[pos:pos + 8])
+    body = data[pos + 8:pos + 8 + n]
+    if kind == b'IHDR':
+        w, h, depth, colour = struct.unpack('>IIBB', body[:10])
+        assert depth == 8 and colour in (2, 6), (depth, colour)
+        bpp = 4 if colour == 6 else 3
+    elif kind == b'IDAT':
+        idat += body
+    pos += 12 + n
+raw = zlib.decompress(idat)
+stride = w * bpp
+img = np.zeros((h, stride), dtype=np.int64)
+prev = np.zeros(stride, dtype=np.int64)
+for y in range(h):
+    f, row = raw[y * (stride + 1)], np.frombuffer(raw, np.uint8, stride, y * (stride + 1) + 1).astype(np.int64)
+    out = row.copy()
+    if f == 1 or f == 3 or f == 4:
+        for x in range(stride):
+            a = out[x - bpp] if x >= bpp else 0
+            b, c = prev[x], (prev[x - bpp] if x >= bpp else 0)
+            if f == 1: pred = a
+            elif f == 3: pred = (a + b) // 2
+            else:
+                p = a + b - c; pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+            out[x] = (row[x] + pred) & 255
+    elif f == 2:
+        out = (row + prev) & 255
+    img[y], prev = out, out
+rgb = img.reshape(h, w, bpp)[:, :, :3]
+print(w, h)
+for hexcode in sys.argv[2:]:
+    if hexcode == 'red':
+        hit = rgb[:, :, 0] - rgb[:, :, 1:].max(axis=2) > 80
+    else:
+        c = np.array([int(hexcode[i:i + 2], 16) for i in (0, 2, 4)])
+        hit = (np.abs(rgb - c) <= 3).all(axis=2)
+    print(int(hit[:, :w // 2].sum()), int(hit[:, w // 2:].sum()))
+"#;
+
+/// The pixels of `png` by [`PNG_PIXELS`]: (width, height) and, per colour, the counts in
+/// the left and right halves.
+fn png_pixels(png: &std::path::Path, colours: &[&str]) -> ((usize, usize), Vec<(usize, usize)>) {
+    let py =
+        Command::new(common::python_with("numpy")).arg("-c").arg(PNG_PIXELS).arg(png).args(colours).output().unwrap();
+    assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
+    let numbers: Vec<usize> =
+        String::from_utf8_lossy(&py.stdout).split_whitespace().map(|x| x.parse().unwrap()).collect();
+    ((numbers[0], numbers[1]), numbers[2..].chunks(2).map(|c| (c[0], c[1])).collect())
+}
+
+/// `--plot FILE.png` and `--render FILE.png`: PNGs twice the SVG's size, read by a decoder
+/// of the test's own. The histograms have one panel each for K and the dihedral angles, so
+/// both series' bar colours (70% opaque over white) show in both halves; the render has
+/// the red of the tets over the bound in its "before" (left) half.
+#[test]
+fn the_pictures_are_written_as_png_too() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("plot-png");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let input = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/cgal/hand-odt.mesh");
+    let (out, plot, render) = (dir.join("hand.vtk"), dir.join("hist.PNG"), dir.join("render.png"));
+    let o = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+        .args(["improve", input, "-q", "-o"])
+        .arg(&out)
+        .arg("--plot")
+        .arg(&plot)
+        .arg("--render")
+        .arg(&render)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // before: #9e9e9e, after: #1f6fd1, each at opacity 0.7 over white
+    let ((w, h), counts) = png_pixels(&plot, &["bbbbbb", "629adf"]);
+    assert_eq!((w, h), (1920, 800));
+    for (colour, (left, right)) in ["before", "after"].iter().zip(&counts) {
+        assert!(*left > 2000 && *right > 2000, "{colour}: {left} {right}");
+    }
+    let ((w, h), counts) = png_pixels(&render, &["ffffff", "red"]);
+    let blank = counts[0].0 + counts[0].1;
+    assert!(w > 400 && h > 200 && blank < w * h * 9 / 10, "{w}x{h}, {blank} white");
+    let (red_before, red_after) = counts[1];
+    assert!(red_before > 1000 && red_after < red_before / 10, "{red_before} {red_after}");
 }
 
 /// `--render FILE.svg`: Python's XML parser reads the two panels; the red tets of the

@@ -22,6 +22,7 @@ Examples:
   tetbound quality mesh.1.node                 # TetGen output (mesh.1 and mesh.1.ele work too)
   tetbound quality out.mesh --bound 5 --table  # CGAL Mesh_3 output, as an aligned table
   tetbound quality a.msh b.vtk --out quality.csv --per-tet tets.csv
+  tetbound quality out.mesh --plot hist.png --render out.svg   # pictures (one mesh)
 
 Exit codes:
   0  success
@@ -33,6 +34,7 @@ Examples:
   tetbound improve mesh.1.node -o better.1 --to tetgen --boundary slide --max-deviation 0.005
   tetbound improve mesh.1 -o better.vtk --pin-boundary -K 10 --report table1.csv
   tetbound improve mesh.1 -o better.vtk --fewest-flips    # TetGen meshes that stall near K 5
+  tetbound improve out.mesh -o out-k5.mesh --plot k.png --render red-tets.png  # before/after
   tetbound improve plane.obj -o plane-k2.obj -K 2 --pin-boundary   # a planar triangle mesh
 
 Exit codes:
@@ -159,13 +161,13 @@ pub struct QualityArgs {
     /// Print an aligned table for people instead of CSV.
     #[arg(long)]
     pub table: bool,
-    /// Draw histograms of K (log scale) and of the dihedral angles into this SVG file
-    /// (one mesh; each bar carries its count as data-count).
-    #[arg(long, value_name = "FILE.svg")]
+    /// Draw histograms of K (log scale) and of the dihedral angles into this SVG or PNG
+    /// file (one mesh; in SVG each bar carries its count as data-count).
+    #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<PathBuf>,
-    /// Draw the mesh into this SVG file as the paper's Figure 7 does: the boundary surface
+    /// Draw the mesh into this SVG or PNG file as the paper's Figure 7 does: the boundary surface
     /// half transparent, the tets over --bound (default 5) or inverted in red (one mesh).
-    #[arg(long, value_name = "FILE.svg")]
+    #[arg(long, value_name = "FILE.svg|png")]
     pub render: Option<PathBuf>,
 }
 
@@ -332,13 +334,14 @@ pub struct ImproveArgs {
     #[arg(long)]
     pub faces: bool,
     /// Draw histograms of K (log scale, the bound in red) and of the dihedral angles,
-    /// before and after, into this SVG file (after = the last map when not certified).
-    #[arg(long, value_name = "FILE.svg")]
+    /// before and after, into this SVG or PNG file (after = the last map when not
+    /// certified).
+    #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<PathBuf>,
-    /// Draw the mesh before and after into this SVG file as the paper's Figure 7 does: the
+    /// Draw the mesh before and after into this SVG or PNG file as the paper's Figure 7 does: the
     /// boundary surface half transparent, the tets over the bound or inverted in red, seen
     /// along the bounding box's shortest axis (after = the last map when not certified).
-    #[arg(long, value_name = "FILE.svg")]
+    #[arg(long, value_name = "FILE.svg|png")]
     pub render: Option<PathBuf>,
     /// No progress lines on stderr.
     #[arg(short, long)]

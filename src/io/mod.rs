@@ -17,6 +17,7 @@ pub mod atomic;
 pub mod files;
 pub mod gmsh;
 pub mod medit;
+pub mod picture;
 pub mod pins;
 pub mod tetgen;
 pub mod text;
