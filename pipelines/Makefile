@@ -164,7 +164,7 @@ $(RUNDIR)/rows/%.csv: $(B)/meshes/%.cmd $(TETBOUND) $(RUNDIR)/run.flags tools/im
 	@$(PY) tools/improve_row.py --row $@ --case $* --generator $(call gen_of,$*) --cmd-file $< \
 	  --mesh $(call mesh_of,$*) --log $(RUNDIR)/logs/$*.log --timeout $(TIMEOUT) -- \
 	  $(NICE) $(TETBOUND) improve $(call mesh_of,$*) -o $(RUNDIR)/out/$*.vtk \
-	  -K $(K) --boundary $(BOUNDARY) --method $(METHOD) --plot $(RUNDIR)/plots/$*.svg $(FLAGS)
+	  -K $(K) --boundary $(BOUNDARY) --method $(METHOD) --plot $(RUNDIR)/plots/$*.svg --render $(RUNDIR)/plots/$*-mesh.png $(FLAGS)
 
 table: $(RESULTS)/table1.md
 $(RESULTS)/table1.md: $(ROWS) $(PEER_ROWS) tools/gather.py

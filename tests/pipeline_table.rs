@@ -78,12 +78,17 @@ fn small_pipeline_table_is_complete_and_honest() {
             }
         }
     }
-    // every row that ran to the end links its histograms (improve --plot), beside the table
+    // every row that ran to the end links its histograms (improve --plot) and its mesh
+    // picture (--render, PNG), beside the table
     let md = std::fs::read_to_string(path.with_file_name("table1.md")).unwrap();
     for r in rows.iter().filter(|r| r["status"] != "timeout" && r["status"] != "error") {
         let link = format!("plots/{}.svg", r["case"]);
         assert!(md.contains(&format!("({})", link)), "{}: no histograms linked in table1.md", r["case"]);
         let svg = std::fs::read_to_string(path.with_file_name(&link)).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("<g id=\"k\">"), "{}: not our histograms", r["case"]);
+        let link = format!("plots/{}-mesh.png", r["case"]);
+        assert!(md.contains(&format!("({})", link)), "{}: no mesh picture linked in table1.md", r["case"]);
+        let png = std::fs::read(path.with_file_name(&link)).unwrap();
+        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 10_000, "{}: not a PNG picture", r["case"]);
     }
 }

@@ -47,16 +47,20 @@ def main():
         rows.extend(r)
     rows.sort(key=lambda r: (r.get("case", ""), is_peer(r), r.get("tool", "")))
     os.makedirs(out, exist_ok=True)
-    # each tetbound row's histograms (improve --plot, beside the rows folder), copied next
-    # to the table so that its link works where the table is
+    # each tetbound row's pictures (improve --plot and --render, beside the rows folder),
+    # copied next to the table so that its links work where the table is
     plots = {}
     for p in paths:
         case = os.path.basename(p)[:-4]
-        svg = os.path.join(os.path.dirname(os.path.dirname(p)), "plots", case + ".svg")
-        if os.path.exists(svg):
-            os.makedirs(os.path.join(out, "plots"), exist_ok=True)
-            shutil.copyfile(svg, os.path.join(out, "plots", case + ".svg"))
-            plots[case] = f"plots/{case}.svg"
+        links = []
+        for name, label in ((case + ".svg", "K, angles"), (case + "-mesh.png", "mesh")):
+            src = os.path.join(os.path.dirname(os.path.dirname(p)), "plots", name)
+            if os.path.exists(src):
+                os.makedirs(os.path.join(out, "plots"), exist_ok=True)
+                shutil.copyfile(src, os.path.join(out, "plots", name))
+                links.append(f"[{label}](plots/{name})")
+        if links:
+            plots[case] = " · ".join(links)
     tmp = os.path.join(out, f".table1.csv.{os.getpid()}")
     with open(tmp, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=cols)
@@ -68,7 +72,7 @@ def main():
     md = [header.replace("\\n", "\n"), "",
           "| mesh | generator | tool | keeps conn. | vertices | tets | K before | K after | "
           "dihedral before (deg) | dihedral after (deg) | iterations | seconds | "
-          "boundary displ. | volume change | status | histograms |",
+          "boundary displ. | volume change | status | pictures |",
           "|---|---|---|---|---:|---:|---:|---:|---|---|---:|---:|---:|---:|---|---|"]
     for r in rows:
         st = r.get("status", "")
@@ -91,7 +95,7 @@ def main():
             r.get("iterations", ""), f(r.get("seconds"), "{:.1f}"),
             f(r.get("boundary_displacement"), "{:.4f}"), f(r.get("volume_change"), "{:+.4f}"),
             st.replace("|", "/"),
-            f"[K, angles]({plots[r['case']]})" if not is_peer(r) and r.get("case") in plots else ""]) + " |")
+            plots[r["case"]] if not is_peer(r) and r.get("case") in plots else ""]) + " |")
     peers = [r for r in rows if is_peer(r)]
     n = len(rows) - len(peers)
     ok = sum(1 for r in rows if r.get("status") == "certified" and not is_peer(r))

@@ -98,7 +98,7 @@ def main():
         if skip:
             skip = 0
             continue
-        if x in ("-o", "--output", "--plot"):
+        if x in ("-o", "--output", "--plot", "--render"):
             skip = 1
             continue
         flags.append(x)
