@@ -66,3 +66,12 @@ fn quality_takes_from_like_the_other_commands() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(String::from_utf8_lossy(&r.stdout).contains("femur-default.mesh"));
 }
+
+/// The figures live in benchmarks/results, written by scripts; benchmarks/README.md's index
+/// of them (date, revision, command) is generated, and must not lag behind the files.
+#[test]
+fn the_benchmarks_index_matches_the_results_files() {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benchmarks/index.py");
+    let o = Command::new("python3").args(["-B", script, "--check"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
