@@ -31,7 +31,7 @@ pub(crate) fn improve_cmd(args: &ImproveArgs) -> Result<()> {
     let mut printer = print::Printer::new(&args.input, args.quiet, options.method());
     printer.started(&mesh, &options);
     let run = improve::improve(&mesh, &options, &mut printer)?;
-    printer.close();
+    printer.finish();
     write_reports(args, &run, &options)?;
     if let Some(plot) = &args.plot {
         use tetbound::plot::{histograms_svg, Series};

@@ -2,6 +2,7 @@
 //! lines, the stages, and the before/after summary. Nothing here computes.
 
 use std::path::Path;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use tetbound::improve::{Event, Hint, ImproveOptions, Improvement, Method, Observer};
@@ -11,19 +12,32 @@ use tetbound::projection::Iteration;
 
 /// Prints progress and stage lines on stderr, nothing when `quiet` (warnings always).
 /// On a terminal the progress is one live line, rewritten in place; elsewhere (a log, a
-/// pipe, `make`) it is plain lines.
+/// pipe, `make`) it is plain lines. A long step (the factorisation of a large mesh, a
+/// local finish by Algorithm 1) prints no iteration, so a heartbeat thread says that the
+/// run is still working whenever nothing has been printed for [`PROGRESS_EVERY`].
 pub struct Printer<'a> {
     /// The input mesh, named in warnings.
     input: &'a Path,
     quiet: bool,
     method: Method,
-    /// When the last progress line was printed.
-    last_line: Instant,
     /// stderr is a terminal: progress as one line rewritten in place.
     live: bool,
+    start: Instant,
+    /// What the heartbeat shares with the printer.
+    beat: Arc<Mutex<Beat>>,
+    heartbeat: Option<std::thread::JoinHandle<()>>,
+}
+
+/// The printer's state that the heartbeat reads and updates.
+struct Beat {
+    /// When the last line (or live redraw) was printed.
+    last_line: Instant,
     /// A live line is on the screen (to be cleared before any other line).
     open: bool,
-    start: Instant,
+    /// The last iteration shown, 0 before the first.
+    iteration: usize,
+    /// The run is over: the heartbeat ends.
+    done: bool,
 }
 
 /// How often the live line is redrawn.
@@ -36,23 +50,38 @@ impl<'a> Printer<'a> {
     pub fn new(input: &'a Path, quiet: bool, method: Method) -> Self {
         use std::io::IsTerminal;
         let live = !quiet && std::io::stderr().is_terminal();
-        Printer { input, quiet, method, last_line: Instant::now(), live, open: false, start: Instant::now() }
+        let beat = Arc::new(Mutex::new(Beat { last_line: Instant::now(), open: false, iteration: 0, done: false }));
+        let start = Instant::now();
+        let heartbeat = (!quiet).then(|| {
+            let beat = Arc::clone(&beat);
+            std::thread::spawn(move || heartbeat(&beat, live, start))
+        });
+        Printer { input, quiet, method, live, start, beat, heartbeat }
+    }
+
+    /// The shared state; a poisoned lock (a panic while printing) still prints.
+    fn beat(&self) -> std::sync::MutexGuard<'_, Beat> {
+        self.beat.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// Clears the live line, if one is showing, so that the next line starts clean.
     pub fn close(&mut self) {
-        if self.open {
+        let mut b = self.beat();
+        if b.open {
             eprint!("\r\x1b[2K");
-            self.open = false;
+            b.open = false;
         }
     }
 
     /// The live line: iteration, max K, tets over the bound, inverted, elapsed.
     fn live_line(&mut self, it: &Iteration) {
-        if self.open && self.last_line.elapsed() < LIVE_EVERY {
+        let start = self.start;
+        let mut b = self.beat();
+        b.iteration = it.n;
+        if b.open && b.last_line.elapsed() < LIVE_EVERY {
             return;
         }
-        self.last_line = Instant::now();
+        b.last_line = Instant::now();
         let c = &it.certificate;
         eprint!(
             "\r\x1b[2Ktetbound: iteration {}  max K {:.4}  over K {}  inverted {}  {:.1} s",
@@ -60,17 +89,61 @@ impl<'a> Printer<'a> {
             c.max_k,
             c.over_bound,
             c.inverted,
-            self.start.elapsed().as_secs_f64()
+            start.elapsed().as_secs_f64()
         );
         use std::io::Write;
         let _ = std::io::stderr().flush();
-        self.open = true;
+        b.open = true;
+    }
+}
+
+/// How often the heartbeat looks at the clock.
+const TICK: Duration = Duration::from_millis(250);
+
+/// The heartbeat thread: every [`TICK`], if the next tick would leave nothing printed for
+/// [`PROGRESS_EVERY`], says the run is still working (on a terminal, as the live line).
+fn heartbeat(beat: &Mutex<Beat>, live: bool, start: Instant) {
+    loop {
+        std::thread::sleep(TICK);
+        let mut b = beat.lock().unwrap_or_else(|e| e.into_inner());
+        if b.done {
+            return;
+        }
+        if b.last_line.elapsed() + TICK < PROGRESS_EVERY {
+            continue;
+        }
+        let t = start.elapsed().as_secs_f64();
+        let what = match b.iteration {
+            0 => "setting up".to_string(),
+            n => format!("after iteration {}", n),
+        };
+        if live {
+            eprint!("\r\x1b[2Ktetbound: still working ({}), {:.1} s", what, t);
+            use std::io::Write;
+            let _ = std::io::stderr().flush();
+            b.open = true;
+        } else {
+            eprintln!("tetbound: still working ({}), {:.1} s", what, t);
+        }
+        b.last_line = Instant::now();
+    }
+}
+
+impl Printer<'_> {
+    /// Ends the heartbeat and clears the live line: the run is over, what follows is its
+    /// summary.
+    pub fn finish(&mut self) {
+        self.beat().done = true;
+        if let Some(h) = self.heartbeat.take() {
+            let _ = h.join();
+        }
+        self.close();
     }
 }
 
 impl Drop for Printer<'_> {
     fn drop(&mut self) {
-        self.close();
+        self.finish();
     }
 }
 
@@ -92,7 +165,7 @@ impl<'a> Printer<'a> {
                 format!("{:?}", options.boundary).to_lowercase()
             );
         }
-        self.last_line = Instant::now();
+        self.beat().last_line = Instant::now();
     }
 }
 
@@ -120,7 +193,7 @@ impl Printer<'_> {
                 held
             );
         }
-        self.last_line = Instant::now();
+        self.beat().last_line = Instant::now();
     }
 }
 
@@ -188,14 +261,16 @@ impl Observer for Printer<'_> {
         if self.live {
             return self.live_line(it);
         }
+        let mut b = self.beat();
+        b.iteration = it.n;
         let shown = self.method == Method::Qp
             || it.n <= 5
             || it.n.is_multiple_of(25)
-            || self.last_line.elapsed() >= PROGRESS_EVERY;
+            || b.last_line.elapsed() >= PROGRESS_EVERY;
         if self.quiet || !shown {
             return;
         }
-        self.last_line = Instant::now();
+        b.last_line = Instant::now();
         if it.n == 1 {
             eprintln!(
                 "{:>4}  {:>10}  {:>12}  {:>8}  {:>8}  {:>8}",
@@ -218,6 +293,7 @@ impl Observer for Printer<'_> {
             _ if !self.quiet => stage(event),
             _ => {}
         }
+        self.beat().last_line = Instant::now();
     }
 }
 

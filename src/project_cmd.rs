@@ -40,7 +40,7 @@ pub fn project(args: &ProjectArgs) -> Result<()> {
     let mut printer = print::Printer::new(&args.mapped, args.quiet, options.method);
     printer.started_projection(&mapped, &options);
     let p = tetbound::project::project(&rest, &mapped, &options, &mut printer)?;
-    printer.close();
+    printer.finish();
     if let Some(r) = &args.report {
         let written = if p.certified() { Some(args.output.as_path()) } else { args.best.as_deref() };
         let row = report::ProjectRow::new(
