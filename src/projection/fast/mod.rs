@@ -87,9 +87,12 @@ const TIGHTEN_EVERY: usize = 10;
 
 /// A run stops, stalled, when the count of tets over the bound or inverted has not fallen
 /// 1% below its lowest for this many iterations. Certified runs reach a new low every few
-/// iterations until they finish; the failures measured kept creeping for thousands of
-/// iterations (benchmarks/results/tuning.md).
-const LOW_PATIENCE: usize = 200;
+/// iterations until they finish (the longest stretch measured without one is about half of
+/// this, on the paper's Table-2 map); failures creep for hundreds of iterations, each
+/// window of this length holds at least one local finish (`FINISH_EVERY`), and a shorter
+/// wait makes an honest failure, or the second try that follows it with a held boundary,
+/// come sooner (benchmarks/results/tuning.md).
+const LOW_PATIENCE: usize = 80;
 
 /// Continuation for the few tets that stay outside the bound: their aim shrinks by 3%
 /// (down to 0.5 K). Returns whether any aim changed.
