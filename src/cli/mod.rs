@@ -33,7 +33,8 @@ Examples:
   tetbound improve out.mesh -o out-k5.vtk                 # K <= 5, the boundary may move
   tetbound improve mesh.1.node -o better.1 --to tetgen --boundary slide --max-deviation 0.005
   tetbound improve mesh.1 -o better.vtk --pin-boundary -K 10 --report table1.csv
-  tetbound improve mesh.1 -o better.vtk --fewest-flips    # TetGen meshes that stall near K 5
+  tetbound improve mesh.1 -o better.vtk --flip-valence3   # TetGen meshes that stall near K 5
+  tetbound improve mesh.1 -o better.vtk --fewest-flips    # the same, then undo every flip it can (slower)
   tetbound improve out.mesh -o out-k5.mesh --plot k.png --render red-tets.png  # before/after
   tetbound improve plane.obj -o plane-k2.obj -K 2 --pin-boundary   # a planar triangle mesh
 
