@@ -443,7 +443,7 @@ pub fn hints(hints: &[Hint]) -> String {
 fn hint(h: &Hint) -> String {
     match *h {
         Hint::FlipValence3 { around, over } => format!(
-            "{} of the {} tets still over the bound lie around interior edges shared by three tets; --flip-valence3 flips such edges away first (it changes the connectivity), which let TetGen meshes that stall here reach K = 5, and --fewest-flips then undoes every flip it can (on TetGen meshes all but a few)",
+            "{} of the {} tets still over the bound lie around interior edges shared by three tets; --flip-valence3 flips such edges away first (it changes the connectivity), which let TetGen meshes that stall here reach K = 5, and --fewest-flips then undoes every flip it can (on TetGen meshes all but a few, in several times the time)",
             around, over
         ),
         Hint::BoundaryTets { all_boundary, over, pinned } => format!(
