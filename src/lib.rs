@@ -47,6 +47,7 @@ pub use boundary::BoundaryMode;
 pub use error::{Error, Result};
 pub use improve::{improve, Event, ImproveOptions, Improvement, Method, Observer};
 pub use io::{read, write, Format};
+pub use measure::compare::{compare, Comparison};
 pub use measure::quality::{mesh_quality, summarize, Summary, TetQuality};
 pub use mesh::Mesh;
 pub use projection::{Ending, Outcome, StopReason};

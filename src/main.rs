@@ -3,6 +3,7 @@
 //! on stderr. No numerics here.
 
 mod cli;
+mod compare_cmd;
 mod improve_cmd;
 mod print;
 mod process;
@@ -14,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use cli::{format, Cli, Command, ConvertArgs};
-use tetbound::io;
+use tetbound::{io, report};
 use tetbound::{Error, Result};
 
 fn main() -> ExitCode {
@@ -38,6 +39,7 @@ fn run(cli: Cli) -> Result<()> {
     }
     match cli.command {
         Command::Quality(args) => quality_cmd::quality_cmd(&args),
+        Command::Compare(args) => compare_cmd::compare_cmd(&args),
         Command::Convert(args) => convert_cmd(&args),
         Command::Improve(args) => improve_cmd::improve_cmd(&args),
         Command::Project(args) => project_cmd::project(&args),
@@ -70,6 +72,24 @@ pub(crate) fn check_picture(flag: &str, path: Option<&Path>) -> Result<()> {
             Err(Error::Usage(format!("{}: {} writes SVG or PNG (name the file .svg or .png)", p.display(), flag)))
         }
         _ => Ok(()),
+    }
+}
+
+/// Writes report rows to `out` atomically (CSV, or JSON by the name or `json`), or to
+/// stdout; `render` writes them in the format given.
+pub(crate) fn emit(
+    out: Option<&Path>,
+    json: bool,
+    render: &dyn Fn(&mut dyn std::io::Write, report::ReportFormat) -> std::io::Result<()>,
+) -> Result<()> {
+    let format = match out {
+        _ if json => report::ReportFormat::Json,
+        Some(p) => report::ReportFormat::of(p),
+        None => report::ReportFormat::Csv,
+    };
+    match out {
+        Some(p) => io::write_atomic(p, |w| render(w, format)),
+        None => render(&mut std::io::stdout().lock(), format).map_err(|e| Error::io(Path::new("<stdout>"), e)),
     }
 }
 

@@ -2,10 +2,9 @@
 //! rows and histograms.
 
 use std::io::Write;
-use std::path::Path;
 
 use crate::cli::QualityArgs;
-use crate::{check_files, check_picture, load, print, write_picture};
+use crate::{check_files, check_picture, emit, load, print, write_picture};
 use tetbound::measure::quality;
 use tetbound::report::{self, QualityRow};
 use tetbound::{io, Error, Result};
@@ -50,20 +49,11 @@ pub(crate) fn quality_cmd(args: &QualityArgs) -> Result<()> {
         let bytes = per_tet.into_inner().map_err(|e| Error::io(p, e.into_error()))?;
         io::write_atomic(p, |w| w.write_all(&bytes))?;
     }
-    let format = match &args.out {
-        _ if args.json => report::ReportFormat::Json,
-        Some(p) => report::ReportFormat::of(p),
-        None => report::ReportFormat::Csv,
-    };
-    let render = |w: &mut dyn Write| {
+    emit(args.out.as_deref(), args.json, &|w: &mut dyn Write, format| {
         if args.table {
             report::write_table(w, &rows)
         } else {
             report::write_rows(w, &rows, format)
         }
-    };
-    match &args.out {
-        Some(p) => io::write_atomic(p, render),
-        None => render(&mut std::io::stdout().lock()).map_err(|e| Error::io(Path::new("<stdout>"), e)),
-    }
+    })
 }

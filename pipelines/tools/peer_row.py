@@ -12,15 +12,16 @@ Usage:
                                         niter=1) of the installed libgmsh (Debian package
                                         gmsh) through ctypes; method "" is gmsh's default.
 
-What is measured, not assumed:
-  keeps_connectivity  yes iff the output has the same vertices (same count, same ids) and
-                      the same set of tets (as vertex-id sets) as the peer's input;
+What is measured, not assumed (by `tetbound compare IN OUT` and `tetbound quality`):
+  keeps_connectivity  yes iff the output has the same vertices (same count) and the same
+                      set of tets (as vertex sets) as the peer's input;
   status              done (output differs from the input), unchanged (same tets and every
                       vertex within 1e-12 of the bounding-box diagonal), error (with reason);
   k_*, dihedral_*, inverted_*  from `tetbound quality` on the peer's input and output files;
   vertices, tets      the input's; vertices_after, tets_after the output's;
-  boundary_displacement  largest move of an input boundary vertex / bbox diagonal (vertex ids
-                      are kept by both peers: TetGen keeps input points first, gmsh keeps tags);
+  boundary_displacement  largest move of an input boundary vertex / bbox diagonal (vertices
+                      are matched by file position: TetGen keeps the input points first, and
+                      gmsh keeps the tags, which classify_msh makes 1..n in file order);
   volume_change       relative change of the summed signed tet volume;
   seconds             wall time of the peer process (reading, optimising and writing).
 The row is written to a temporary file and renamed into place. Exit status is 0 whenever a
@@ -33,7 +34,6 @@ import csv
 import ctypes
 import ctypes.util
 import glob
-import math
 import os
 import shlex
 import shutil
@@ -52,7 +52,6 @@ def write_row(path, row):
     improve_row.write_row(path, row, COLS)
 
 
-# ---- mesh readers (just enough: vertex ids, coordinates, tets, boundary triangles) ------
 def _lines(path):
     with open(path) as f:
         for line in f:
@@ -61,28 +60,7 @@ def _lines(path):
                 yield line
 
 
-def read_tetgen(prefix):
-    """TetGen prefix -> (coords {id: (x,y,z)}, tets [ids], tris [ids])."""
-    it = _lines(prefix + ".node")
-    n = int(next(it)[0])
-    coords = {}
-    for _ in range(n):
-        t = next(it)
-        coords[int(t[0])] = (float(t[1]), float(t[2]), float(t[3]))
-    it = _lines(prefix + ".ele")
-    h = next(it)
-    ne, npe = int(h[0]), int(h[1])
-    tets = [tuple(int(x) for x in next(it)[1:5]) for _ in range(ne)]
-    if npe != 4:
-        raise ValueError(f"{prefix}.ele: {npe} nodes per tet")
-    tris = []
-    if os.path.exists(prefix + ".face"):
-        it = _lines(prefix + ".face")
-        nf = int(next(it)[0])
-        tris = [tuple(int(x) for x in next(it)[1:4]) for _ in range(nf)]
-    return coords, tets, tris
-
-
+# ---- gmsh's .msh, rewritten for its optimisers ----------------------------------------
 def parse_msh(path):
     """Gmsh .msh 4.1 ASCII -> dict(entities=[lines], nodes=[(dim, tag, [(id, xyz)])],
     elements=[(dim, tag, type, [(id, [nodes])])])."""
@@ -122,14 +100,6 @@ def parse_msh(path):
             continue
         i += 1
     return out
-
-
-def read_msh(path):
-    m = parse_msh(path)
-    coords = {nid: xyz for _, _, blk in m["nodes"] for nid, xyz in blk}
-    tets = [tuple(v) for _, _, typ, els in m["elements"] if typ == 4 for _, v in els]
-    tris = [tuple(v) for _, _, typ, els in m["elements"] if typ == 2 for _, v in els]
-    return coords, tets, tris
 
 
 def classify_msh(src, dst):
@@ -219,60 +189,22 @@ def dedupe_faces(path):
     return n - len(keep)
 
 
-def read_any(path):
-    if path.endswith(".msh"):
-        return read_msh(path)
-    if path.endswith(".node"):
-        return read_tetgen(path[:-5])
-    raise ValueError(f"cannot read {path}")
-
-
-def signed_volume(c, t):
-    a, b, cc, d = (c[i] for i in t)
-    u = [b[k] - a[k] for k in range(3)]
-    v = [cc[k] - a[k] for k in range(3)]
-    w = [d[k] - a[k] for k in range(3)]
-    return (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
-            + u[2] * (v[0] * w[1] - v[1] * w[0])) / 6.0
-
-
-def compare(inp, out):
-    ci, ti, tri = inp
-    co, to, _ = out
-    lo = [min(p[k] for p in ci.values()) for k in range(3)]
-    hi = [max(p[k] for p in ci.values()) for k in range(3)]
-    diag = math.dist(lo, hi) or 1.0
-    same_ids = set(ci) == set(co)
-    si = {frozenset(t) for t in ti}
-    so = {frozenset(t) for t in to}
-    same_tets = same_ids and si == so and len(ti) == len(to)
-    common = [v for v in ci if v in co]
-    moved = sum(1 for v in common if math.dist(ci[v], co[v]) > 1e-12 * diag)
-    bnd = {v for t in tri for v in t}
-    bd = max((math.dist(ci[v], co[v]) for v in bnd if v in co), default=0.0) / diag
-    vi = sum(signed_volume(ci, t) for t in ti)
-    vo = sum(signed_volume(co, t) for t in to)
-    return {
-        "keeps": same_ids and same_tets,
-        "unchanged": same_tets and moved == 0,
-        "moved": moved, "n_in": len(ci), "n_out": len(co),
-        "tets_removed": len(si - so), "tets_added": len(so - si),
-        "verts_added": len(set(co) - set(ci)), "verts_removed": len(set(ci) - set(co)),
-        "boundary_displacement": bd,
-        "volume_change": (vo - vi) / vi if vi else float("nan"),
-    }
-
-
-# ---- tetbound quality ----------------------------------------------------------------
-def quality(tetbound, path):
-    r = subprocess.run([tetbound, "quality", path], capture_output=True, text=True)
+# ---- tetbound quality and compare -----------------------------------------------------
+def tetbound_row(tetbound, *args):
+    """The last CSV row that `tetbound ARGS...` prints."""
+    r = subprocess.run([tetbound, *args], capture_output=True, text=True)
+    what = " ".join(["tetbound", *args])
     if r.returncode != 0:
-        raise RuntimeError(f"tetbound quality {path}: exit {r.returncode}: "
+        raise RuntimeError(f"{what}: exit {r.returncode}: "
                            f"{(r.stderr.strip().splitlines() or [''])[-1]}")
     rows = list(csv.DictReader(r.stdout.splitlines()))
     if not rows:
-        raise RuntimeError(f"tetbound quality {path}: no row")
+        raise RuntimeError(f"{what}: no row")
     return rows[-1]
+
+
+def quality(tetbound, path):
+    return tetbound_row(tetbound, "quality", path)
 
 
 # ---- the gmsh child: libgmsh through ctypes (the Python API is the same C calls) --------
@@ -411,14 +343,17 @@ def run_peer(a, row):
     row["dihedral_min_after"], row["dihedral_max_after"] = after["dihedral_min"], after["dihedral_max"]
     row["inverted_after"] = after["inverted"]
     row["vertices_after"], row["tets_after"] = after["vertices"], after["tets"]
-    c = compare(read_any(inp), read_any(outp))
-    row["keeps_connectivity"] = "yes" if c["keeps"] else "no"
-    row["boundary_displacement"] = f"{c['boundary_displacement']:.6g}"
-    row["volume_change"] = f"{c['volume_change']:.6g}"
-    row["boundary"] = "fixed" if c["boundary_displacement"] == 0 else "moved"
-    row["status"] = "unchanged" if c["unchanged"] else "done"
-    row["reason"] = (f"moved {c['moved']}/{c['n_in']} vertices; tets -{c['tets_removed']} "
-                     f"+{c['tets_added']}; vertices -{c['verts_removed']} +{c['verts_added']}")
+    c = tetbound_row(tb, "compare", inp, outp)
+    keeps = c["keeps_connectivity"] == "true"
+    moved = int(c["vertices_moved"])
+    displacement = float(c["boundary_displacement"])
+    row["keeps_connectivity"] = "yes" if keeps else "no"
+    row["boundary_displacement"] = f"{displacement:.6g}"
+    row["volume_change"] = f"{float(c['volume_change']):.6g}"
+    row["boundary"] = "fixed" if displacement == 0 else "moved"
+    row["status"] = "unchanged" if keeps and moved == 0 else "done"
+    row["reason"] = (f"moved {moved}/{c['vertices']} vertices; tets -{c['tets_removed']} "
+                     f"+{c['tets_added']}; vertices -{c['vertices_removed']} +{c['vertices_added']}")
 
 
 def main():

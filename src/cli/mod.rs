@@ -78,6 +78,19 @@ Exit codes:
   0  success
   2  bad input or usage (malformed file, unknown format, bad flag)";
 
+const COMPARE_HELP: &str = "\
+Examples:
+  tetbound compare out.mesh out-k5.vtk            # what tetbound improve changed
+  tetbound compare mesh.1 mesh.2 --table          # TetGen -r... output against its input
+  tetbound compare in.msh opt.msh --out change.csv
+
+Vertices are matched by their position in the files (vertex i of OUTPUT is vertex i of
+INPUT), as tetbound, TetGen -r (input points first) and gmsh (node tags kept) leave them.
+
+Exit codes:
+  0  success
+  2  bad input or usage (malformed file, unknown format, bad flag)";
+
 /// Improve tetrahedral meshes to a guaranteed aspect-ratio distortion bound.
 ///
 /// tetbound reads meshes made by TetGen, CGAL Mesh_3 (Medit .mesh), Gmsh or VTK, and
@@ -130,6 +143,20 @@ pub enum Command {
     /// for.
     #[command(after_help = PROJECT_HELP)]
     Project(ProjectArgs),
+    /// Print one CSV row saying what changed from INPUT to OUTPUT (an improved version
+    /// made by tetbound or any other tool): did it keep the shape and stay usable?
+    ///
+    /// Columns: input, output, vertices, vertices_after, tets, tets_after,
+    /// keeps_connectivity (same vertices and the same set of tets), vertices_moved,
+    /// vertices_added, vertices_removed, tets_added, tets_removed, boundary_displacement
+    /// (largest move of an input boundary vertex), volume_change (relative),
+    /// max_deviation and mean_deviation (OUTPUT's boundary vertices to INPUT's boundary
+    /// surface, exact point-triangle distances), hausdorff (sampled, symmetric, between the
+    /// two boundaries; the true value is within hausdorff_resolution above it),
+    /// inverted_after, self_intersections (pairs of OUTPUT boundary triangles that cross),
+    /// bijective. Lengths are fractions of INPUT's bounding-box diagonal.
+    #[command(after_help = COMPARE_HELP)]
+    Compare(CompareArgs),
     /// Read a mesh in one format and write it in another (VTK output carries per-tet
     /// K, dihedral angles and an inverted flag for ParaView).
     #[command(after_help = CONVERT_HELP)]
@@ -170,6 +197,27 @@ pub struct QualityArgs {
     /// half transparent, the tets over --bound (default 5) or inverted in red (one mesh).
     #[arg(long, value_name = "FILE.svg|png")]
     pub render: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// The mesh before: .node/.ele (or the TetGen prefix), .mesh, .vtk, .vtu, .msh.
+    pub input: PathBuf,
+    /// The mesh after, in any of those formats.
+    pub output: PathBuf,
+    /// Read both meshes in this format instead of guessing from the extensions.
+    #[arg(long, value_enum, visible_alias = "from")]
+    pub format: Option<Format>,
+    /// Write the row here instead of stdout (atomically); a .json name gets a JSON array,
+    /// .jsonl one JSON object per line, anything else CSV.
+    #[arg(long, short, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Print a JSON array instead of CSV (non-finite numbers as null).
+    #[arg(long, conflicts_with = "table")]
+    pub json: bool,
+    /// Print an aligned table for people instead of CSV.
+    #[arg(long)]
+    pub table: bool,
 }
 
 #[derive(Args, Debug)]

@@ -12,7 +12,8 @@ use crate::projection::{self, Problem};
 use crate::remesh::unflip::{self, Round};
 
 use super::options::ImproveOptions;
-use super::run::{max_displacement, total_volume, Improvement};
+use super::run::Improvement;
+use crate::measure::compare::{max_displacement, total_volume};
 
 /// What `restore_connectivity` did.
 #[derive(Clone, Debug)]

@@ -10,6 +10,7 @@ use crate::boundary::{self, BoundaryMode, Floor};
 use crate::error::{Error, Result};
 use crate::linalg::bounded::Measure;
 use crate::measure::bijectivity::{self, Bijectivity};
+use crate::measure::compare::{max_displacement, total_volume};
 use crate::measure::fidelity::{self, Fidelity};
 use crate::measure::quality::{self, Summary};
 use crate::measure::triangles::{self, TriangleSummary};
@@ -296,23 +297,4 @@ fn check_floor(floor: &Floor, k: f64, sliding: bool) -> std::result::Result<(), 
         return Err(StopReason::BelowFloor { k, floor: floor.k, tets: floor.tets.len(), sliding });
     }
     Ok(())
-}
-
-/// Largest boundary-vertex displacement relative to the input's bounding-box diagonal.
-pub(super) fn max_displacement(a: &Mesh, b: &Mesh, topo: &Topology) -> f64 {
-    let on = Mesh::boundary_vertices(&topo.boundary, a.vertices.len());
-    let d = a
-        .vertices
-        .iter()
-        .zip(&b.vertices)
-        .zip(&on)
-        .filter(|(_, &on)| on)
-        .map(|((p, q), _)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt())
-        .fold(0.0, f64::max);
-    d / a.bbox_diagonal()
-}
-
-/// Sum of signed tet volumes.
-pub(super) fn total_volume(m: &Mesh) -> f64 {
-    (0..m.tets.len()).map(|t| quality::signed_volume(&m.tet_points(t))).sum()
 }

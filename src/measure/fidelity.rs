@@ -13,7 +13,7 @@
 
 use rayon::prelude::*;
 
-use crate::boundary::surface::{axpy, dist2, sub, Surface};
+use crate::boundary::surface::{axpy, closest_on_triangle, dist2, sub, Surface};
 use crate::mesh::Point;
 
 /// Target spacing of the Hausdorff samples, relative to the bounding-box diagonal.
@@ -50,12 +50,39 @@ pub fn fidelity(input: &[Point], output: &[Point], triangles: &[[u32; 3]], diago
     let back_corners = vertex_deviations(input, triangles, &after).into_iter().fold(0.0, f64::max);
     let (forward, r_out) = one_sided(output, input, triangles, &before, h, max);
     let (backward, r_in) = one_sided(input, output, triangles, &after, h, back_corners);
-    let resolution = r_out.max(r_in);
     Fidelity {
         max_deviation: max / diagonal,
         mean_deviation: mean / diagonal,
         hausdorff: forward.max(backward) / diagonal,
-        resolution: resolution / diagonal,
+        resolution: r_out.max(r_in) / diagonal,
+    }
+}
+
+/// Fidelity of one boundary surface to another that need not share its triangles or
+/// vertices (a remeshed output, another tool's): the output's vertices against the input
+/// surface, and the sampled Hausdorff distance with every sample queried.
+pub fn fidelity_between(
+    (input, input_triangles): (&[Point], &[[u32; 3]]),
+    (output, output_triangles): (&[Point], &[[u32; 3]]),
+    diagonal: f64,
+) -> Fidelity {
+    if input_triangles.is_empty() || output_triangles.is_empty() || !(diagonal > 0.0) {
+        return Fidelity::default();
+    }
+    let before = Surface::new(input, input_triangles);
+    let after = Surface::new(output, output_triangles);
+    let deviations = vertex_deviations(output, output_triangles, &before);
+    let mean = deviations.iter().sum::<f64>() / deviations.len() as f64;
+    let max = deviations.iter().copied().fold(0.0, f64::max);
+    let h = SPACING * diagonal;
+    let back_corners = vertex_deviations(input, input_triangles, &after).into_iter().fold(0.0, f64::max);
+    let (forward, r_out) = subdividing((output, output_triangles), (input, input_triangles), &before, h, max);
+    let (backward, r_in) = subdividing((input, input_triangles), (output, output_triangles), &after, h, back_corners);
+    Fidelity {
+        max_deviation: max / diagonal,
+        mean_deviation: mean / diagonal,
+        hausdorff: forward.max(backward) / diagonal,
+        resolution: r_out.max(r_in) / diagonal,
     }
 }
 
@@ -101,6 +128,93 @@ fn one_sided(
         .reduce(|| (corners, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)))
 }
 
+/// Largest distance from the points of the triangles `from` to `surface` (the triangles
+/// `to`), and the resolution, for a target spacing `h`; `corners` is the largest distance
+/// of a corner of `from` to `surface`. For two surfaces with their own triangles.
+///
+/// Each triangle T is split into four at its edge midpoints, again and again, until a
+/// piece provably cannot raise the maximum or its edges are at most `h` (at most
+/// `MAX_INTERVALS` pieces along an edge). The proof: the distance to one triangle J is
+/// convex, so over a piece it is largest at a corner, and the distance to the surface is
+/// at most that; with J the triangle nearest to one of the piece's corners, a piece whose
+/// corners all lie within the largest distance found so far of J cannot raise it. A
+/// refined copy of a surface is so skipped whole, and pieces of a coarser one are split
+/// only along the other's edges. The samples are the pieces' corners; the result is a
+/// lower bound of the one-sided Hausdorff distance, short of it by at most the resolution
+/// (the longest edge of a piece that was not skipped).
+fn subdividing(
+    (points, triangles): (&[Point], &[[u32; 3]]),
+    (at, to): (&[Point], &[[u32; 3]]),
+    surface: &Surface,
+    h: f64,
+    corners: f64,
+) -> (f64, f64) {
+    let pieces = Pieces { surface, at, to, h };
+    triangles
+        .par_iter()
+        .map(|t| {
+            let p = t.map(|v| points[v as usize]);
+            pieces.farthest(p, p.map(|q| pieces.nearest(&q)), 0, corners)
+        })
+        .reduce(|| (corners, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)))
+}
+
+/// The recursion of `subdividing`: the surface (the triangles `to` at `at`) and the
+/// target spacing.
+struct Pieces<'a> {
+    surface: &'a Surface,
+    at: &'a [Point],
+    to: &'a [[u32; 3]],
+    h: f64,
+}
+
+impl Pieces<'_> {
+    /// Distance of `p` to the surface, and the index of the nearest triangle.
+    fn nearest(&self, p: &Point) -> (f64, Option<usize>) {
+        self.surface.nearest(p).map_or((0.0, None), |n| (n.distance, Some(n.triangle)))
+    }
+
+    /// Distance of `q` to triangle `j` of the surface.
+    fn to_triangle(&self, j: usize, q: &Point) -> f64 {
+        let [e, f, g] = self.to[j].map(|v| self.at[v as usize]);
+        dist2(q, &closest_on_triangle(q, &e, &f, &g)).sqrt()
+    }
+
+    /// The farthest sample over the piece with corners `p` (their distances and nearest
+    /// triangles `d`), at least `worst`, and the longest edge of a piece that was sampled.
+    fn farthest(&self, p: [Point; 3], d: [(f64, Option<usize>); 3], level: u32, worst: f64) -> (f64, f64) {
+        let worst = d.iter().map(|x| x.0).fold(worst, f64::max);
+        let bound = d
+            .iter()
+            .filter_map(|x| x.1)
+            .map(|j| p.iter().map(|q| self.to_triangle(j, q)).fold(0.0, f64::max))
+            .fold(f64::INFINITY, f64::min);
+        // a piece that cannot exceed the largest distance found by more than the target
+        // spacing needs no samples: the resolution covers it
+        if bound <= worst + self.h {
+            return (worst, (bound - worst).max(0.0));
+        }
+        let longest = dist2(&p[0], &p[1]).max(dist2(&p[1], &p[2])).max(dist2(&p[2], &p[0])).sqrt();
+        if longest <= self.h || 1 << level >= MAX_INTERVALS {
+            return (worst, longest);
+        }
+        let mid = |a: &Point, b: &Point| axpy(a, 0.5, &sub(b, a));
+        let m = [mid(&p[1], &p[2]), mid(&p[2], &p[0]), mid(&p[0], &p[1])];
+        let dm = m.map(|q| self.nearest(&q));
+        let mut out = (worst, 0.0_f64);
+        for (q, e) in [
+            ([p[0], m[2], m[1]], [d[0], dm[2], dm[1]]),
+            ([m[2], p[1], m[0]], [dm[2], d[1], dm[0]]),
+            ([m[1], m[0], p[2]], [dm[1], dm[0], d[2]]),
+            (m, dm),
+        ] {
+            let r = self.farthest(q, e, level + 1, out.0);
+            out = (out.0.max(r.0), out.1.max(r.1));
+        }
+        out
+    }
+}
+
 /// The barycentric grid of triangle (a, b, c) with m intervals per edge.
 fn samples(a: &Point, b: &Point, c: &Point, m: usize) -> Vec<Point> {
     let (ab, ac) = (sub(b, a), sub(c, a));
@@ -134,18 +248,23 @@ mod tests {
     /// The sampled one-sided distances by linear scan over every triangle, with no R-tree and
     /// no skipping: what `fidelity` must equal.
     fn brute_hausdorff(a: &[Point], b: &[Point], t: &[[u32; 3]], h: f64) -> f64 {
-        let one = |from: &[Point], to: &[Point]| {
+        brute_hausdorff_between((a, t), (b, t), h)
+    }
+
+    /// The same for two surfaces with their own triangles.
+    fn brute_hausdorff_between((a, ta): (&[Point], &[[u32; 3]]), (b, tb): (&[Point], &[[u32; 3]]), h: f64) -> f64 {
+        let one = |from: &[Point], t: &[[u32; 3]], to: &[Point], tt: &[[u32; 3]]| {
             let mut worst: f64 = 0.0;
             for tri in t {
                 let [p, q, r] = tri.map(|v| from[v as usize]);
                 let longest = dist2(&p, &q).max(dist2(&q, &r)).max(dist2(&r, &p)).sqrt();
                 let m = ((longest / h).ceil() as usize).clamp(1, MAX_INTERVALS);
                 for x in samples(&p, &q, &r, m) {
-                    let d = t
+                    let d = tt
                         .iter()
                         .map(|u| {
                             let [e, f, g] = u.map(|v| to[v as usize]);
-                            dist2(&x, &crate::boundary::surface::closest_on_triangle(&x, &e, &f, &g)).sqrt()
+                            dist2(&x, &closest_on_triangle(&x, &e, &f, &g)).sqrt()
                         })
                         .fold(f64::INFINITY, f64::min);
                     worst = worst.max(d);
@@ -153,7 +272,7 @@ mod tests {
             }
             worst
         };
-        one(b, a).max(one(a, b))
+        one(b, tb, a, ta).max(one(a, ta, b, tb))
     }
 
     #[test]
@@ -213,5 +332,97 @@ mod tests {
         assert!((f.max_deviation - 0.1).abs() < 1e-15, "{:?}", f);
         assert!((f.mean_deviation - 0.1).abs() < 1e-15, "{:?}", f);
         assert!((f.hausdorff - 0.1).abs() < 1e-15, "{:?}", f);
+    }
+
+    /// An n x n grid of the unit square at height z, two triangles per cell, the cell
+    /// diagonals along `flip`'s direction.
+    fn grid(n: usize, z: impl Fn(f64, f64) -> f64, flip: bool) -> (Vec<Point>, Vec<[u32; 3]>) {
+        let mut v = Vec::new();
+        for i in 0..=n {
+            for j in 0..=n {
+                let (x, y) = (i as f64 / n as f64, j as f64 / n as f64);
+                v.push([x, y, z(x, y)]);
+            }
+        }
+        let id = |i: usize, j: usize| (i * (n + 1) + j) as u32;
+        let mut t = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                if flip {
+                    t.extend([[a, b, d], [b, c, d]]);
+                } else {
+                    t.extend([[a, b, c], [a, c, d]]);
+                }
+            }
+        }
+        (v, t)
+    }
+
+    /// The one-sided grid samples of `from` against the surface `to`, by linear scan:
+    /// the largest distance and the largest sample spacing.
+    fn brute_one_sided((a, ta): (&[Point], &[[u32; 3]]), (b, tb): (&[Point], &[[u32; 3]]), h: f64) -> (f64, f64) {
+        let (mut worst, mut spacing) = (0.0_f64, 0.0_f64);
+        for tri in ta {
+            let [p, q, r] = tri.map(|v| a[v as usize]);
+            let longest = dist2(&p, &q).max(dist2(&q, &r)).max(dist2(&r, &p)).sqrt();
+            let m = ((longest / h).ceil() as usize).clamp(1, MAX_INTERVALS);
+            spacing = spacing.max(longest / m as f64);
+            for x in samples(&p, &q, &r, m) {
+                let d = tb
+                    .iter()
+                    .map(|u| {
+                        let [e, f, g] = u.map(|v| b[v as usize]);
+                        dist2(&x, &closest_on_triangle(&x, &e, &f, &g)).sqrt()
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                worst = worst.max(d);
+            }
+        }
+        (worst, spacing)
+    }
+
+    #[test]
+    fn surfaces_with_their_own_triangles() {
+        // the flat square as two triangles against a finer grid lifted by 0.05: every
+        // distance is 0.05 (closed form)
+        let (a, ta) = grid(1, |_, _| 0.0, false);
+        let (b, tb) = grid(7, |_, _| 0.05, true);
+        let f = fidelity_between((&a, &ta), (&b, &tb), 1.0);
+        for d in [f.max_deviation, f.mean_deviation, f.hausdorff] {
+            assert!((d - 0.05).abs() < 1e-15, "{:?}", f);
+        }
+        // both sampled values are lower bounds within their resolution of the same true
+        // distance, so they differ by at most the larger resolution
+        // distance, and the resolution no coarser than the grid's or the target spacing
+        let agree = |(x, rx): (f64, f64), (y, ry): (f64, f64), h: f64| {
+            assert!((x - y).abs() <= rx.max(ry) + 1e-15, "{} (resolution {}) vs brute force {} ({})", x, rx, y, ry);
+            assert!(rx <= ry.max(h) + 1e-15, "resolution {} vs the grid's {} at spacing {}", rx, ry, h);
+        };
+        // the flat square above a spike: the farthest point of the square lies inside a
+        // triangle, over the spike, where no corner is (skipping too much would give 0)
+        let spike = |x: f64, y: f64| if (x - 0.5).abs() < 1e-9 && (y - 0.5).abs() < 1e-9 { -0.3 } else { 0.0 };
+        let (c, tc) = grid(12, spike, false);
+        let h = 0.01;
+        let ours = subdividing((&a, &ta), (&c, &tc), &Surface::new(&c, &tc), h, 0.0);
+        let brute = brute_one_sided((&a, &ta), (&c, &tc), h);
+        assert!(brute.0 > 0.05, "{:?}", brute);
+        agree(ours, brute, h);
+        // two bumpy surfaces sampled differently, both ways
+        let bump = |x: f64, y: f64| 0.04 * (8.0 * x).sin() * (5.0 * y).cos();
+        let (a, ta) = grid(9, bump, false);
+        let (b, tb) = grid(13, |x, y| bump(x, y) + 0.01 * x, true);
+        let diagonal = 2f64.sqrt();
+        let (sa, sb) = (Surface::new(&a, &ta), Surface::new(&b, &tb));
+        let h = 0.01;
+        agree(subdividing((&a, &ta), (&b, &tb), &sb, h, 0.0), brute_one_sided((&a, &ta), (&b, &tb), h), h);
+        agree(subdividing((&b, &tb), (&a, &ta), &sa, h, 0.0), brute_one_sided((&b, &tb), (&a, &ta), h), h);
+        let f = fidelity_between((&a, &ta), (&b, &tb), diagonal);
+        assert!(f.hausdorff > 0.0 && f.max_deviation <= f.hausdorff, "{:?}", f);
+        // on shared triangles it agrees with `fidelity`
+        let moved: Vec<Point> = a.iter().map(|p| [p[0], p[1], p[2] + 0.02 * p[0] * p[1]]).collect();
+        let (x, y) = (fidelity_between((&a, &ta), (&moved, &ta), diagonal), fidelity(&a, &moved, &ta, diagonal));
+        agree((x.hausdorff, x.resolution), (y.hausdorff, y.resolution), SPACING * diagonal);
+        assert_eq!((x.max_deviation, x.mean_deviation), (y.max_deviation, y.mean_deviation));
     }
 }

@@ -98,6 +98,29 @@ pub fn write_table<T: Serialize>(w: &mut dyn Write, rows: &[T]) -> std::io::Resu
     Ok(())
 }
 
+/// Writes one row for people: a line per field, its name then its value.
+pub fn write_fields<T: Serialize>(w: &mut dyn Write, row: &T) -> std::io::Result<()> {
+    let mut buf = Vec::new();
+    write_csv(&mut buf, &[row])?;
+    let mut reader = csv::ReaderBuilder::new().has_headers(false).from_reader(buf.as_slice());
+    let lines: Vec<Vec<String>> =
+        reader.records().filter_map(|r| r.ok()).map(|r| r.iter().map(String::from).collect()).collect();
+    let (names, values) = match lines.as_slice() {
+        [names, values] => (names, values),
+        _ => return Ok(()),
+    };
+    let width = names.iter().map(|s| s.chars().count()).max().unwrap_or(0);
+    for (name, value) in names.iter().zip(values) {
+        // small lengths (deviations) keep their leading digits
+        let value = match value.parse::<f64>() {
+            Ok(v) if v != 0.0 && v.abs() < 1e-3 => format!("{:.3e}", v),
+            _ => shorten(value),
+        };
+        writeln!(w, "{:<width$}  {}", name, value, width = width)?;
+    }
+    Ok(())
+}
+
 /// Shortens long decimals for the table (CSV keeps every digit).
 fn shorten(s: &str) -> String {
     match s.parse::<f64>() {

@@ -1,10 +1,11 @@
 //! The rows of the reports: per mesh (`QualityRow`), per tet (`TetRow`), per run
-//! (`ImproveRow`, `ProjectRow`: the paper's Tables 1 and 2) and per iteration
-//! (`IterationRow`). Column order is the field order, so pipelines can rely on it.
+//! (`ImproveRow`, `ProjectRow`: the paper's Tables 1 and 2), per iteration
+//! (`IterationRow`) and per comparison of two meshes (`CompareRow`). Column order is the field order, so pipelines can rely on it.
 
 use serde::Serialize;
 use std::path::Path;
 
+use crate::measure::compare::Comparison;
 use crate::measure::quality::{self, Summary, TetQuality};
 use crate::mesh::{Mesh, Topology};
 
@@ -380,6 +381,64 @@ impl<'a> IterationRow<'a> {
             qp_unknowns: it.qp_unknowns,
             qp_rows: it.qp_rows,
             slide_excess: it.slide_excess,
+        }
+    }
+}
+
+/// One CSV row of `tetbound compare`: what changed from an input mesh to an output.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct CompareRow {
+    pub input: String,
+    pub output: String,
+    pub vertices: usize,
+    pub vertices_after: usize,
+    pub tets: usize,
+    pub tets_after: usize,
+    pub keeps_connectivity: bool,
+    pub vertices_moved: usize,
+    pub vertices_added: usize,
+    pub vertices_removed: usize,
+    pub tets_added: usize,
+    pub tets_removed: usize,
+    /// Largest move of an input boundary vertex, over the input's bounding-box diagonal.
+    pub boundary_displacement: f64,
+    pub volume_change: f64,
+    /// The output boundary vertices' distance to the input surface (largest, mean) and the
+    /// sampled Hausdorff distance between the two boundaries, within its resolution.
+    pub max_deviation: f64,
+    pub mean_deviation: f64,
+    pub hausdorff: f64,
+    pub hausdorff_resolution: f64,
+    pub inverted_after: usize,
+    pub self_intersections: usize,
+    /// No inverted tet and a boundary that does not intersect itself (Theorem 3).
+    pub bijective: bool,
+}
+
+impl CompareRow {
+    pub fn new(input: &str, output: &str, c: &Comparison) -> CompareRow {
+        CompareRow {
+            input: input.to_string(),
+            output: output.to_string(),
+            vertices: c.vertices,
+            vertices_after: c.vertices_after,
+            tets: c.tets,
+            tets_after: c.tets_after,
+            keeps_connectivity: c.keeps_connectivity,
+            vertices_moved: c.vertices_moved,
+            vertices_added: c.vertices_added,
+            vertices_removed: c.vertices_removed,
+            tets_added: c.tets_added,
+            tets_removed: c.tets_removed,
+            boundary_displacement: c.boundary_displacement,
+            volume_change: c.volume_change,
+            max_deviation: c.fidelity.max_deviation,
+            mean_deviation: c.fidelity.mean_deviation,
+            hausdorff: c.fidelity.hausdorff,
+            hausdorff_resolution: c.fidelity.resolution,
+            inverted_after: c.inverted_after,
+            self_intersections: c.self_intersections,
+            bijective: c.inverted_after == 0 && c.self_intersections == 0,
         }
     }
 }
