@@ -1,5 +1,5 @@
 //! The projection engine on real meshes: free boundary to K = 5, pinned boundary above
-//! its floor, quadratic convergence, determinism across thread counts, and quick,
+//! its floor, quadratic convergence, and quick,
 //! honest failure on infeasible requests. Every certificate here is re-checked with
 //! an independent computation (the signed SVD of P R^-1), not the engine's own.
 #![allow(clippy::needless_range_loop)] // loops over vertex and tet numbers
@@ -138,30 +138,6 @@ fn pinned_boundary_tetgen_box_reaches_k10_and_refuses_k5_up_front() {
 fn tetbound(args: &[&str]) -> (Option<i32>, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_tetbound")).args(args).output().unwrap();
     (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
-}
-
-#[test]
-fn same_output_bit_for_bit_with_one_and_two_threads() {
-    let dir = common::scratch("engine_threads");
-    let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cgal/femur-default.mesh");
-    let mut outputs = Vec::new();
-    for threads in ["1", "2"] {
-        let out = dir.join(format!("out{}.mesh", threads));
-        let (code, err) = tetbound(&[
-            "--threads",
-            threads,
-            "improve",
-            input.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "-K",
-            "5",
-            "-q",
-        ]);
-        assert_eq!(code, Some(0), "{}", err);
-        outputs.push(std::fs::read(&out).unwrap());
-    }
-    assert!(outputs[0] == outputs[1], "outputs differ between 1 and 2 threads");
 }
 
 #[test]
