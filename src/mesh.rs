@@ -47,7 +47,7 @@ pub struct Topology {
 }
 
 /// The face opposite local vertex i, ordered so its normal points out of a positive tet.
-pub const OPPOSITE_FACE: [[usize; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
+pub(crate) const OPPOSITE_FACE: [[usize; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
 
 impl Mesh {
     /// The four corner points of tet `t`.
@@ -166,7 +166,7 @@ impl Mesh {
 /// measured and improved where they stand; others are scaled into [1, 4) first. Inside
 /// the range, products of up to six coordinates (squared volumes, cofactor norms) stay
 /// far from underflow and overflow; beyond 10^+-80 the results were seen to drift.
-pub const FRAME_RANGE: i32 = 64;
+pub(crate) const FRAME_RANGE: i32 = 64;
 
 impl Mesh {
     /// The exponent e for which scaling every coordinate by 2^e is needed and brings the
@@ -175,7 +175,7 @@ impl Mesh {
     /// roots scale exactly too, and it keeps the largest coordinate below 2^1000.
     /// Multiplying by a power of two is exact (short of subnormal results), so a mesh in
     /// micrometres or light years is measured as the same mesh in metres.
-    pub fn frame_exponent(&self) -> i32 {
+    pub(crate) fn frame_exponent(&self) -> i32 {
         let (lo, hi) = self.bounding_box();
         let extent = (0..3).map(|k| (hi[k] / 2.0 - lo[k] / 2.0).abs()).fold(0.0, f64::max);
         let largest = (0..3).map(|k| lo[k].abs().max(hi[k].abs())).fold(0.0, f64::max);
@@ -196,7 +196,7 @@ impl Mesh {
     }
 
     /// Multiplies every coordinate by 2^e (exact, short of subnormal results).
-    pub fn scale_by_pow2(&mut self, e: i32) {
+    pub(crate) fn scale_by_pow2(&mut self, e: i32) {
         for p in &mut self.vertices {
             *p = p.map(|c| scale_pow2(c, e));
         }
@@ -212,7 +212,7 @@ fn exponent_of(x: f64) -> i32 {
 }
 
 /// x * 2^e, in steps that keep every factor representable.
-pub fn scale_pow2(x: f64, e: i32) -> f64 {
+pub(crate) fn scale_pow2(x: f64, e: i32) -> f64 {
     let mut x = x;
     let mut e = e;
     while e != 0 {
@@ -286,7 +286,7 @@ fn check_cell(file: &Path, kind: &str, index: usize, cell: &[u32], n: usize) -> 
 
 /// For each tet, the tet across each of its four faces (None on the boundary or at a
 /// non-manifold face).
-pub fn face_neighbours(tets: &[[u32; 4]]) -> Vec<[Option<u32>; 4]> {
+pub(crate) fn face_neighbours(tets: &[[u32; 4]]) -> Vec<[Option<u32>; 4]> {
     let keys = sorted_face_keys(tets);
     let mut out = vec![[None; 4]; tets.len()];
     let mut i = 0;

@@ -227,7 +227,7 @@ impl Slide {
 
     /// The same sets for the vertices `vertices` only, renumbered 0, 1, ... in that order
     /// (for a sub-mesh of those vertices); the surface and feature lines are shared.
-    pub fn restricted(&self, vertices: &[u32]) -> Slide {
+    pub(crate) fn restricted(&self, vertices: &[u32]) -> Slide {
         Slide {
             constraint: vertices.iter().map(|&v| self.constraint[v as usize]).collect(),
             delta: self.delta,
@@ -289,7 +289,7 @@ impl Slide {
 
     /// The map with every sliding vertex moved onto its exact set (the band kept at
     /// `fraction` x delta): the positions that are certified and written.
-    pub fn snap(&self, w: &[Point], fraction: f64) -> Vec<Point> {
+    pub(crate) fn snap(&self, w: &[Point], fraction: f64) -> Vec<Point> {
         use rayon::prelude::*;
         w.par_iter().enumerate().map(|(v, p)| self.project(v, p, fraction)).collect()
     }
@@ -299,7 +299,7 @@ impl Slide {
     /// (normal: from the nearest surface point towards p, or the triangle's normal when
     /// p lies on the surface), or `Fix`: `normals[i] . d = -offsets[i]` for i < count
     /// (a plane's normal; two directions across a feature segment).
-    pub fn linearise(&self, x: usize, p: &Point) -> Linearised {
+    pub(crate) fn linearise(&self, x: usize, p: &Point) -> Linearised {
         match self.constraint[x] {
             None | Some(Constraint::Fixed) => Linearised::None,
             Some(Constraint::Plane { origin, normal }) => Linearised::Fix {
@@ -336,7 +336,7 @@ impl Slide {
 
 /// A vertex's admissible set linearised at its position (see `Slide::linearise`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Linearised {
+pub(crate) enum Linearised {
     None,
     Band { normal: Point, offset: f64 },
     Fix { normals: [Point; 2], offsets: [f64; 2], count: usize },

@@ -26,18 +26,18 @@ pub fn cross(a: &Point, b: &Point) -> Point {
 }
 
 /// a + s b
-pub fn axpy(a: &Point, s: f64, b: &Point) -> Point {
+pub(crate) fn axpy(a: &Point, s: f64, b: &Point) -> Point {
     [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]]
 }
 
 /// |a - b|^2
-pub fn dist2(a: &Point, b: &Point) -> f64 {
+pub(crate) fn dist2(a: &Point, b: &Point) -> f64 {
     let d = sub(a, b);
     dot(&d, &d)
 }
 
 /// The point of segment [a, b] closest to p.
-pub fn closest_on_segment(p: &Point, a: &Point, b: &Point) -> Point {
+pub(crate) fn closest_on_segment(p: &Point, a: &Point, b: &Point) -> Point {
     let ab = sub(b, a);
     let len2 = dot(&ab, &ab);
     if !(len2 > 0.0) {
@@ -50,7 +50,7 @@ pub fn closest_on_segment(p: &Point, a: &Point, b: &Point) -> Point {
 /// The point of triangle (a, b, c) closest to p: the orthogonal projection onto the
 /// plane when it falls inside the triangle, else the closest point of its three edges.
 /// Degenerate triangles fall back to their edges.
-pub fn closest_on_triangle(p: &Point, a: &Point, b: &Point, c: &Point) -> Point {
+pub(crate) fn closest_on_triangle(p: &Point, a: &Point, b: &Point, c: &Point) -> Point {
     let (ab, ac) = (sub(b, a), sub(c, a));
     let n = cross(&ab, &ac);
     let n2 = dot(&n, &n);
@@ -93,7 +93,7 @@ impl PointDistance for Tri {
 
 /// The nearest point of a surface to a query point.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Nearest {
+pub(crate) struct Nearest {
     pub point: Point,
     pub distance: f64,
     /// Index of the triangle it lies on.
@@ -103,7 +103,7 @@ pub struct Nearest {
 }
 
 /// A triangle surface with nearest-point queries.
-pub struct Surface {
+pub(crate) struct Surface {
     tree: RTree<Tri>,
 }
 

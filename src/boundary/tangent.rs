@@ -38,10 +38,10 @@ pub struct Tangent {
 
 /// A boundary face whose normal turns further than this (degrees) from the tangent
 /// normal is folding over its neighbours.
-pub const TURN_LIMIT: f64 = 60.0;
+pub(crate) const TURN_LIMIT: f64 = 60.0;
 
 /// How much further than in the input a face already turned beyond TURN_LIMIT may turn.
-pub const TURN_MARGIN: f64 = 15.0;
+pub(crate) const TURN_MARGIN: f64 = 15.0;
 
 impl Tangent {
     /// The frames of `faces` on the input positions `v`; `patches[f]` numbers face f's
@@ -96,7 +96,7 @@ impl Tangent {
 
     /// The faces whose three vertices are all in `vertices` (ascending), renumbered to
     /// their positions there (for a sub-mesh).
-    pub fn restricted(&self, vertices: &[u32]) -> Tangent {
+    pub(crate) fn restricted(&self, vertices: &[u32]) -> Tangent {
         let mut out = Tangent::default();
         for (i, f) in self.faces.iter().enumerate() {
             let local: Option<Vec<u32>> = f.iter().map(|x| vertices.binary_search(x).ok().map(|p| p as u32)).collect();

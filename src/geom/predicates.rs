@@ -75,7 +75,7 @@ pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
 /// exact two-term sum (s, e) from `two_diff`, so the determinant is a sum of 6 x 8
 /// signed triple products of doubles, each of which `triple_product` splits exactly into
 /// four doubles; the 192 doubles are summed exactly into one expansion.
-pub fn orient3d_exact(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
+pub(crate) fn orient3d_exact(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
     let diff = |p: [f64; 3]| [0, 1, 2].map(|k| two_diff(p[k], a[k]));
     let (u, v, w) = (diff(b), diff(c), diff(d));
     // det = sum over permutations (i, j, l) of sign * u_i v_j w_l
@@ -98,7 +98,7 @@ pub fn orient3d_exact(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64
 
 /// The sign (-1, 0, 1) of det[b - a, c - a], exactly, by the same construction as
 /// `orient3d_exact` (2 x 4 signed products of doubles, each split into two doubles).
-pub fn orient2d_exact(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+pub(crate) fn orient2d_exact(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     let u = [two_diff(b[0], a[0]), two_diff(b[1], a[1])];
     let v = [two_diff(c[0], a[0]), two_diff(c[1], a[1])];
     let mut sum = Expansion::default();

@@ -3,7 +3,7 @@
 //! unions are done, whatever their order: callers number groups deterministically.
 
 /// Disjoint sets of 0..n.
-pub struct UnionFind {
+pub(crate) struct UnionFind {
     parent: Vec<usize>,
 }
 
@@ -23,7 +23,7 @@ impl UnionFind {
     }
 
     /// Merges the sets of a and b; returns the representative of the merged set.
-    pub fn union(&mut self, a: usize, b: usize) -> usize {
+    pub(crate) fn union(&mut self, a: usize, b: usize) -> usize {
         let (ra, rb) = (self.find(a), self.find(b));
         let (lo, hi) = (ra.min(rb), ra.max(rb));
         self.parent[hi] = lo;

@@ -117,7 +117,7 @@ impl ImproveOptions {
     /// Whether a run that is not certified is tried again with connectivity help: the
     /// boundary is held (pin or slide), no connectivity change was asked for, and
     /// `keep_connectivity` is off.
-    pub fn reconnects_when_needed(&self) -> bool {
+    pub(crate) fn reconnects_when_needed(&self) -> bool {
         self.boundary != BoundaryMode::Free
             && !self.keep_connectivity
             && !(self.flip_valence3 || self.fewest_flips)
@@ -125,7 +125,7 @@ impl ImproveOptions {
     }
 
     /// The options of that second try.
-    pub fn with_connectivity_help(&self) -> ImproveOptions {
+    pub(crate) fn with_connectivity_help(&self) -> ImproveOptions {
         ImproveOptions { split_boundary_tets: SplitBoundaryTets::OverBound, flip_valence3: true, ..self.clone() }
     }
 

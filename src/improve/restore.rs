@@ -34,7 +34,7 @@ pub struct Restoration {
 /// and makes the result the run's output. A sliding boundary is not supported (the run
 /// is left as it is). `topo` is the input's. The rounds' iterations join the run's
 /// history whether or not their result is used.
-pub fn restore_connectivity(
+pub(crate) fn restore_connectivity(
     run: &mut Improvement,
     input: &Mesh,
     topo: &Topology,

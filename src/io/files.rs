@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 
 /// The files that make up the mesh at `path` in `format` (TetGen: its `.node`, `.ele`
 /// and `.face`, whichever exist or will be written).
-pub fn mesh_files(path: &Path, format: Format) -> Vec<PathBuf> {
+pub(crate) fn mesh_files(path: &Path, format: Format) -> Vec<PathBuf> {
     match format {
         Format::Tetgen => ["node", "ele", "face"].map(|e| tetgen::with_ext(path, e)).to_vec(),
         _ => vec![path.to_path_buf()],

@@ -100,7 +100,7 @@ impl Format {
     /// The format for writing `path`: the override, else the extension; a name whose
     /// extension is a number (`mesh.1`, as TetGen names its outputs) is a TetGen prefix.
     /// `flag` names the override in the error (`--to`).
-    pub fn for_writing(path: &Path, format: Option<Format>, flag: &str) -> Result<Format> {
+    pub(crate) fn for_writing(path: &Path, format: Option<Format>, flag: &str) -> Result<Format> {
         if let Some(f) = format.or_else(|| Format::from_path(path)) {
             return Ok(f);
         }
@@ -188,7 +188,7 @@ fn read_checked(path: &Path, format: Option<Format>) -> Result<(Loaded, std::pat
 }
 
 /// Reads a whole file as text, naming the file on failure.
-pub fn read_text(path: &Path) -> Result<String> {
+pub(crate) fn read_text(path: &Path) -> Result<String> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     String::from_utf8(bytes).map_err(|e| {
         let line = e.as_bytes()[..e.utf8_error().valid_up_to()].iter().filter(|b| **b == b'\n').count() + 1;

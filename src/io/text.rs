@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 
 /// Tokens of a text file, in order, with 1-based line numbers. Text after `comment`
 /// (when given) up to the end of its line is skipped.
-pub struct Tokens<'a> {
+pub(crate) struct Tokens<'a> {
     file: &'a Path,
     lines: std::iter::Enumerate<std::str::Lines<'a>>,
     current: std::str::SplitAsciiWhitespace<'a>,
@@ -40,7 +40,7 @@ impl<'a> Tokens<'a> {
     }
 
     /// The next token, or None at end of file.
-    pub fn next_opt(&mut self) -> Option<&'a str> {
+    pub(crate) fn next_opt(&mut self) -> Option<&'a str> {
         if let Some((line, tok)) = self.peeked.take() {
             self.line = line;
             return Some(tok);
@@ -131,13 +131,13 @@ impl<'a> Tokens<'a> {
     }
 
     /// Skips the rest of the current line.
-    pub fn skip_line(&mut self) {
+    pub(crate) fn skip_line(&mut self) {
         self.peeked = None;
         self.current = "".split_ascii_whitespace();
     }
 
     /// True when the current line has no more tokens (peeked tokens count as a new line).
-    pub fn at_line_end(&mut self) -> bool {
+    pub(crate) fn at_line_end(&mut self) -> bool {
         self.peeked.is_none() && self.current.clone().next().is_none()
     }
 
@@ -148,7 +148,7 @@ impl<'a> Tokens<'a> {
 }
 
 /// Parses a finite real number, accepting Fortran-style 'D' exponents; None otherwise.
-pub fn parse_f64(tok: &str) -> Option<f64> {
+pub(crate) fn parse_f64(tok: &str) -> Option<f64> {
     let v = match tok.parse::<f64>() {
         Ok(v) => v,
         Err(_) if tok.contains(['d', 'D']) => tok.replace(['d', 'D'], "e").parse::<f64>().ok()?,
@@ -258,7 +258,7 @@ impl<'a> Row<'a> {
 /// closing keyword for which `closing` is true) the data may be incomplete — a number
 /// cut short still parses — so that is an error; when the last line is only a comment or
 /// a closing keyword, nothing can be lost and a warning is pushed onto `warnings`.
-pub fn check_final_newline(
+pub(crate) fn check_final_newline(
     file: &Path,
     text: &str,
     comment: Option<char>,
@@ -299,7 +299,7 @@ pub fn count_of(n: usize, singular: &str, plural: &str) -> String {
 }
 
 /// "a", "a and b", "a, b and c".
-pub fn and_list(parts: &[String]) -> String {
+pub(crate) fn and_list(parts: &[String]) -> String {
     match parts {
         [] => String::new(),
         [one] => one.clone(),
@@ -309,7 +309,7 @@ pub fn and_list(parts: &[String]) -> String {
 
 /// The error for a file holding volume cells other than linear tets (`what` lists them
 /// with counts, e.g. "2 hexahedra (VTK type 12)"): tetbound would otherwise drop them.
-pub fn other_volume_cells(file: &Path, line: usize, what: &str, n_tets: usize) -> Error {
+pub(crate) fn other_volume_cells(file: &Path, line: usize, what: &str, n_tets: usize) -> Error {
     Error::parse(
         file,
         line,
@@ -323,7 +323,7 @@ pub fn other_volume_cells(file: &Path, line: usize, what: &str, n_tets: usize) -
 
 /// The warning for cells of lower dimension that are skipped (`what` lists them with
 /// counts), so that nothing is dropped without a word.
-pub fn skipped_cells(file: &Path, line: usize, what: &str) -> String {
+pub(crate) fn skipped_cells(file: &Path, line: usize, what: &str) -> String {
     format!(
         "{}:{}: skipped {}: tetbound keeps tetrahedra and triangles only, and writes none of these back",
         file.display(),
@@ -334,7 +334,7 @@ pub fn skipped_cells(file: &Path, line: usize, what: &str) -> String {
 
 /// Checks that a cell read at `line` lists no vertex twice; indices are reported in the
 /// file's `base`-numbering.
-pub fn check_distinct_at(file: &Path, line: usize, kind: &str, cell: &[u32], base: i64) -> Result<()> {
+pub(crate) fn check_distinct_at(file: &Path, line: usize, kind: &str, cell: &[u32], base: i64) -> Result<()> {
     for a in 0..cell.len() {
         for b in a + 1..cell.len() {
             if cell[a] == cell[b] {
@@ -347,6 +347,6 @@ pub fn check_distinct_at(file: &Path, line: usize, kind: &str, cell: &[u32], bas
 
 /// A plausible capacity for `count` items of at least `min_bytes` each in a file of
 /// `len` bytes: never trust a count in a file for an allocation.
-pub fn capacity(count: usize, len: usize, min_bytes: usize) -> usize {
+pub(crate) fn capacity(count: usize, len: usize, min_bytes: usize) -> usize {
     count.min(len / min_bytes.max(1) + 1)
 }

@@ -69,7 +69,7 @@ fn onto_ray(sigma: &Vector3<f64>, d: &Vector3<f64>) -> Vector3<f64> {
 /// Theorem 1 applied to a precomputed SSVD A = U diag(sigma) V^T: U diag(x) V^T with
 /// x = project_to_tk(sigma, K). Lets callers that already need the SSVD (Algorithm 1)
 /// avoid a second decomposition.
-pub fn project_ssvd(s: &Ssvd, k: f64) -> Matrix3<f64> {
+pub(crate) fn project_ssvd(s: &Ssvd, k: f64) -> Matrix3<f64> {
     s.compose(&project_to_tk(&s.sigma, k))
 }
 
@@ -98,7 +98,7 @@ pub enum Measure {
 impl Measure {
     /// The measure of a sorted signed-singular-value vector: sigma_1 / sigma_3, or
     /// max(sigma_1, 1 / sigma_3); infinity when sigma_3 <= 0 (flat or inverted).
-    pub fn of_sigma(self, sigma: &Vector3<f64>) -> f64 {
+    pub(crate) fn of_sigma(self, sigma: &Vector3<f64>) -> f64 {
         if !(sigma[2] > 0.0) {
             return f64::INFINITY;
         }
@@ -119,7 +119,7 @@ impl Measure {
     /// A stricter bound a fraction `aim` (in (0, 1]) of the way from the identity's
     /// measure (1) to `bound`: aim x K for K (K >= 1 keeps it >= 1 for aim >= 1/K);
     /// 1 + aim (S - 1) for S, which stays >= 1 for any aim.
-    pub fn aimed(self, bound: f64, aim: f64) -> f64 {
+    pub(crate) fn aimed(self, bound: f64, aim: f64) -> f64 {
         match self {
             Measure::Distortion => aim * bound,
             Measure::Isometric => 1.0 + aim * (bound - 1.0),
@@ -132,7 +132,7 @@ impl Measure {
 /// [1/S, S] is the nearest point of the box, and clamping keeps the order, so the result
 /// lies in I_S, which is inside the box: it is the nearest point of I_S. Panics unless
 /// S >= 1 (for S < 1 the set is empty).
-pub fn project_to_isometric(sigma: &Vector3<f64>, s: f64) -> Vector3<f64> {
+pub(crate) fn project_to_isometric(sigma: &Vector3<f64>, s: f64) -> Vector3<f64> {
     assert!(s >= 1.0, "isometric bound S must be >= 1, got {s}");
     sigma.map(|x| x.clamp(1.0 / s, s))
 }

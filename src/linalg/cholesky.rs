@@ -19,7 +19,7 @@ use faer::{Conj, MatMut, Par, Side};
 use crate::mesh::Point;
 
 /// A factored matrix, ready for repeated solves.
-pub struct Cholesky {
+pub(crate) struct Cholesky {
     symbolic: SymbolicCholesky<usize>,
     values: Vec<f64>,
 }
@@ -64,7 +64,7 @@ impl Cholesky {
     }
 
     /// Overwrites `rhs` (n x m) with A^-1 rhs.
-    pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
+    pub(crate) fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
         let mut scratch = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), Par::Seq));
         LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
             Conj::No,

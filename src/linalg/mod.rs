@@ -69,7 +69,7 @@ pub(crate) mod test_util {
     }
 
     /// Largest absolute entry of M^T M - I: how far M is from orthogonal.
-    pub fn orthogonality_error(m: &Matrix3<f64>) -> f64 {
+    pub(crate) fn orthogonality_error(m: &Matrix3<f64>) -> f64 {
         (m.transpose() * m - Matrix3::identity()).amax()
     }
 }

@@ -19,7 +19,7 @@ const LEAF: usize = 64;
 /// The elimination order of the unknowns at `points` linked by `edges` (pairs of
 /// unknown indices, either orientation; self-pairs ignored): `order[k]` is the unknown
 /// eliminated k-th. Deterministic: ties between equal coordinates go by index.
-pub fn nested_dissection(points: &[Point], edges: &[(u32, u32)]) -> Vec<usize> {
+pub(crate) fn nested_dissection(points: &[Point], edges: &[(u32, u32)]) -> Vec<usize> {
     let n = points.len();
     let mut d = Dissection {
         points,

@@ -33,7 +33,7 @@ pub struct Ssvd {
 impl Ssvd {
     /// U diag(x) V^T: a matrix with the same rotations and new diagonal x. Theorem 1
     /// writes the projection as Pr(A) = U X V^T with X = diag(x); this forms it.
-    pub fn compose(&self, x: &Vector3<f64>) -> Matrix3<f64> {
+    pub(crate) fn compose(&self, x: &Vector3<f64>) -> Matrix3<f64> {
         self.u * Matrix3::from_diagonal(x) * self.v.transpose()
     }
 
@@ -77,7 +77,7 @@ pub fn ssvd(a: &Matrix3<f64>) -> Ssvd {
 /// The signed SVD of every matrix in `a`, in parallel (rayon); the output order matches
 /// the input order, and each entry equals `ssvd(&a[i])` bit for bit. Algorithm 1 needs the
 /// SSVD of every tet's differential B_j at each iteration.
-pub fn ssvd_all(a: &[Matrix3<f64>]) -> Vec<Ssvd> {
+pub(crate) fn ssvd_all(a: &[Matrix3<f64>]) -> Vec<Ssvd> {
     a.par_iter().map(ssvd).collect()
 }
 

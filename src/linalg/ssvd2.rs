@@ -14,7 +14,7 @@ use super::bounded::Measure;
 
 /// A signed SVD A = U diag(sigma) V^T with U, V rotations.
 #[derive(Clone, Copy, Debug)]
-pub struct Ssvd2 {
+pub(crate) struct Ssvd2 {
     pub u: Matrix2<f64>,
     /// (sigma_1, sigma_2), sigma_1 >= |sigma_2|; sigma_2 < 0 when A reverses orientation.
     pub sigma: Vector2<f64>,
@@ -27,7 +27,7 @@ fn rotation(angle: f64) -> Matrix2<f64> {
 }
 
 /// The signed SVD of a 2x2 matrix, in closed form.
-pub fn ssvd2(a: &Matrix2<f64>) -> Ssvd2 {
+pub(crate) fn ssvd2(a: &Matrix2<f64>) -> Ssvd2 {
     let e = (a[(0, 0)] + a[(1, 1)]) / 2.0;
     let f = (a[(0, 0)] - a[(1, 1)]) / 2.0;
     let g = (a[(1, 0)] + a[(0, 1)]) / 2.0;
@@ -43,7 +43,7 @@ pub fn ssvd2(a: &Matrix2<f64>) -> Ssvd2 {
 
 impl Ssvd2 {
     /// U diag(x) V^T.
-    pub fn compose(&self, x: &Vector2<f64>) -> Matrix2<f64> {
+    pub(crate) fn compose(&self, x: &Vector2<f64>) -> Matrix2<f64> {
         self.u * Matrix2::from_diagonal(x) * self.v.transpose()
     }
 }
@@ -52,7 +52,7 @@ impl Ssvd2 {
 /// signed pair sigma (sigma_1 >= |sigma_2|): sigma itself when inside; otherwise its
 /// projection onto the ray t (K, 1), t = (K sigma_1 + sigma_2) / (K^2 + 1) >= 0 (the
 /// facet y_1 = y_2 cannot be active: sigma_1 >= sigma_2 already). Panics unless K >= 1.
-pub fn project_to_tk2(sigma: &Vector2<f64>, k: f64) -> Vector2<f64> {
+pub(crate) fn project_to_tk2(sigma: &Vector2<f64>, k: f64) -> Vector2<f64> {
     assert!(k >= 1.0, "distortion bound K must be >= 1, got {k}");
     if sigma[0] <= k * sigma[1] {
         return *sigma;
@@ -63,7 +63,7 @@ pub fn project_to_tk2(sigma: &Vector2<f64>, k: f64) -> Vector2<f64> {
 
 /// The measure of a signed pair: sigma_1 / sigma_2 (K) or max(sigma_1, 1 / sigma_2);
 /// infinity when sigma_2 <= 0.
-pub fn measure2(measure: Measure, sigma: &Vector2<f64>) -> f64 {
+pub(crate) fn measure2(measure: Measure, sigma: &Vector2<f64>) -> f64 {
     if !(sigma[1] > 0.0) {
         return f64::INFINITY;
     }
@@ -74,7 +74,7 @@ pub fn measure2(measure: Measure, sigma: &Vector2<f64>) -> f64 {
 }
 
 /// The nearest point of the bounded set of `measure` to sigma.
-pub fn project2(measure: Measure, sigma: &Vector2<f64>, bound: f64) -> Vector2<f64> {
+pub(crate) fn project2(measure: Measure, sigma: &Vector2<f64>, bound: f64) -> Vector2<f64> {
     match measure {
         Measure::Distortion => project_to_tk2(sigma, bound),
         Measure::Isometric => sigma.map(|x| x.clamp(1.0 / bound, bound)),

@@ -50,7 +50,7 @@ use crate::mesh::{Mesh, Point};
 
 /// Two boundary triangles (indices into the triangle list) that intersect other than in what they share.
 /// A degenerate triangle `i` is reported as `(i, i)`.
-pub type Crossing = (usize, usize);
+pub(crate) type Crossing = (usize, usize);
 
 /// The outcome of Theorem 3's test on a mesh.
 #[derive(Clone, Debug, PartialEq)]
@@ -72,7 +72,7 @@ pub fn check(mesh: &Mesh, boundary: &[[u32; 3]]) -> Bijectivity {
 }
 
 /// Number of tets whose exact orientation is not positive (det B_j <= 0 in the paper).
-pub fn inverted_tets(mesh: &Mesh) -> usize {
+pub(crate) fn inverted_tets(mesh: &Mesh) -> usize {
     (0..mesh.tets.len())
         .into_par_iter()
         .filter(|&t| {

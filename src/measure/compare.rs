@@ -16,7 +16,7 @@ use crate::mesh::{Mesh, Topology};
 
 /// A vertex counts as moved when it moved more than this fraction of the input's
 /// bounding-box diagonal.
-pub const MOVED: f64 = 1e-12;
+pub(crate) const MOVED: f64 = 1e-12;
 
 /// The changes from an input mesh to an output mesh; lengths over the input's
 /// bounding-box diagonal.
@@ -86,7 +86,7 @@ pub fn compare(input: &Mesh, output: &Mesh) -> Comparison {
 
 /// Largest displacement of a boundary vertex of `a` (boundary from `topo`, its topology)
 /// that `b` still has, relative to `a`'s bounding-box diagonal.
-pub fn max_displacement(a: &Mesh, b: &Mesh, topo: &Topology) -> f64 {
+pub(crate) fn max_displacement(a: &Mesh, b: &Mesh, topo: &Topology) -> f64 {
     let on = Mesh::boundary_vertices(&topo.boundary, a.vertices.len());
     let d = a
         .vertices
@@ -100,7 +100,7 @@ pub fn max_displacement(a: &Mesh, b: &Mesh, topo: &Topology) -> f64 {
 }
 
 /// Sum of signed tet volumes.
-pub fn total_volume(m: &Mesh) -> f64 {
+pub(crate) fn total_volume(m: &Mesh) -> f64 {
     (0..m.tets.len()).map(|t| signed_volume(&m.tet_points(t))).sum()
 }
 

@@ -17,10 +17,10 @@ use crate::boundary::surface::{axpy, closest_on_triangle, dist2, sub, Surface};
 use crate::mesh::Point;
 
 /// Target spacing of the Hausdorff samples, relative to the bounding-box diagonal.
-pub const SPACING: f64 = 1e-3;
+pub(crate) const SPACING: f64 = 1e-3;
 
 /// At most this many grid intervals per triangle edge.
-pub const MAX_INTERVALS: usize = 32;
+pub(crate) const MAX_INTERVALS: usize = 32;
 
 /// Fidelity of an output boundary to the input's; lengths over the bounding-box diagonal.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -61,7 +61,7 @@ pub fn fidelity(input: &[Point], output: &[Point], triangles: &[[u32; 3]], diago
 /// Fidelity of one boundary surface to another that need not share its triangles or
 /// vertices (a remeshed output, another tool's): the output's vertices against the input
 /// surface, and the sampled Hausdorff distance with every sample queried.
-pub fn fidelity_between(
+pub(crate) fn fidelity_between(
     (input, input_triangles): (&[Point], &[[u32; 3]]),
     (output, output_triangles): (&[Point], &[[u32; 3]]),
     diagonal: f64,
@@ -87,7 +87,7 @@ pub fn fidelity_between(
 }
 
 /// Distance of every vertex of `triangles` (at `points`) to `surface`, in vertex order.
-pub fn vertex_deviations(points: &[Point], triangles: &[[u32; 3]], surface: &Surface) -> Vec<f64> {
+pub(crate) fn vertex_deviations(points: &[Point], triangles: &[[u32; 3]], surface: &Surface) -> Vec<f64> {
     let on = crate::mesh::Mesh::boundary_vertices(triangles, points.len());
     let vertices: Vec<usize> = (0..points.len()).filter(|&v| on[v]).collect();
     vertices.par_iter().map(|&v| surface.nearest(&points[v]).map_or(0.0, |n| n.distance)).collect()

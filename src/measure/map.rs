@@ -41,7 +41,7 @@ pub fn per_tet(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference) -> 
 }
 
 /// The singular-value range, worst K and inverted count of the map `vertices`.
-pub fn sigma_range(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference) -> SigmaRange {
+pub(crate) fn sigma_range(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference) -> SigmaRange {
     let t = per_tet(vertices, tets, reference);
     SigmaRange {
         sigma_min: t.iter().map(|x| x.1).fold(f64::INFINITY, f64::min),

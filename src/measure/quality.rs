@@ -58,7 +58,7 @@ pub fn signed_volume(p: &[Point; 4]) -> f64 {
 /// The condition number sigma_1 / sigma_3 of a 3x3 matrix, without forming sigma_3 by
 /// subtraction: sigma_1 = ||A||_2, sigma_1 sigma_2 = ||cof A||_2, sigma_3 = |det A| / (sigma_1 sigma_2),
 /// so K = ||A||_2 ||cof A||_2 / |det A|. Accurate on slivers; infinity when det A = 0.
-pub fn condition_number(a: &Matrix3<f64>) -> f64 {
+pub(crate) fn condition_number(a: &Matrix3<f64>) -> f64 {
     let det = a.determinant().abs();
     let s1 = largest_singular_value(a);
     let s12 = largest_singular_value(&cofactor(a));
@@ -85,7 +85,7 @@ pub fn cofactor(a: &Matrix3<f64>) -> Matrix3<f64> {
 /// ||A||_2: the square root of the largest eigenvalue of A^T A, from nalgebra's
 /// symmetric eigensolver (accurate to rounding relative to ||A||^2 even when eigenvalues
 /// coincide, where closed-form cubic roots lose half the digits).
-pub fn largest_singular_value(a: &Matrix3<f64>) -> f64 {
+pub(crate) fn largest_singular_value(a: &Matrix3<f64>) -> f64 {
     let scale = a.amax();
     if scale == 0.0 || !scale.is_finite() {
         return if scale == 0.0 { 0.0 } else { f64::INFINITY };

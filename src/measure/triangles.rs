@@ -22,7 +22,7 @@ pub struct TriangleSummary {
 /// [(1,0), (1/2, sqrt3/2)], the map's columns are e1 and (2 e2 - e1)/sqrt3, so
 /// s1^2 + s2^2 = F = |e1|^2 + |2 e2 - e1|^2 / 3 and s1 s2 = D = 2 |e1 x e2| / sqrt3; K = s1/s2
 /// solves K + 1/K = F / D.
-pub fn triangle_k(a: &Point, b: &Point, c: &Point) -> f64 {
+pub(crate) fn triangle_k(a: &Point, b: &Point, c: &Point) -> f64 {
     let e1 = sub(b, a);
     let e2 = sub(c, a);
     let w = [2.0 * e2[0] - e1[0], 2.0 * e2[1] - e1[1], 2.0 * e2[2] - e1[2]];
@@ -38,7 +38,7 @@ pub fn triangle_k(a: &Point, b: &Point, c: &Point) -> f64 {
 
 /// The three interior angles of (a, b, c), degrees (atan2 of |cross| and dot: accurate for
 /// needles and caps alike).
-pub fn triangle_angles(a: &Point, b: &Point, c: &Point) -> [f64; 3] {
+pub(crate) fn triangle_angles(a: &Point, b: &Point, c: &Point) -> [f64; 3] {
     let angle = |p: &Point, q: &Point, r: &Point| {
         let (u, v) = (sub(q, p), sub(r, p));
         norm(&cross(&u, &v)).atan2(dot(&u, &v)).to_degrees()

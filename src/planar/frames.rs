@@ -73,7 +73,7 @@ impl Frames {
     }
 
     /// B_j of the map `w` (2D positions).
-    pub fn differential(&self, w: &[[f64; 2]], t: &[u32; 3], j: usize) -> Matrix2<f64> {
+    pub(crate) fn differential(&self, w: &[[f64; 2]], t: &[u32; 3], j: usize) -> Matrix2<f64> {
         let [a, b, c] = t.map(|v| w[v as usize]);
         Matrix2::new(b[0] - a[0], c[0] - a[0], b[1] - a[1], c[1] - a[1]) * self.r_inv[j]
     }

@@ -31,7 +31,7 @@ impl TriMesh {
     }
 
     /// The boundary edges: edges of exactly one triangle, as (a, b) in triangle order.
-    pub fn boundary_edges(&self) -> Vec<[u32; 2]> {
+    pub(crate) fn boundary_edges(&self) -> Vec<[u32; 2]> {
         let mut edges: Vec<([u32; 2], [u32; 2])> = self
             .triangles
             .iter()

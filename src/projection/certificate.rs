@@ -49,7 +49,7 @@ impl Certificate {
     }
 
     /// Whether `certify` made this (rather than `estimate`).
-    pub fn is_independent(&self) -> bool {
+    pub(crate) fn is_independent(&self) -> bool {
         self.independent
     }
 
@@ -115,7 +115,7 @@ pub fn certify(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference, bou
 }
 
 /// Checks the map given by `vertices` against `bound` on `measure`.
-pub fn certify_with(
+pub(crate) fn certify_with(
     vertices: &[Point],
     tets: &[[u32; 4]],
     reference: &Reference,
@@ -139,7 +139,7 @@ pub fn certify_with(
 /// each triangle's orientation by exact orient2d against `frames.orientation`, and its
 /// singular values from ||B||_F and det B in closed form (sigma_1 sigma_2 = |det B|,
 /// sigma_1^2 + sigma_2^2 = ||B||_F^2), not the signed SVD the loop uses.
-pub fn certify_planar(
+pub(crate) fn certify_planar(
     w: &[[f64; 2]],
     triangles: &[[u32; 3]],
     frames: &crate::planar::Frames,

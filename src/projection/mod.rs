@@ -348,7 +348,7 @@ impl LoopState {
 
 /// The QPs keep sliding vertices inside their band narrowed to this fraction of the
 /// deviation bound (the rows are linearised, so the band needs slack).
-pub const SLIDE_BAND: f64 = 0.9;
+pub(crate) const SLIDE_BAND: f64 = 0.9;
 
 /// The QP rows A, b with a sliding boundary's rows appended (linearised at `current`),
 /// and how many of the last rows are equalities.
@@ -490,7 +490,12 @@ fn recentre(reference: &[Point], mut w: Vec<Point>) -> Vec<Point> {
 /// the current (certified) map. The step is long, so its result is near the bound but
 /// not certified: Algorithm 1 (`project`) from it finishes the job. None when the
 /// solver fails.
-pub fn pull_back(problem: &Problem, source: &[Point], current: &[Point], settings: &Settings) -> Option<Vec<Point>> {
+pub(crate) fn pull_back(
+    problem: &Problem,
+    source: &[Point],
+    current: &[Point],
+    settings: &Settings,
+) -> Option<Vec<Point>> {
     let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(qp::gradient_operator).collect();
     let unknowns = unknowns(problem);
     let scale = (problem.reference.weight.iter().sum::<f64>() / problem.tets.len().max(1) as f64).cbrt();
@@ -517,7 +522,7 @@ pub fn pull_back(problem: &Problem, source: &[Point], current: &[Point], setting
 }
 
 /// Dist between two maps of the same problem (volume-normalised, paper Section 3).
-pub fn map_dist(problem: &Problem, a: &[Point], b: &[Point]) -> f64 {
+pub(crate) fn map_dist(problem: &Problem, a: &[Point], b: &[Point]) -> f64 {
     let grads: Vec<Matrix4x3<f64>> = problem.reference.r_inv.par_iter().map(qp::gradient_operator).collect();
     dist(a, b, problem.tets, &grads, &problem.reference.weight)
 }

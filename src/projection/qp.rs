@@ -23,7 +23,7 @@ use crate::boundary::slide::{Linearised, Slide};
 use crate::linalg::ssvd::Ssvd;
 
 /// (row, column, value) entries of a sparse matrix.
-pub type Triplets = Vec<(u32, u32, f64)>;
+pub(crate) type Triplets = Vec<(u32, u32, f64)>;
 
 /// Which inequalities of Algorithm 1 each tet contributes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -35,7 +35,7 @@ pub enum Constraints {
 }
 
 /// The gradient operator G_j = D R_j^-1 (4x3): B_j(w) = [w_a w_b w_c w_d] G_j.
-pub fn gradient_operator(r_inv: &Matrix3<f64>) -> Matrix4x3<f64> {
+pub(crate) fn gradient_operator(r_inv: &Matrix3<f64>) -> Matrix4x3<f64> {
     let d = Matrix4x3::new(-1.0, -1.0, -1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
     d * r_inv
 }
@@ -66,7 +66,7 @@ impl Unknowns {
 
 /// Triplets (row, col, value) summed into a CSC matrix of the given shape. Sorting by
 /// (col, row) and then summing in input order keeps the result independent of threads.
-pub fn csc_from_triplets(rows: usize, cols: usize, mut t: Triplets) -> CscMatrix<f64> {
+pub(crate) fn csc_from_triplets(rows: usize, cols: usize, mut t: Triplets) -> CscMatrix<f64> {
     t.sort_by_key(|&(r, c, _)| (c, r));
     let mut colptr = vec![0usize; cols + 1];
     let mut rowval = Vec::with_capacity(t.len());
@@ -90,7 +90,7 @@ pub fn csc_from_triplets(rows: usize, cols: usize, mut t: Triplets) -> CscMatrix
 
 /// The upper triangle (row <= col) of L_ff = sum_j c_j G_j G_j^T over the unknowns of
 /// one coordinate, as triplets in tet order (duplicates are summed by the consumer).
-pub fn laplacian_upper(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], c: &[f64], u: &Unknowns) -> Triplets {
+pub(crate) fn laplacian_upper(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], c: &[f64], u: &Unknowns) -> Triplets {
     tets.par_iter()
         .enumerate()
         .flat_map_iter(|(j, tet)| {
@@ -112,7 +112,13 @@ pub fn laplacian_upper(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], c: &[f64], u
 
 /// The objective's Hessian P = 2 s^2 / V blockdiag(L, L, L), upper triangle, for
 /// unknowns d / s (V = total weight, so Dist is volume-normalised).
-pub fn hessian(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], weight: &[f64], u: &Unknowns, s: f64) -> CscMatrix<f64> {
+pub(crate) fn hessian(
+    tets: &[[u32; 4]],
+    grads: &[Matrix4x3<f64>],
+    weight: &[f64],
+    u: &Unknowns,
+    s: f64,
+) -> CscMatrix<f64> {
     let total: f64 = weight.iter().sum();
     let c: Vec<f64> = weight.iter().map(|w| 2.0 * s * s * w / total).collect();
     let one = laplacian_upper(tets, grads, &c, u);
@@ -125,7 +131,7 @@ pub fn hessian(tets: &[[u32; 4]], grads: &[Matrix4x3<f64>], weight: &[f64], u: &
 /// unknowns d / s around `current`: q = -(2 s / V) sum_j |t_j| G_j C_j^T per vertex and
 /// coordinate, C_j = B_j(target) - B_j(current). With it, `hessian` and `constraints`
 /// describe a QP that pulls `current` back towards `target`.
-pub fn linear_term(
+pub(crate) fn linear_term(
     tets: &[[u32; 4]],
     grads: &[Matrix4x3<f64>],
     weight: &[f64],
@@ -202,7 +208,7 @@ impl Row {
 /// The tets that get constraint rows: those with a free vertex whose differential is
 /// inverted or has K(B_j) > screen x K (screen = 0 keeps them all). Far inside the cone
 /// a row cannot bind for a small step; `violated` catches the ones that would.
-pub fn screened_tets(tets: &[[u32; 4]], svd: &[Ssvd], u: &Unknowns, cone: &Cone, screen: f64) -> Vec<u32> {
+pub(crate) fn screened_tets(tets: &[[u32; 4]], svd: &[Ssvd], u: &Unknowns, cone: &Cone, screen: f64) -> Vec<u32> {
     let inside = cone.measure.aimed(cone.bound, screen);
     (0..tets.len() as u32)
         .filter(|&j| tets[j as usize].iter().any(|&v| u.index[v as usize].is_some()))
@@ -218,7 +224,7 @@ pub fn screened_tets(tets: &[[u32; 4]], svd: &[Ssvd], u: &Unknowns, cone: &Cone,
 
 /// The tets outside `with_rows` whose rows the map `w` violates (x_a > K x_b on the
 /// diagonal of U_j^T B_j(w) V_j, with the frames of this iteration).
-pub fn violated(
+pub(crate) fn violated(
     w: &[[f64; 3]],
     tets: &[[u32; 4]],
     grads: &[Matrix4x3<f64>],
@@ -314,7 +320,7 @@ fn row_coefficients(g: &Matrix4x3<f64>, sv: &Ssvd, a: usize, minus: Option<(usiz
 /// (`Slide::linearise`): band rows join the inequalities, plane and line rows are
 /// equalities. Returns (A, b, equality count) for A d/s <= b (last rows = b) with these
 /// rows after the rows of `a`, `b`.
-pub fn with_slide_rows(
+pub(crate) fn with_slide_rows(
     a: CscMatrix<f64>,
     b: Vec<f64>,
     slide: &Slide,

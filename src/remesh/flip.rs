@@ -83,7 +83,7 @@ pub fn flip_valence3_edges(mesh: &Mesh) -> (Mesh, Flips) {
 
 /// Per tet: whether it has an interior edge shared by exactly three tets (an edge that
 /// `flip_valence3_edges` would try to flip).
-pub fn around_valence3_edges(mesh: &Mesh) -> Vec<bool> {
+pub(crate) fn around_valence3_edges(mesh: &Mesh) -> Vec<bool> {
     let mut around = vec![false; mesh.tets.len()];
     for (_, ts) in valence3_edges(&mesh.tets, &mesh.faces) {
         ts.iter().for_each(|&j| around[j] = true);

@@ -49,7 +49,7 @@ pub fn split_boundary_tets(mesh: &Mesh, topo: &Topology) -> (Mesh, Split) {
 }
 
 /// `split_boundary_tets` restricted to the all-boundary tets with K over `k` or inverted.
-pub fn split_boundary_tets_over(mesh: &Mesh, topo: &Topology, k: f64) -> (Mesh, Split) {
+pub(crate) fn split_boundary_tets_over(mesh: &Mesh, topo: &Topology, k: f64) -> (Mesh, Split) {
     let r_inv = crate::measure::quality::regular_edges_inverse();
     split_boundary_tets_where(mesh, topo, |t| {
         let p = t.map(|v| mesh.vertices[v as usize]);

@@ -40,30 +40,30 @@ use crate::projection::{self, fast::FastSettings, reference::Reference, Ending, 
 use crate::remesh::flip::Flip;
 
 /// Most flips tried in one round with the fast method.
-pub const BATCH: usize = 200;
+pub(crate) const BATCH: usize = 200;
 
 /// How many times a flip may be refused on its own before it is kept: bounds the
 /// retries, which otherwise followed every accepted round (TetGen -p femur: 668 rounds,
 /// 198 flips left, retried one at a time).
-pub const MAX_ALONE: u32 = 2;
+pub(crate) const MAX_ALONE: u32 = 2;
 
 /// Fast-method iterations allowed per round. Accepted rounds mostly end by iteration 49
 /// or 99 (the fast method's cluster finishes), while a batch that cannot be undone uses
 /// them all; fewer iterations per round kept the same flips in less time
 /// (benchmarks/results/tuning.md).
-pub const ROUND_ITERATIONS: usize = 100;
+pub(crate) const ROUND_ITERATIONS: usize = 100;
 
 /// Rings of neighbours around a batch's restored tets that the fast method may move (twice
 /// as many for a flip already refused on its own). The fast method over the whole mesh
 /// costs the mesh's size per round; 8 rings with the doubling kept as few flips as the
 /// whole mesh did, fewer rings kept more (benchmarks/results/tuning.md).
-pub const REGION_RINGS: usize = 8;
+pub(crate) const REGION_RINGS: usize = 8;
 
 /// Rings of neighbours around the restored tets over the bound that the local projection
 /// of an undo may move, widened try by try: an undo the projection does not certify with
 /// one ring is tried again, in the same round, with the next. A third try with 4 rings
 /// cost more and kept as many flips (benchmarks/results/tuning.md).
-pub const LOCAL_RINGS: [usize; 2] = [1, 2];
+pub(crate) const LOCAL_RINGS: [usize; 2] = [1, 2];
 
 /// One round of undoing: what was tried and whether it stayed certified.
 #[derive(Clone, Debug)]

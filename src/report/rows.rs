@@ -62,7 +62,7 @@ impl QualityRow {
 
 /// One CSV row of `--per-tet`: one tet's quality.
 #[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct TetRow<'a> {
+pub(crate) struct TetRow<'a> {
     pub mesh: &'a str,
     /// 0-based tet index, in file order.
     pub tet: usize,
