@@ -38,33 +38,33 @@ pub struct Fidelity {
 /// Fidelity of the boundary `triangles` at positions `output` to the same triangles at
 /// positions `input`; `diagonal` normalises the lengths.
 pub fn fidelity(input: &[Point], output: &[Point], triangles: &[[u32; 3]], diagonal: f64) -> Fidelity {
-    if triangles.is_empty() || !(diagonal > 0.0) {
-        return Fidelity::default();
-    }
-    let before = Surface::new(input, triangles);
-    let after = Surface::new(output, triangles);
-    let deviations = vertex_deviations(output, triangles, &before);
-    let mean = deviations.iter().sum::<f64>() / deviations.len() as f64;
-    let max = deviations.iter().copied().fold(0.0, f64::max);
-    let h = SPACING * diagonal;
-    let back_corners = vertex_deviations(input, triangles, &after).into_iter().fold(0.0, f64::max);
-    let (forward, r_out) = one_sided(output, input, triangles, &before, h, max);
-    let (backward, r_in) = one_sided(input, output, triangles, &after, h, back_corners);
-    Fidelity {
-        max_deviation: max / diagonal,
-        mean_deviation: mean / diagonal,
-        hausdorff: forward.max(backward) / diagonal,
-        resolution: r_out.max(r_in) / diagonal,
-    }
+    measured((input, triangles), (output, triangles), diagonal, |before, after, h, max, back| {
+        (one_sided(output, input, triangles, before, h, max), one_sided(input, output, triangles, after, h, back))
+    })
 }
 
 /// Fidelity of one boundary surface to another that need not share its triangles or
 /// vertices (a remeshed output, another tool's): the output's vertices against the input
-/// surface, and the sampled Hausdorff distance with every sample queried.
+/// surface, and the Hausdorff distance sampled by subdividing each triangle as needed.
 pub(crate) fn fidelity_between(
     (input, input_triangles): (&[Point], &[[u32; 3]]),
     (output, output_triangles): (&[Point], &[[u32; 3]]),
     diagonal: f64,
+) -> Fidelity {
+    let (from_output, from_input) = ((output, output_triangles), (input, input_triangles));
+    measured(from_input, from_output, diagonal, |before, after, h, max, back| {
+        (subdividing(from_output, from_input, before, h, max), subdividing(from_input, from_output, after, h, back))
+    })
+}
+
+/// The vertex deviations of `output` against `input`, and the Hausdorff distance from
+/// `one_sided_pair`: given both surfaces, the sample spacing and the largest corner
+/// distance each way, it returns each way's (distance, resolution).
+fn measured(
+    (input, input_triangles): (&[Point], &[[u32; 3]]),
+    (output, output_triangles): (&[Point], &[[u32; 3]]),
+    diagonal: f64,
+    one_sided_pair: impl FnOnce(&Surface, &Surface, f64, f64, f64) -> ((f64, f64), (f64, f64)),
 ) -> Fidelity {
     if input_triangles.is_empty() || output_triangles.is_empty() || !(diagonal > 0.0) {
         return Fidelity::default();
@@ -76,8 +76,7 @@ pub(crate) fn fidelity_between(
     let max = deviations.iter().copied().fold(0.0, f64::max);
     let h = SPACING * diagonal;
     let back_corners = vertex_deviations(input, input_triangles, &after).into_iter().fold(0.0, f64::max);
-    let (forward, r_out) = subdividing((output, output_triangles), (input, input_triangles), &before, h, max);
-    let (backward, r_in) = subdividing((input, input_triangles), (output, output_triangles), &after, h, back_corners);
+    let ((forward, r_out), (backward, r_in)) = one_sided_pair(&before, &after, h, max, back_corners);
     Fidelity {
         max_deviation: max / diagonal,
         mean_deviation: mean / diagonal,
