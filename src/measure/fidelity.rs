@@ -247,31 +247,7 @@ mod tests {
     /// The sampled one-sided distances by linear scan over every triangle, with no R-tree and
     /// no skipping: what `fidelity` must equal.
     fn brute_hausdorff(a: &[Point], b: &[Point], t: &[[u32; 3]], h: f64) -> f64 {
-        brute_hausdorff_between((a, t), (b, t), h)
-    }
-
-    /// The same for two surfaces with their own triangles.
-    fn brute_hausdorff_between((a, ta): (&[Point], &[[u32; 3]]), (b, tb): (&[Point], &[[u32; 3]]), h: f64) -> f64 {
-        let one = |from: &[Point], t: &[[u32; 3]], to: &[Point], tt: &[[u32; 3]]| {
-            let mut worst: f64 = 0.0;
-            for tri in t {
-                let [p, q, r] = tri.map(|v| from[v as usize]);
-                let longest = dist2(&p, &q).max(dist2(&q, &r)).max(dist2(&r, &p)).sqrt();
-                let m = ((longest / h).ceil() as usize).clamp(1, MAX_INTERVALS);
-                for x in samples(&p, &q, &r, m) {
-                    let d = tt
-                        .iter()
-                        .map(|u| {
-                            let [e, f, g] = u.map(|v| to[v as usize]);
-                            dist2(&x, &closest_on_triangle(&x, &e, &f, &g)).sqrt()
-                        })
-                        .fold(f64::INFINITY, f64::min);
-                    worst = worst.max(d);
-                }
-            }
-            worst
-        };
-        one(b, tb, a, ta).max(one(a, ta, b, tb))
+        brute_one_sided((b, t), (a, t), h).0.max(brute_one_sided((a, t), (b, t), h).0)
     }
 
     #[test]
