@@ -35,7 +35,7 @@ fn boundary_faces(m: &Mesh) -> HashSet<[u32; 3]> {
 }
 
 /// Interior edges (not edges of a boundary triangle) shared by exactly three tets.
-fn interior_valence3(m: &Mesh) -> usize {
+fn interior_valence3_edges(m: &Mesh) -> HashSet<[u32; 2]> {
     let surface: HashSet<[u32; 2]> =
         boundary_faces(m).iter().flat_map(|f| [[f[0], f[1]], [f[0], f[2]], [f[1], f[2]]]).collect();
     let mut valence: HashMap<[u32; 2], usize> = HashMap::new();
@@ -46,7 +46,11 @@ fn interior_valence3(m: &Mesh) -> usize {
             }
         }
     }
-    valence.iter().filter(|(e, &n)| n == 3 && !surface.contains(*e)).count()
+    valence.into_iter().filter(|(e, n)| *n == 3 && !surface.contains(e)).map(|(e, _)| e).collect()
+}
+
+fn interior_valence3(m: &Mesh) -> usize {
+    interior_valence3_edges(m).len()
 }
 
 fn volume(m: &Mesh) -> f64 {
@@ -177,6 +181,50 @@ fn a_run_that_stops_over_the_bound_names_the_valence3_remedy() {
     // "N of the M tets still over the bound ...": N > 0 and N <= M
     let nums: Vec<usize> = line.split_whitespace().filter_map(|w| w.parse().ok()).take(2).collect();
     assert!(nums.len() == 2 && nums[0] > 0 && nums[0] <= nums[1], "{}", line);
+}
+
+#[test]
+fn a_default_run_stuck_around_valence3_edges_stops_early_and_says_so() {
+    if !common::have_meshing_tools("a_default_run_stuck_around_valence3_edges_stops_early_and_says_so") {
+        return;
+    }
+    // default flags keep the connectivity; on this mesh the fast method leaves a few tets
+    // around interior edges shared by three tets that no vertex motion fixes (with
+    // --flip-valence3 it is certified: the test above)
+    let prefix = common::tetgen_mesh("fandisk", "pq1.2Y", "flip_fandisk_stuck");
+    let (out, best) = (prefix.with_file_name("never.vtk"), prefix.with_file_name("best.vtk"));
+    let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
+        .arg("improve")
+        .arg(&prefix)
+        .args(["-K", "5", "-q", "-o"])
+        .arg(&out)
+        .arg("--best")
+        .arg(&best)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(3), "{}", stderr);
+    assert!(!out.exists());
+    let line = stderr.lines().find(|l| l.contains("error: not certified")).unwrap();
+    assert!(line.contains("stuck: the same"), "{}", line);
+    // "... resisted the local finish (...) at iterations A and B": two finishes 50 apart,
+    // long before the stall rule (80 iterations without a new low; 172 iterations here
+    // before this rule)
+    let at = line.split("at iterations ").nth(1).unwrap();
+    let nums: Vec<usize> = at.split(|c: char| !c.is_ascii_digit()).filter_map(|w| w.parse().ok()).take(2).collect();
+    assert!(nums.len() == 2 && nums[1] == nums[0] + 50 && nums[1] <= 150, "{}", line);
+    // what the rule claims, counted independently on the best map written: tets over the
+    // bound, some of them around an interior edge shared by three tets
+    let m = io::read(&best, None).unwrap().mesh;
+    let edges = interior_valence3_edges(&m);
+    let (k, _) = common::independent_k(&m);
+    assert!(k > 5.0, "the best map is within the bound: K {}", k);
+    let around = (0..m.tets.len()).filter(|&t| {
+        let v = m.tets[t];
+        common::independent_tet_k(&m, t) > 5.0
+            && (0..4).any(|i| (i + 1..4).any(|j| edges.contains(&sorted([v[i], v[j]]))))
+    });
+    assert!(around.count() > 0, "no tet over the bound lies around an interior valence-3 edge");
 }
 
 #[test]

@@ -84,8 +84,14 @@ pub fn flip_valence3_edges(mesh: &Mesh) -> (Mesh, Flips) {
 /// Per tet: whether it has an interior edge shared by exactly three tets (an edge that
 /// `flip_valence3_edges` would try to flip).
 pub(crate) fn around_valence3_edges(mesh: &Mesh) -> Vec<bool> {
-    let mut around = vec![false; mesh.tets.len()];
-    for (_, ts) in valence3_edges(&mesh.tets, &mesh.faces) {
+    around_valence3(&mesh.tets, &mesh.faces)
+}
+
+/// The same for bare `tets` whose listed `faces` (region interfaces) an edge's ring may
+/// not cross.
+pub(crate) fn around_valence3(tets: &[[u32; 4]], faces: &[[u32; 3]]) -> Vec<bool> {
+    let mut around = vec![false; tets.len()];
+    for (_, ts) in valence3_edges(tets, faces) {
         ts.iter().for_each(|&j| around[j] = true);
     }
     around

@@ -96,17 +96,27 @@ impl Rng {
 /// Max K over the tets of `mesh` by the signed SVD of P R^-1 (independent of the
 /// certificate's cofactor formula), and the number of tets with det <= 0.
 pub fn independent_k(mesh: &tetbound::Mesh) -> (f64, usize) {
-    use tetbound::measure::quality::{edge_matrix, regular_edges_inverse};
-    let r = regular_edges_inverse();
     let mut worst: f64 = 1.0;
     let mut inverted = 0;
     for t in 0..mesh.tets.len() {
-        let p = edge_matrix(&mesh.tet_points(t));
-        inverted += !(p.determinant() > 0.0) as usize;
-        let s = tetbound::linalg::ssvd::ssvd(&(p * r)).sigma;
-        worst = worst.max(if s[2] > 0.0 { s[0] / s[2] } else { f64::INFINITY });
+        let k = independent_tet_k(mesh, t);
+        inverted += (k == f64::INFINITY) as usize;
+        worst = worst.max(k);
     }
     (worst, inverted)
+}
+
+/// K of tet `t` of `mesh` the same way (infinite when det <= 0).
+#[allow(dead_code)]
+pub fn independent_tet_k(mesh: &tetbound::Mesh, t: usize) -> f64 {
+    use tetbound::measure::quality::{edge_matrix, regular_edges_inverse};
+    let p = edge_matrix(&mesh.tet_points(t));
+    let s = tetbound::linalg::ssvd::ssvd(&(p * regular_edges_inverse())).sigma;
+    if p.determinant() > 0.0 && s[2] > 0.0 {
+        s[0] / s[2]
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// The first Python interpreter that can import `module`: `python3` on the PATH, else

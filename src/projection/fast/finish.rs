@@ -28,24 +28,80 @@ pub(super) fn finish_limit(tets: usize) -> usize {
 
 /// Algorithm 1 on the neighbourhood of the `stubborn` tets (`moving_vertices`; everything
 /// else held fixed), from the map `w`, one run per cluster of that neighbourhood. The QPs
-/// are small, and they converge where alternating projection creeps. Returns the new map
-/// when every cluster is certified and then the whole map is (the certificate covers
-/// every tet).
+/// are small, and they converge where alternating projection creeps. The new map is
+/// Certified when every cluster is certified and then the whole map is (the certificate
+/// covers every tet); otherwise the clusters that were not certified are Resisted.
 pub(super) fn finish_locally(
     problem: &Problem,
     w: &[Point],
     source: &[Point],
     stubborn: &[bool],
     settings: &Settings,
-) -> Option<Vec<Point>> {
+) -> Settled {
+    let finished = finish_clusters(problem, w, source, stubborn, FINISH_RINGS, settings);
+    let resisted = finished.resisted(problem.tets, stubborn);
+    if !resisted.regions.is_empty() {
+        return Settled::Resisted(resisted);
+    }
     let mut out = w.to_vec();
-    for part in finish_clusters(problem, w, source, stubborn, FINISH_RINGS, settings).moved {
-        for (v, p) in part? {
-            out[v as usize] = p;
-        }
+    for (v, p) in finished.moved.into_iter().flatten().flatten() {
+        out[v as usize] = p;
     }
     let snapped = snap(problem, &out);
-    certify_with(&snapped, problem.tets, problem.reference, settings.k, settings.measure).holds().then_some(snapped)
+    if certify_with(&snapped, problem.tets, problem.reference, settings.k, settings.measure).holds() {
+        Settled::Certified(snapped)
+    } else {
+        Settled::Unsettled
+    }
+}
+
+/// How an attempt to end the run went (`settle`).
+pub(super) enum Settled {
+    /// This map's certificate holds.
+    Certified(Vec<Point>),
+    /// Not certified, and no region stood out: too many tets over the bound for a local
+    /// finish, or every cluster was certified on its own but the whole map was not.
+    Unsettled,
+    /// The local finish could not certify these regions.
+    Resisted(Resisted),
+}
+
+/// The regions a local finish could not certify: each a cluster of moving vertices around
+/// tets over the bound, whose Algorithm-1 run, with the rest of the mesh held, ended
+/// without a certified map.
+pub(super) struct Resisted {
+    /// Per vertex, whether it moves in one of the regions.
+    pub vertices: Vec<bool>,
+    /// The clusters that were not certified.
+    pub regions: Vec<Region>,
+}
+
+/// One region of `Resisted`.
+pub(super) struct Region {
+    /// Its moving vertices.
+    pub vertices: Vec<u32>,
+    /// The tets over the bound (stubborn) in it.
+    pub tets: Vec<usize>,
+}
+
+impl Resisted {
+    /// Whether the run is stuck: the same places resisted again (every region shares a
+    /// vertex with a region of `earlier`), and each region holds a tet around an interior
+    /// edge shared by three tets (`around_valence3`), the configuration that a 3-2 flip
+    /// removes and vertex motion alone often cannot fix. Regions without one are not
+    /// called stuck, as the fast method's map can still move them: on the paper's Table-2
+    /// map at 304K tets, which has no such edges, regions resisted four local finishes in a
+    /// row before the fifth certified the map (benchmarks/results/tuning.md).
+    pub fn stuck(&self, earlier: &Resisted, around_valence3: &[bool]) -> bool {
+        self.regions.iter().all(|r| {
+            r.vertices.iter().any(|&v| earlier.vertices[v as usize]) && r.tets.iter().any(|&t| around_valence3[t])
+        })
+    }
+
+    /// The tets over the bound in all the regions.
+    pub fn tets(&self) -> usize {
+        self.regions.iter().map(|r| r.tets.len()).sum()
+    }
 }
 
 /// The local finish cluster by cluster: what `finish_clusters` returns.
@@ -54,6 +110,28 @@ pub struct Finished {
     pub label: Vec<Option<usize>>,
     /// Per cluster, the new positions of its moving vertices, when its run was certified.
     pub moved: Vec<Option<Vec<(u32, Point)>>>,
+}
+
+impl Finished {
+    /// The clusters that were not certified, as regions, with the `stubborn` tets of
+    /// `tets` that lie in them.
+    pub(super) fn resisted(&self, tets: &[[u32; 4]], stubborn: &[bool]) -> Resisted {
+        let failed = |v: u32| self.label[v as usize].filter(|&c| self.moved[c].is_none());
+        let mut regions: Vec<Region> =
+            self.moved.iter().map(|_| Region { vertices: Vec::new(), tets: Vec::new() }).collect();
+        for v in 0..self.label.len() as u32 {
+            if let Some(c) = failed(v) {
+                regions[c].vertices.push(v);
+            }
+        }
+        for (j, t) in tets.iter().enumerate().filter(|&(j, _)| stubborn[j]) {
+            if let Some(c) = t.iter().find_map(|&v| failed(v)) {
+                regions[c].tets.push(j);
+            }
+        }
+        let vertices = (0..self.label.len() as u32).map(|v| failed(v).is_some()).collect();
+        Resisted { vertices, regions: regions.into_iter().filter(|r| !r.vertices.is_empty()).collect() }
+    }
 }
 
 /// Algorithm 1 on the neighbourhood of the `stubborn` tets (their vertices and `rings`
@@ -198,7 +276,7 @@ pub(super) fn closest_to(problem: &Problem, w: &[Point], target: &[Point]) -> Op
 
 /// Tries to end the run from map `w`: snaps a sliding boundary onto its exact sets, and
 /// when a few tets are then over the bound, runs Algorithm 1 on their neighbourhood
-/// (`finish_locally`). Returns a map whose certificate holds, or None.
+/// (`finish_locally`).
 pub(super) fn settle(
     problem: &Problem,
     global: &Global,
@@ -206,14 +284,14 @@ pub(super) fn settle(
     source: &[Point],
     aim: &[f64],
     settings: &Settings,
-) -> Option<Vec<Point>> {
+) -> Settled {
     let snapped = snap(problem, w);
     let c = certify_with(&snapped, problem.tets, problem.reference, settings.k, settings.measure);
     if c.holds() {
-        return Some(snapped);
+        return Settled::Certified(snapped);
     }
     if c.over_bound > finish_limit(problem.tets.len()) {
-        return None;
+        return Settled::Unsettled;
     }
     let local = global.local(&snapped, settings.k, aim);
     finish_locally(problem, &snapped, source, &local.stubborn, settings)
@@ -337,5 +415,32 @@ mod tests {
             .fold(0.0, f64::max);
         assert!(worst < 1e-10, "the fresh start is {:e} away from the target", worst);
         assert!(held.iter().zip(&out).zip(&w).all(|((&h, a), b)| !h || a == b), "held vertices moved");
+    }
+
+    /// A `Resisted` over 6 vertices from (moving vertices, stubborn tets) per region.
+    fn resisted(regions: &[(&[u32], &[usize])]) -> super::Resisted {
+        let mut vertices = vec![false; 6];
+        let regions = regions
+            .iter()
+            .map(|(vs, ts)| {
+                vs.iter().for_each(|&v| vertices[v as usize] = true);
+                super::Region { vertices: vs.to_vec(), tets: ts.to_vec() }
+            })
+            .collect();
+        super::Resisted { vertices, regions }
+    }
+
+    #[test]
+    fn stuck_needs_the_same_places_twice_and_an_edge_of_three_tets_in_every_region() {
+        // tets 0 and 1 lie around an edge shared by three tets, tet 2 does not
+        let around = [true, true, false];
+        let earlier = resisted(&[(&[0, 1], &[0]), (&[4], &[2])]);
+        // the same places, each with a valence-3 tet
+        assert!(resisted(&[(&[1, 2], &[0]), (&[3, 4], &[1])]).stuck(&earlier, &around));
+        // one region is new (vertex 5 did not resist before)
+        assert!(!resisted(&[(&[1, 2], &[0]), (&[5], &[1])]).stuck(&earlier, &around));
+        // the same places, but one region holds no valence-3 tet (as on Table 2's map)
+        assert!(!resisted(&[(&[1, 2], &[0]), (&[4], &[2])]).stuck(&earlier, &around));
+        assert!(!resisted(&[(&[0], &[2])]).stuck(&earlier, &around));
     }
 }

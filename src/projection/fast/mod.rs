@@ -139,6 +139,11 @@ pub fn project_fast(
     let mut best_energy = f64::INFINITY;
     let mut since_progress = 0;
     let (mut low, mut low_at) = (usize::MAX, 0);
+    // the regions the last local finish could not certify, and its iteration (None after
+    // a finish that certified every cluster or could not run)
+    let mut resisted: Option<(usize, Resisted)> = None;
+    // per tet, whether it lies around an interior edge shared by three tets (when needed)
+    let mut around: Option<Vec<bool>> = None;
     for n in 1..=fast.max_iterations {
         let start = Instant::now();
         // a sliding boundary may settle slightly outside its sets while every tet is inside
@@ -146,14 +151,35 @@ pub fn project_fast(
         let ready = local.over == 0 && (local.slide_excess <= snap_tolerance || n % SNAP_EVERY == 0);
         let few = local.over > 0 && local.over <= finish_limit(problem.tets.len()) && n % FINISH_EVERY == 0;
         if ready || few {
-            if let Some(done) = settle(problem, &global, &w, source, &aim, settings) {
-                let done = if free_gauge { super::recentre(source, done) } else { done };
-                let c = certify_with(&done, problem.tets, problem.reference, k, settings.measure);
-                if c.holds() {
-                    state.certificate = c;
-                    state.current = done;
-                    return state.finish(Ending::Certified, problem, source, &grads);
+            match settle(problem, &global, &w, source, &aim, settings) {
+                Settled::Certified(done) => {
+                    let done = if free_gauge { super::recentre(source, done) } else { done };
+                    let c = certify_with(&done, problem.tets, problem.reference, k, settings.measure);
+                    if c.holds() {
+                        state.certificate = c;
+                        state.current = done;
+                        return state.finish(Ending::Certified, problem, source, &grads);
+                    }
                 }
+                Settled::Resisted(now) => {
+                    if let Some((first_at, before)) = &resisted {
+                        let around =
+                            around.get_or_insert_with(|| crate::remesh::flip::around_valence3(problem.tets, &[]));
+                        if now.stuck(before, around) {
+                            let c = state.certificate;
+                            let why = StopReason::Resisting {
+                                iterations: n,
+                                first_at: *first_at,
+                                regions: now.regions.len(),
+                                tets: now.tets(),
+                                last: Last::from(&c),
+                            };
+                            return state.finish(Ending::NotReached(why), problem, source, &grads);
+                        }
+                    }
+                    resisted = Some((n, now));
+                }
+                Settled::Unsettled => resisted = None,
             }
         }
         let t = Instant::now();
