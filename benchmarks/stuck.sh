@@ -18,7 +18,7 @@
 set -euo pipefail
 
 TIMEOUT=${TIMEOUT:-300}
-SURFACES=${SURFACES:-anchor couplingdown blobby knot1 fandisk rotor pinion dino}
+SURFACES=${SURFACES:-anchor couplingdown blobby knot1 fandisk rotor pinion turbine handle spool helmet}
 BENCH=stuck W=benchmarks/work/stuck
 source "$(dirname "${BASH_SOURCE[0]}")/preamble.sh"
 
