@@ -11,7 +11,7 @@ mod common;
 use std::process::Command;
 use tetbound::boundary::slide::SlideSettings;
 use tetbound::boundary::BoundaryMode;
-use tetbound::improve::{improve, ImproveOptions, Method};
+use tetbound::improve::{improve, Event, ImproveOptions, Method, Observer};
 use tetbound::io;
 use tetbound::mesh::{Mesh, Point};
 use tetbound::projection::fast::FastSettings;
@@ -317,28 +317,58 @@ fn cli_rejects_bad_slide_flags_before_reading_the_mesh() {
     }
 }
 
-/// TetGen -pq1.2Y of eight (its poor input surface kept): sliding within 0.5% on its own
-/// connectivity stalls over K = 5; the default second try, with an interior vertex in each
-/// all-boundary tet over the bound and 3-2 flips, is certified. Checked independently: K by
-/// SVD, no inverted tet, every boundary vertex within the bound of the input surface by
-/// brute force, the boundary triangulation unchanged, and the output bijective.
+/// TetGen -pq1.2Y of fandisk (its poor input surface kept): sliding within 0.5% on its own
+/// connectivity ends over K = 5 (stuck around valence-3 edges); the default second try,
+/// with an interior vertex in each all-boundary tet over the bound and 3-2 flips, is
+/// certified. Checked independently: K by SVD, no inverted tet, every boundary vertex
+/// within the bound of the input surface by brute force, the boundary triangulation
+/// unchanged, and the output bijective.
 #[test]
 fn a_held_boundary_run_that_stalls_is_tried_again_with_connectivity_help() {
     if !common::have_meshing_tools("a_held_boundary_run_that_stalls_is_tried_again_with_connectivity_help") {
         return;
     }
-    let prefix = common::tetgen_mesh("eight", "-pq1.2Y", "slide_retry_eight");
+    /// Hears whether the second try began, and why.
+    struct Retries(Vec<String>);
+    impl Observer for Retries {
+        fn event(&mut self, event: &Event) {
+            if let Event::Retrying { reason } = event {
+                self.0.push(reason.clone());
+            }
+        }
+    }
+    let prefix = common::tetgen_mesh("fandisk", "-pq1.2Y", "slide_retry_fandisk");
     let mesh = io::read(&prefix, None).unwrap().mesh;
     let topo = mesh.topology();
     let options = ImproveOptions { require_bijective: true, ..settings(0.005) };
-    let keep = ImproveOptions { keep_connectivity: true, ..options.clone() };
-    let kept = improve(&mesh, &keep, &mut ()).unwrap();
-    assert!(!kept.certified(), "{:?}", kept.outcome.ending);
-    assert!(kept.keeps_connectivity());
-    let run = improve(&mesh, &options, &mut ()).unwrap();
+    let mut retries = Retries(Vec::new());
+    let run = improve(&mesh, &options, &mut retries).unwrap();
+    assert_eq!(retries.0.len(), 1, "{:?}", retries.0);
+    assert!(retries.0[0].contains("stuck"), "{}", retries.0[0]);
     assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
     assert!(!run.keeps_connectivity() && run.vertices_added() + run.flips_kept() > 0);
     assert_eq!(run.mesh.vertices.len(), mesh.vertices.len() + run.vertices_added());
+    check_reconnected(&mesh, &topo, &run.mesh);
+    assert!(run.bijectivity.bijective);
+}
+
+/// TetGen -pq1.2Y of eight slides to K = 5 within 0.5% on its own connectivity. It did not
+/// while the local finish let the held sliding vertices of each neighbourhood move and then
+/// put them back, under tets certified with them moved (the whole map then failed its
+/// certificate at every finish). Checked as above.
+#[test]
+fn tetgen_eight_pq12y_slides_to_k5_on_its_own_connectivity() {
+    if !common::have_meshing_tools("tetgen_eight_pq12y_slides_to_k5_on_its_own_connectivity") {
+        return;
+    }
+    let prefix = common::tetgen_mesh("eight", "-pq1.2Y", "slide_keep_eight");
+    let mesh = io::read(&prefix, None).unwrap().mesh;
+    let topo = mesh.topology();
+    let keep = ImproveOptions { require_bijective: true, keep_connectivity: true, ..settings(0.005) };
+    let run = improve(&mesh, &keep, &mut ()).unwrap();
+    assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
+    assert!(run.keeps_connectivity());
+    assert_eq!(run.mesh.tets, mesh.tets);
     check_reconnected(&mesh, &topo, &run.mesh);
     assert!(run.bijectivity.bijective);
 }

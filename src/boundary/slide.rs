@@ -226,10 +226,17 @@ impl Slide {
     }
 
     /// The same sets for the vertices `vertices` only, renumbered 0, 1, ... in that order
-    /// (for a sub-mesh of those vertices); the surface and feature lines are shared.
-    pub(crate) fn restricted(&self, vertices: &[u32]) -> Slide {
+    /// (for a sub-mesh of those vertices), those that the sub-mesh holds (`held`, in the
+    /// new numbering) Fixed: a held vertex left sliding would move in the sub-mesh's run
+    /// and be put back where it was, under tets certified with it moved. The surface and
+    /// feature lines are shared.
+    pub(crate) fn restricted(&self, vertices: &[u32], held: &[bool]) -> Slide {
         Slide {
-            constraint: vertices.iter().map(|&v| self.constraint[v as usize]).collect(),
+            constraint: vertices
+                .iter()
+                .zip(held)
+                .map(|(&v, &h)| if h { Some(Constraint::Fixed) } else { self.constraint[v as usize] })
+                .collect(),
             delta: self.delta,
             census: self.census,
             surface: Arc::clone(&self.surface),

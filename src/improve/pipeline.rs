@@ -5,7 +5,6 @@
 use crate::error::Result;
 use crate::measure::quality;
 use crate::mesh::{scale_pow2, Mesh, Topology};
-use crate::projection::Ending;
 use crate::remesh::split::SplitBoundaryTets;
 
 use super::observer::{Event, Observer};
@@ -21,13 +20,14 @@ use super::run::{self, Improvement};
 /// Errors are bad options (checked first) and meshes that cannot be planned.
 ///
 /// With a held boundary (pin or slide) and no connectivity change asked for, a run that
-/// is not certified is tried once more with interior vertices in the all-boundary tets
-/// over the bound and 3-2 flips (`ImproveOptions::reconnects_when_needed`); that second
-/// run is the result when it is certified.
+/// is not certified (self-intersecting included: a sliding boundary can fold within its
+/// band, and the second try guards against folds) is tried once more with interior
+/// vertices in the all-boundary tets over the bound and 3-2 flips
+/// (`ImproveOptions::reconnects_when_needed`); that second run is the result when it is
+/// certified.
 pub fn improve(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observer) -> Result<Improvement> {
     let mut first = improve_once(mesh, options, observer)?;
-    let overlapping = matches!(first.outcome.ending, Ending::SelfIntersecting { .. });
-    if first.certified() || overlapping || !options.reconnects_when_needed() {
+    if first.certified() || !options.reconnects_when_needed() {
         return Ok(first);
     }
     observer.event(&Event::Retrying { reason: first.outcome.ending.reason() });

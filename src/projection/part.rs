@@ -30,8 +30,8 @@ impl Part {
             r_inv: near.iter().map(|&j| problem.reference.r_inv[j]).collect(),
             weight: near.iter().map(|&j| problem.reference.weight[j]).collect(),
         };
-        let fixed = vertices.iter().map(|&v| problem.pinned[v as usize] || !moving(v)).collect();
-        let slide = problem.slide.map(|s| s.restricted(&vertices));
+        let fixed: Vec<bool> = vertices.iter().map(|&v| problem.pinned[v as usize] || !moving(v)).collect();
+        let slide = problem.slide.map(|s| s.restricted(&vertices, &fixed));
         Part { vertices, tets, reference, fixed, slide }
     }
 
