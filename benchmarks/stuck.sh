@@ -37,17 +37,7 @@ for s in $SURFACES; do
   for c in "${configs[@]}"; do
     IFS='|' read -r name bin flags <<< "$c"
     read -r -a flags <<< "$flags"
-    id="$s~$name"
-    rm -f "$W/rows/$id.csv"
-    log "$id"
-    start=$(date +%s.%N)
-    set +e
-    timeout "$TIMEOUT" "${NICE_CMD[@]}" "$bin" improve "$mesh" -o "$W/out.vtk" -K 5 -q \
-      --report "$W/rows/$id.csv" "${flags[@]}" > "$W/logs/$id.log" 2>&1
-    rc=$?
-    set -e
-    awk -v s="$start" -v e="$(date +%s.%N)" -v rc="$rc" 'BEGIN { printf "exit %d, wall %.2f s\n", rc, e - s }' \
-      >> "$W/logs/$id.log"
+    improve_row "$s~$name" "$bin" "$mesh" "${flags[@]}"
   done
 done
 
