@@ -255,7 +255,7 @@ fn check_bijective(problem: &Problem, b: &Bijectivity, k: f64, measure: Measure,
         outcome.best = outcome.vertices.clone();
         outcome.best_certificate =
             projection::certificate::certify_with(&outcome.vertices, problem.tets, problem.reference, k, measure);
-        outcome.ending = Ending::SelfIntersecting { crossings: b.crossings.len() };
+        outcome.ending = Ending::SelfIntersecting { crossings: b.crossings.len(), sliding: problem.slide.is_some() };
     }
 }
 

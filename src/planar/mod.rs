@@ -230,7 +230,7 @@ fn solve(
     let crossings = embedding::crossings(&vertices, &mapped.boundary_edges()).len();
     let bijective = after.inverted == 0 && crossings == 0;
     if options.require_bijective && ending == Ending::Certified && crossings > 0 {
-        ending = Ending::SelfIntersecting { crossings };
+        ending = Ending::SelfIntersecting { crossings, sliding: false };
     }
     let best_k = out.best_certificate.max_k;
     let lowest_k = (ending != Ending::Certified

@@ -127,7 +127,7 @@ pub fn project(
     let bijectivity = bijectivity::check(&out, &topo.boundary);
     if options.require_bijective && outcome.ending == Ending::Certified && !bijectivity.bijective {
         outcome.best = outcome.vertices.clone();
-        outcome.ending = Ending::SelfIntersecting { crossings: bijectivity.crossings.len() };
+        outcome.ending = Ending::SelfIntersecting { crossings: bijectivity.crossings.len(), sliding: false };
     }
     // K is invariant under the uniform scaling: the rest frames serve the output frame too
     let k_of = |w: &[Point]| per_tet(w, &rest.tets, &reference).into_iter().map(|t| t.2).collect::<Vec<f64>>();

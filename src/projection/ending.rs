@@ -14,7 +14,9 @@ pub enum Ending {
     /// Every tet is within the bound and none is inverted, but the output's boundary
     /// intersects itself (`crossings` pairs of boundary triangles): the map is locally
     /// injective, not injective (Theorem 3), so the mesh overlaps itself in space.
-    SelfIntersecting { crossings: usize },
+    /// `sliding`: the boundary slid along the input surface (it folded within its band)
+    /// rather than moving freely.
+    SelfIntersecting { crossings: usize, sliding: bool },
 }
 
 /// What the loop measured on its last map: max K, tets over the bound, inverted tets.
@@ -90,9 +92,14 @@ impl Ending {
         match self {
             Ending::Certified => String::new(),
             Ending::NotReached(why) => why.to_string(),
-            Ending::SelfIntersecting { crossings } => format!(
-                "self-intersecting: every tet is within the bound, but {} pairs of output boundary triangles intersect, so the mesh overlaps itself (Theorem 3); the boundary moved too far (hold it: improve --boundary slide or pin, project --pin-boundary; or accept such meshes with --allow-self-intersection)",
-                crossings
+            Ending::SelfIntersecting { crossings, sliding } => format!(
+                "self-intersecting: every tet is within the bound, but {} pairs of output boundary triangles intersect, so the mesh overlaps itself (Theorem 3); {}",
+                crossings,
+                if *sliding {
+                    "the sliding boundary folded over itself within its band (accept such meshes with --allow-self-intersection)"
+                } else {
+                    "the boundary moved too far (hold it: improve --boundary slide or pin, project --pin-boundary; or accept such meshes with --allow-self-intersection)"
+                }
             ),
         }
     }
@@ -187,5 +194,20 @@ impl fmt::Display for StopReason {
                 deviation, bound
             ),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Ending;
+
+    #[test]
+    fn a_self_intersecting_reason_names_the_remedy_of_its_boundary_mode() {
+        let free = Ending::SelfIntersecting { crossings: 3, sliding: false }.reason();
+        let slid = Ending::SelfIntersecting { crossings: 3, sliding: true }.reason();
+        assert!(free.contains("3 pairs") && slid.contains("3 pairs"));
+        assert!(free.contains("--boundary slide") && !slid.contains("--boundary slide"), "{}", slid);
+        assert!(slid.contains("folded over itself within its band"), "{}", slid);
+        assert!(free.contains("--allow-self-intersection") && slid.contains("--allow-self-intersection"));
     }
 }
