@@ -206,13 +206,17 @@ fn a_default_run_stuck_around_valence3_edges_stops_early_and_says_so() {
     assert_eq!(run.status.code(), Some(3), "{}", stderr);
     assert!(!out.exists());
     let line = stderr.lines().find(|l| l.contains("error: not certified")).unwrap();
-    assert!(line.contains("stuck: the same"), "{}", line);
-    // "... resisted the local finish (...) at iterations A and B": two finishes 50 apart,
-    // long before the stall rule (80 iterations without a new low; 172 iterations here
-    // before this rule)
-    let at = line.split("at iterations ").nth(1).unwrap();
-    let nums: Vec<usize> = at.split(|c: char| !c.is_ascii_digit()).filter_map(|w| w.parse().ok()).take(2).collect();
-    assert!(nums.len() == 2 && nums[1] == nums[0] + 50 && nums[1] <= 150, "{}", line);
+    assert!(
+        line.contains("stuck: ") && line.contains("each next to an interior edge shared by three tets"),
+        "{}",
+        line
+    );
+    // "... resisted the local finish (...) at iteration N": the first finish (every 50
+    // iterations once few tets are over the bound), long before the stall rule (80
+    // iterations without a new low; 172 iterations here before the stuck rule)
+    let at = line.split("at iteration ").nth(1).unwrap();
+    let n: usize = at.split(|c: char| !c.is_ascii_digit()).next().unwrap().parse().unwrap();
+    assert!(n % 50 == 0 && n <= 100, "{}", line);
     // what the rule claims, counted independently on the best map written: tets over the
     // bound, some of them around an interior edge shared by three tets
     let m = io::read(&best, None).unwrap().mesh;

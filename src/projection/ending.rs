@@ -61,11 +61,11 @@ pub enum StopReason {
     /// The fast method's count of tets over the bound or inverted has not reached a new
     /// low (1% below the lowest, `low` at iteration `low_at`) for `patience` iterations.
     NoNewLow { iterations: usize, patience: usize, low: usize, low_at: usize, last: Last },
-    /// Two local finishes in a row (the first at iteration `first_at`, the last at
-    /// `iterations`) could not certify the same places: `regions` regions holding `tets`
-    /// tets over the bound, where Algorithm 1 on the neighbourhood, the rest of the mesh
-    /// held, found no map within the bound.
-    Resisting { iterations: usize, first_at: usize, regions: usize, tets: usize, last: Last },
+    /// The local finish at `iteration` could not certify `regions` regions holding `tets`
+    /// tets over the bound, each region around an interior edge shared by three tets:
+    /// Algorithm 1 on the neighbourhood, the rest of the mesh held, found no map within
+    /// the bound (`Resisted::stuck`).
+    Resisting { iteration: usize, regions: usize, tets: usize, last: Last },
     /// The iteration limit was reached.
     OutOfIterations { iterations: usize, last: Last },
     /// The loop said certified but its final map failed the certificate.
@@ -169,14 +169,13 @@ impl fmt::Display for StopReason {
                 "stalled: the tets over the bound or inverted have not fallen 1% below their lowest count ({} at iteration {}) in {} iterations, up to iteration {} (max K {:.4}, {} tets over the bound, {} inverted)",
                 low, low_at, patience, iterations, last.max_k, last.over_bound, last.inverted
             ),
-            StopReason::Resisting { iterations, first_at, regions, tets, last } => write!(
+            StopReason::Resisting { iteration, regions, tets, last } => write!(
                 f,
-                "stuck: the same {} region{} around {} tets over the bound resisted the local finish (Algorithm 1 on their neighbourhood, the rest held) at iterations {} and {} (max K {:.4}, {} tets over the bound, {} inverted)",
+                "stuck: {} region{} around {} tets over the bound, each next to an interior edge shared by three tets, resisted the local finish (Algorithm 1 on their neighbourhood, the rest held) at iteration {} (max K {:.4}, {} tets over the bound, {} inverted)",
                 regions,
                 if *regions == 1 { "" } else { "s" },
                 tets,
-                first_at,
-                iterations,
+                iteration,
                 last.max_k,
                 last.over_bound,
                 last.inverted

@@ -66,41 +66,31 @@ pub(super) enum Settled {
     Resisted(Resisted),
 }
 
-/// The regions a local finish could not certify: each a cluster of moving vertices around
-/// tets over the bound, whose Algorithm-1 run, with the rest of the mesh held, ended
-/// without a certified map.
+/// The regions a local finish could not certify: per cluster of moving vertices whose
+/// Algorithm-1 run, with the rest of the mesh held, ended without a certified map, the tets
+/// over the bound (stubborn) that have a moving vertex in it.
 pub(super) struct Resisted {
-    /// Per vertex, whether it moves in one of the regions.
-    pub vertices: Vec<bool>,
-    /// The clusters that were not certified.
-    pub regions: Vec<Region>,
-}
-
-/// One region of `Resisted`.
-pub(super) struct Region {
-    /// Its moving vertices.
-    pub vertices: Vec<u32>,
-    /// The tets over the bound (stubborn) in it.
-    pub tets: Vec<usize>,
+    pub regions: Vec<Vec<usize>>,
 }
 
 impl Resisted {
-    /// Whether the run is stuck: the same places resisted again (every region shares a
-    /// vertex with a region of `earlier`), and each region holds a tet around an interior
-    /// edge shared by three tets (`around_valence3`), the configuration that a 3-2 flip
-    /// removes and vertex motion alone often cannot fix. Regions without one are not
-    /// called stuck, as the fast method's map can still move them: on the paper's Table-2
-    /// map at 304K tets, which has no such edges, regions resisted four local finishes in a
-    /// row before the fifth certified the map (benchmarks/results/tuning.md).
-    pub fn stuck(&self, earlier: &Resisted, around_valence3: &[bool]) -> bool {
-        self.regions.iter().all(|r| {
-            r.vertices.iter().any(|&v| earlier.vertices[v as usize]) && r.tets.iter().any(|&t| around_valence3[t])
-        })
+    /// Whether the run is stuck: every region holds a tet around an interior edge shared
+    /// by three tets (`around_valence3`), the configuration that a 3-2 flip removes and
+    /// vertex motion alone often cannot fix. One finish decides. In the traced runs
+    /// (TetGen -pq1.2 and -pq1.2Y meshes of 15 surfaces, free and sliding boundaries, and
+    /// the paper's Table-2 map; benchmarks/results/tuning.md) no region around such an
+    /// edge that resisted one finish was certified by a later one: runs that went on
+    /// resisted the same places at every finish until the stall rule ended them. Regions
+    /// without such a tet are not called stuck, as the fast method's map can still move
+    /// them: on Table 2's map at 304K tets, which has no such edges, regions resisted four
+    /// local finishes in a row before the fifth certified the map.
+    pub fn stuck(&self, around_valence3: &[bool]) -> bool {
+        self.regions.iter().all(|tets| tets.iter().any(|&t| around_valence3[t]))
     }
 
     /// The tets over the bound in all the regions.
     pub fn tets(&self) -> usize {
-        self.regions.iter().map(|r| r.tets.len()).sum()
+        self.regions.iter().map(Vec::len).sum()
     }
 }
 
@@ -117,20 +107,14 @@ impl Finished {
     /// `tets` that lie in them.
     pub(super) fn resisted(&self, tets: &[[u32; 4]], stubborn: &[bool]) -> Resisted {
         let failed = |v: u32| self.label[v as usize].filter(|&c| self.moved[c].is_none());
-        let mut regions: Vec<Region> =
-            self.moved.iter().map(|_| Region { vertices: Vec::new(), tets: Vec::new() }).collect();
-        for v in 0..self.label.len() as u32 {
-            if let Some(c) = failed(v) {
-                regions[c].vertices.push(v);
-            }
-        }
+        let mut regions = vec![Vec::new(); self.moved.len()];
         for (j, t) in tets.iter().enumerate().filter(|&(j, _)| stubborn[j]) {
             if let Some(c) = t.iter().find_map(|&v| failed(v)) {
-                regions[c].tets.push(j);
+                regions[c].push(j);
             }
         }
-        let vertices = (0..self.label.len() as u32).map(|v| failed(v).is_some()).collect();
-        Resisted { vertices, regions: regions.into_iter().filter(|r| !r.vertices.is_empty()).collect() }
+        let failed_clusters = self.moved.iter().map(Option::is_none);
+        Resisted { regions: regions.into_iter().zip(failed_clusters).filter_map(|(r, f)| f.then_some(r)).collect() }
     }
 }
 
@@ -235,10 +219,14 @@ pub(super) fn tets_by_cluster(tets: &[[u32; 4]], label: &[Option<usize>], count:
 }
 
 /// Algorithm 1 on cluster `c`: its tets `near` as a small mesh of their own vertices, those
-/// labelled c moving and the others held, from `w`. Where that fails (typically the fast
-/// map folded there and the folded tets stay inverted), a second run starts afresh from
-/// the map closest to the `source` map's differentials with the same vertices held. The
-/// new positions of the moving vertices when certified.
+/// labelled c moving and the others held, from `w`. Where that fails with tets still
+/// inverted (the fast map folded there), a second run starts afresh from the map closest
+/// to the `source` map's differentials with the same vertices held. A run that fails
+/// without a fold gets no second one: in the traced runs the fresh start certified 4 of
+/// about 60 such clusters, 3 of them after a fold, and where the local finish fails it
+/// decides that the run is stuck, so the second run was half of the failing time
+/// (benchmarks/results/tuning.md). The new positions of the moving vertices when
+/// certified.
 pub(super) fn finish_cluster(
     problem: &Problem,
     w: &[Point],
@@ -252,7 +240,8 @@ pub(super) fn finish_cluster(
     let sub = part.problem();
     let start = part.positions(w);
     let mut out = crate::projection::project(&sub, &start, settings, |_| {});
-    if out.ending != Ending::Certified {
+    let folded = out.history.last().is_some_and(|h| h.certificate.inverted > 0);
+    if out.ending != Ending::Certified && folded {
         let fresh = closest_to(&sub, &start, &part.positions(source))?;
         out = crate::projection::project(&sub, &fresh, settings, |_| {});
     }
@@ -417,30 +406,15 @@ mod tests {
         assert!(held.iter().zip(&out).zip(&w).all(|((&h, a), b)| !h || a == b), "held vertices moved");
     }
 
-    /// A `Resisted` over 6 vertices from (moving vertices, stubborn tets) per region.
-    fn resisted(regions: &[(&[u32], &[usize])]) -> super::Resisted {
-        let mut vertices = vec![false; 6];
-        let regions = regions
-            .iter()
-            .map(|(vs, ts)| {
-                vs.iter().for_each(|&v| vertices[v as usize] = true);
-                super::Region { vertices: vs.to_vec(), tets: ts.to_vec() }
-            })
-            .collect();
-        super::Resisted { vertices, regions }
-    }
-
     #[test]
-    fn stuck_needs_the_same_places_twice_and_an_edge_of_three_tets_in_every_region() {
+    fn stuck_needs_an_edge_of_three_tets_in_every_region() {
         // tets 0 and 1 lie around an edge shared by three tets, tet 2 does not
         let around = [true, true, false];
-        let earlier = resisted(&[(&[0, 1], &[0]), (&[4], &[2])]);
-        // the same places, each with a valence-3 tet
-        assert!(resisted(&[(&[1, 2], &[0]), (&[3, 4], &[1])]).stuck(&earlier, &around));
-        // one region is new (vertex 5 did not resist before)
-        assert!(!resisted(&[(&[1, 2], &[0]), (&[5], &[1])]).stuck(&earlier, &around));
-        // the same places, but one region holds no valence-3 tet (as on Table 2's map)
-        assert!(!resisted(&[(&[1, 2], &[0]), (&[4], &[2])]).stuck(&earlier, &around));
-        assert!(!resisted(&[(&[0], &[2])]).stuck(&earlier, &around));
+        let resisted = |regions: &[&[usize]]| super::Resisted { regions: regions.iter().map(|r| r.to_vec()).collect() };
+        assert!(resisted(&[&[0], &[1, 2]]).stuck(&around));
+        // one region holds no valence-3 tet (as on Table 2's map)
+        assert!(!resisted(&[&[0], &[2]]).stuck(&around));
+        // a region with no tet over the bound of its own (all four vertices of it held)
+        assert!(!resisted(&[&[0], &[]]).stuck(&around));
     }
 }

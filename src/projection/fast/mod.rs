@@ -139,9 +139,6 @@ pub fn project_fast(
     let mut best_energy = f64::INFINITY;
     let mut since_progress = 0;
     let (mut low, mut low_at) = (usize::MAX, 0);
-    // the regions the last local finish could not certify, and its iteration (None after
-    // a finish that certified every cluster or could not run)
-    let mut resisted: Option<(usize, Resisted)> = None;
     // per tet, whether it lies around an interior edge shared by three tets (when needed)
     let mut around: Option<Vec<bool>> = None;
     for n in 1..=fast.max_iterations {
@@ -161,25 +158,20 @@ pub fn project_fast(
                         return state.finish(Ending::Certified, problem, source, &grads);
                     }
                 }
-                Settled::Resisted(now) => {
-                    if let Some((first_at, before)) = &resisted {
-                        let around =
-                            around.get_or_insert_with(|| crate::remesh::flip::around_valence3(problem.tets, &[]));
-                        if now.stuck(before, around) {
-                            let c = state.certificate;
-                            let why = StopReason::Resisting {
-                                iterations: n,
-                                first_at: *first_at,
-                                regions: now.regions.len(),
-                                tets: now.tets(),
-                                last: Last::from(&c),
-                            };
-                            return state.finish(Ending::NotReached(why), problem, source, &grads);
-                        }
+                Settled::Resisted(resisted) => {
+                    let around = around.get_or_insert_with(|| crate::remesh::flip::around_valence3(problem.tets, &[]));
+                    if resisted.stuck(around) {
+                        let c = state.certificate;
+                        let why = StopReason::Resisting {
+                            iteration: n,
+                            regions: resisted.regions.len(),
+                            tets: resisted.tets(),
+                            last: Last::from(&c),
+                        };
+                        return state.finish(Ending::NotReached(why), problem, source, &grads);
                     }
-                    resisted = Some((n, now));
                 }
-                Settled::Unsettled => resisted = None,
+                Settled::Unsettled => {}
             }
         }
         let t = Instant::now();
