@@ -216,7 +216,7 @@ fn a_default_run_stuck_around_valence3_edges_stops_early_and_says_so() {
     // iterations without a new low; 172 iterations here before the stuck rule)
     let at = line.split("at iteration ").nth(1).unwrap();
     let n: usize = at.split(|c: char| !c.is_ascii_digit()).next().unwrap().parse().unwrap();
-    assert!(n % 50 == 0 && n <= 100, "{}", line);
+    assert!(n.is_multiple_of(50) && n <= 100, "{}", line);
     // what the rule claims, counted independently on the best map written: tets over the
     // bound, some of them around an interior edge shared by three tets
     let m = io::read(&best, None).unwrap().mesh;
