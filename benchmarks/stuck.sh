@@ -5,8 +5,8 @@
 #   before   the binary in BEFORE_BIN (optional: a build without the stuck rule), default flags
 #   default  this tree's binary, default flags (free boundary, fast method, connectivity kept)
 #   flip     this tree's binary with --flip-valence3, the fastest path that certifies them
-# The stuck rule (projection/fast, Resisted::stuck) ends a run when two local finishes in a
-# row leave the same regions around interior edges shared by three tets uncertified.
+# The stuck rule (projection/fast, Resisted::stuck) ends a run when a local finish leaves
+# regions uncertified that each hold a tet around an interior edge shared by three tets.
 # The meshes are made by the pipelines' own generator rule (exact command beside each).
 # Run from the repository root:
 #
