@@ -13,7 +13,7 @@ use faer::perm::Perm;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
 };
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::SparseColMat;
 use faer::{Conj, MatMut, Par, Side};
 
 use crate::mesh::Point;
@@ -29,10 +29,7 @@ impl Cholesky {
     /// entries add up), whose unknowns sit at `points` (which guide the ordering).
     pub fn new(upper: &[(u32, u32, f64)], points: &[Point]) -> Result<Cholesky, String> {
         let n = points.len();
-        // faer reads the lower triangle: transpose the upper-triangle entries
-        let lower: Vec<Triplet<usize, usize, f64>> =
-            upper.iter().map(|&(i, j, v)| Triplet::new(j as usize, i as usize, v)).collect();
-        let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &lower).map_err(|e| format!("{:?}", e))?;
+        let a = lower_columns(n, upper)?;
         let analyse = |ordering: SymmetricOrdering<'_, usize>| {
             factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ordering, CholeskySymbolicParams::default())
                 .map_err(|e| format!("{:?}", e))
@@ -73,6 +70,49 @@ impl Cholesky {
             MemStack::new(&mut scratch),
         );
     }
+}
+
+/// The lower triangle (faer's side) of the n x n symmetric matrix given by its
+/// upper-triangle entries (i <= j; repeated entries add up, in the order given), in
+/// compressed columns: a counting sort of the entries by column, then each column, a
+/// few dozen entries, sorted by row and its repeats summed. Linear in the entries,
+/// where faer's triplet constructor sorts all of them at once (at 1M tets, 10M entries:
+/// 2.5 s of the 13 s setup; benchmarks/results/phases.md).
+fn lower_columns(n: usize, upper: &[(u32, u32, f64)]) -> Result<SparseColMat<usize, f64>, String> {
+    if let Some(&(i, j, _)) = upper.iter().find(|&&(i, j, _)| i > j || j as usize >= n) {
+        return Err(format!("entry ({}, {}) is not in the upper triangle of a {} x {} matrix", i, j, n, n));
+    }
+    let mut start = vec![0usize; n + 1];
+    for &(i, _, _) in upper {
+        start[i as usize + 1] += 1;
+    }
+    for c in 0..n {
+        start[c + 1] += start[c];
+    }
+    let mut next = start.clone();
+    let mut by_column = vec![(0u32, 0.0); upper.len()];
+    for &(i, j, v) in upper {
+        by_column[next[i as usize]] = (j, v);
+        next[i as usize] += 1;
+    }
+    let (mut col_ptr, mut rows, mut values) = (Vec::with_capacity(n + 1), Vec::new(), Vec::new());
+    col_ptr.push(0);
+    for c in 0..n {
+        let column = &mut by_column[start[c]..start[c + 1]];
+        // stable: repeats are summed in the order they were given
+        column.sort_by_key(|&(row, _)| row);
+        for &(row, v) in column.iter() {
+            if rows.len() > col_ptr[c] && rows.last() == Some(&(row as usize)) {
+                *values.last_mut().unwrap() += v;
+            } else {
+                rows.push(row as usize);
+                values.push(v);
+            }
+        }
+        col_ptr.push(rows.len());
+    }
+    let symbolic = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, rows);
+    Ok(SparseColMat::new(symbolic, values))
 }
 
 /// The nested-dissection order of the unknowns of the matrix with upper-triangle entries
@@ -131,5 +171,38 @@ mod tests {
             .map(|(i, k)| (ax[(i, k)] - b[(i, k)]).abs())
             .fold(0.0, f64::max);
         assert!(worst < 1e-9, "residual {:e}", worst);
+    }
+
+    /// The compressed columns against a dense sum of the same entries, repeats and all,
+    /// read back through faer; an entry below the diagonal is refused.
+    #[test]
+    fn lower_columns_sum_the_entries_into_the_lower_triangle() {
+        let n = 9;
+        let mut rng = Rng::new(17);
+        let mut upper = vec![];
+        let mut dense = vec![vec![0.0; n]; n];
+        for _ in 0..200 {
+            let (a, b) = ((rng.uniform() * n as f64) as u32 % n as u32, (rng.uniform() * n as f64) as u32 % n as u32);
+            let (i, j, v) = (a.min(b), a.max(b), rng.range(-1.0, 1.0));
+            upper.push((i, j, v));
+            dense[j as usize][i as usize] += v;
+        }
+        let m = super::lower_columns(n, &upper).unwrap();
+        let mut seen = vec![vec![0.0; n]; n];
+        for c in 0..n {
+            let rows = m.symbolic().row_idx_of_col_raw(c);
+            assert!(rows.windows(2).all(|w| w[0] < w[1]), "column {} rows not strictly increasing", c);
+            for (&r, &v) in rows.iter().zip(m.val_of_col(c)) {
+                assert!(r >= c);
+                seen[r][c] = v;
+            }
+        }
+        for r in 0..n {
+            for c in 0..n {
+                assert!((seen[r][c] - dense[r][c]).abs() < 1e-12, "({}, {})", r, c);
+            }
+        }
+        assert!(super::lower_columns(n, &[(3, 2, 1.0)]).is_err());
+        assert!(super::lower_columns(n, &[(2, 9, 1.0)]).is_err());
     }
 }
