@@ -197,9 +197,9 @@ mod tests {
                 seen[r][c] = v;
             }
         }
-        for r in 0..n {
-            for c in 0..n {
-                assert!((seen[r][c] - dense[r][c]).abs() < 1e-12, "({}, {})", r, c);
+        for (r, (got, want)) in seen.iter().zip(&dense).enumerate() {
+            for (c, (a, b)) in got.iter().zip(want).enumerate() {
+                assert!((a - b).abs() < 1e-12, "({}, {})", r, c);
             }
         }
         assert!(super::lower_columns(n, &[(3, 2, 1.0)]).is_err());
