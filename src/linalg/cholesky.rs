@@ -189,10 +189,10 @@ mod tests {
         }
         let m = super::lower_columns(n, &upper).unwrap();
         let mut seen = vec![vec![0.0; n]; n];
-        for c in 0..n {
-            let rows = m.symbolic().row_idx_of_col_raw(c);
+        let columns = (0..n).map(|c| (c, m.symbolic().row_idx_of_col_raw(c), m.val_of_col(c)));
+        for (c, rows, values) in columns {
             assert!(rows.windows(2).all(|w| w[0] < w[1]), "column {} rows not strictly increasing", c);
-            for (&r, &v) in rows.iter().zip(m.val_of_col(c)) {
+            for (&r, &v) in rows.iter().zip(values) {
                 assert!(r >= c);
                 seen[r][c] = v;
             }
