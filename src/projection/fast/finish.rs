@@ -286,8 +286,12 @@ pub(super) fn settle(
     finish_locally(problem, &snapped, source, &local.stubborn, settings)
 }
 
-/// Rings of neighbours around the stubborn tets that the local finish may move.
-pub(super) const FINISH_RINGS: usize = 2;
+/// Rings of neighbours around the stubborn tets that the local finish may move. One ring
+/// certified every run that two did, on the meshes traced (benchmarks/results/tuning.md),
+/// and sooner: Algorithm 1's cost grows faster than its cluster, and with two rings the
+/// neighbourhoods of nearby stubborn tets merge (on TetGen -pq1.2 helmet, into one cluster of
+/// a third of the mesh whose 16 QPs took 8 s).
+pub(super) const FINISH_RINGS: usize = 1;
 
 #[cfg(test)]
 mod tests {
