@@ -76,8 +76,8 @@ impl Cholesky {
 /// upper-triangle entries (i <= j; repeated entries add up, in the order given), in
 /// compressed columns: a counting sort of the entries by column, then each column, a
 /// few dozen entries, sorted by row and its repeats summed. Linear in the entries,
-/// where faer's triplet constructor sorts all of them at once (at 1M tets, 10M entries:
-/// 2.5 s of the 13 s setup; benchmarks/results/phases.md).
+/// where faer's triplet constructor sorts all of them at once, a fifth of the setup at
+/// 1M tets (benchmarks/results/tuning.md).
 fn lower_columns(n: usize, upper: &[(u32, u32, f64)]) -> Result<SparseColMat<usize, f64>, String> {
     if let Some(&(i, j, _)) = upper.iter().find(|&&(i, j, _)| i > j || j as usize >= n) {
         return Err(format!("entry ({}, {}) is not in the upper triangle of a {} x {} matrix", i, j, n, n));

@@ -223,9 +223,8 @@ pub(super) fn tets_by_cluster(tets: &[[u32; 4]], label: &[Option<usize>], count:
 /// inverted (the fast map folded there), a second run starts afresh from the map closest
 /// to the `source` map's differentials with the same vertices held. A run that fails
 /// without a fold gets no second one: in the traced runs the fresh start certified 4 of
-/// about 60 such clusters, 3 of them after a fold, and where the local finish fails it
-/// decides that the run is stuck, so the second run was half of the failing time
-/// (benchmarks/results/tuning.md). The new positions of the moving vertices when
+/// about 60 failed clusters, 3 of them after a fold, and it took half of the failing
+/// finishes' time (benchmarks/results/tuning.md). The new positions of the moving vertices when
 /// certified.
 pub(super) fn finish_cluster(
     problem: &Problem,
@@ -290,7 +289,7 @@ pub(super) fn settle(
 /// certified every run that two did, on the meshes traced (benchmarks/results/tuning.md),
 /// and sooner: Algorithm 1's cost grows faster than its cluster, and with two rings the
 /// neighbourhoods of nearby stubborn tets merge (on TetGen -pq1.2 helmet, into one cluster of
-/// a third of the mesh whose 16 QPs took 8 s).
+/// a third of the mesh, where Algorithm 1 needed 16 QPs).
 pub(super) const FINISH_RINGS: usize = 1;
 
 #[cfg(test)]

@@ -18,7 +18,9 @@
 //! Algorithm 1 runs on their neighbourhood alone, one run per connected cluster of it
 //! (small QPs, quadratic convergence, clusters in parallel); a cluster where the fast map
 //! folded gets a second run from a fresh start, closest to the source map.
-//! The loop stops as soon as the independent certificate holds at K.
+//! The loop stops as soon as the independent certificate holds at K, or, stuck, when
+//! every cluster a local finish could not certify holds a tet around an interior edge
+//! shared by three tets (`Resisted::stuck`), which vertex motion alone rarely fixes.
 //!
 //! Files: `global` (the local and global steps), `anderson` (the mixing), `finish` (the
 //! local finish by Algorithm 1 and the snap); this file holds the loop.
