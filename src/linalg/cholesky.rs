@@ -102,11 +102,13 @@ fn lower_columns(n: usize, upper: &[(u32, u32, f64)]) -> Result<SparseColMat<usi
         // stable: repeats are summed in the order they were given
         column.sort_by_key(|&(row, _)| row);
         for &(row, v) in column.iter() {
-            if rows.len() > col_ptr[c] && rows.last() == Some(&(row as usize)) {
-                *values.last_mut().unwrap() += v;
-            } else {
-                rows.push(row as usize);
-                values.push(v);
+            let repeat = rows.len() > col_ptr[c] && rows.last() == Some(&(row as usize));
+            match values.last_mut() {
+                Some(last) if repeat => *last += v,
+                _ => {
+                    rows.push(row as usize);
+                    values.push(v);
+                }
             }
         }
         col_ptr.push(rows.len());
