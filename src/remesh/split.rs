@@ -116,13 +116,23 @@ fn longest_interior_edge(mesh: &Mesh, t: &[u32; 4], surface: &HashSet<[u32; 2]>)
 
 /// Splits edge e = (a, b) at its midpoint m: every tet containing both a and b becomes
 /// two, one with a replaced by m and one with b replaced by m (both keep the parent's
-/// orientation, since m lies on the segment ab, and its region).
+/// orientation, since m lies on the segment ab, and its region); so does every listed
+/// face on the edge (keeping its marker). m's vertex reference is 0.
 fn split_edge(mesh: &mut Mesh, e: [u32; 2]) {
     let [a, b] = e;
     let (pa, pb) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
     let m = mesh.vertices.len() as u32;
     mesh.vertices.push(std::array::from_fn(|k| 0.5 * (pa[k] + pb[k])));
     mesh.vertex_refs.push(0);
+    for f in 0..mesh.faces.len() {
+        let face = mesh.faces[f];
+        if face.contains(&a) && face.contains(&b) {
+            mesh.faces[f] = face.map(|v| if v == b { m } else { v });
+            mesh.faces.push(face.map(|v| if v == a { m } else { v }));
+            let marker = mesh.face_markers[f];
+            mesh.face_markers.push(marker);
+        }
+    }
     let n = mesh.tets.len();
     for t in 0..n {
         let tet = mesh.tets[t];
@@ -161,5 +171,52 @@ mod tests {
         let after: HashSet<[u32; 3]> = out.topology().boundary.iter().map(key).collect();
         assert_eq!(before, after);
         assert!(s.remaining < s.boundary_tets, "{:?}", s);
+    }
+
+    /// Listed faces on a split edge are split with it: on a cube of two regions (either side
+    /// of the plane y = z) whose interface triangles are listed (as CGAL Mesh_3 lists them), every listed face of the
+    /// output is a face of one of its tets, some listed faces were split, and the markers
+    /// are kept.
+    #[test]
+    fn listed_faces_on_a_split_edge_are_split_too() {
+        let mut mesh = Mesh::unit_cube(2);
+        // the Kuhn tets lie on either side of the planes y = z, which hold the cubes' long
+        // diagonals, the edges that get split
+        for t in 0..mesh.tets.len() {
+            let p = mesh.tet_points(t);
+            let (y, z) = (p.iter().map(|p| p[1]).sum::<f64>(), p.iter().map(|p| p[2]).sum::<f64>());
+            mesh.regions[t] = if y > z { 1 } else { 2 };
+        }
+        let key = |f: &[u32; 3]| {
+            let mut k = *f;
+            k.sort_unstable();
+            k
+        };
+        let faces_of = |m: &Mesh| -> Vec<([u32; 3], i32)> {
+            let mut all = std::collections::HashMap::new();
+            for (t, tet) in m.tets.iter().enumerate() {
+                for f in crate::mesh::OPPOSITE_FACE {
+                    all.entry(key(&f.map(|i| tet[i]))).or_insert_with(Vec::new).push(m.regions[t]);
+                }
+            }
+            all.into_iter().filter(|(_, r)| r.len() == 2 && r[0] != r[1]).map(|(f, _)| (f, 7)).collect()
+        };
+        for (f, marker) in faces_of(&mesh) {
+            mesh.faces.push(f);
+            mesh.face_markers.push(marker);
+        }
+        let listed = mesh.faces.len();
+        assert!(listed > 0);
+        let (out, _) = split_boundary_tets(&mesh, &mesh.topology());
+        let tet_faces: HashSet<[u32; 3]> =
+            out.tets.iter().flat_map(|t| crate::mesh::OPPOSITE_FACE.map(|f| key(&f.map(|i| t[i])))).collect();
+        assert!(out.faces.iter().all(|f| tet_faces.contains(&key(f))), "a listed face is not a face of a tet");
+        assert!(out.faces.len() > listed, "no listed face lay on a split edge: the test tests nothing");
+        assert_eq!(out.faces.len(), out.face_markers.len());
+        assert!(out.face_markers.iter().all(|&m| m == 7));
+        // and they are still the interface: the same set as recomputed from the regions
+        let interface: HashSet<[u32; 3]> = faces_of(&out).into_iter().map(|(f, _)| f).collect();
+        let listed: HashSet<[u32; 3]> = out.faces.iter().map(key).collect();
+        assert_eq!(listed, interface);
     }
 }
