@@ -52,6 +52,9 @@ fn main() {
     let ssvd: f64 = out.history.iter().map(|h| h.ssvd_seconds).sum();
     let solve: f64 = out.history.iter().map(|h| h.solve_seconds).sum();
     let status = if out.ending == Ending::Certified && c.holds() { "certified" } else { "not_reached" };
+    if status != "certified" {
+        eprintln!("table2: N = {} {}: {}", n, method, out.ending.reason());
+    }
     println!(
         "{},{},{},{},{},{},{:.3},{:.4},{:.3},{:.3},{:.3},{:.6},{:.6},{:.1}",
         n,

@@ -36,9 +36,10 @@ pub(super) fn finish_locally(
     w: &[Point],
     source: &[Point],
     stubborn: &[bool],
+    rings: usize,
     settings: &Settings,
 ) -> Settled {
-    let finished = finish_clusters(problem, w, source, stubborn, FINISH_RINGS, settings);
+    let finished = finish_clusters(problem, w, source, stubborn, rings, settings);
     let resisted = finished.resisted(problem.tets, stubborn);
     if !resisted.regions.is_empty() {
         return Settled::Resisted(resisted);
@@ -271,6 +272,7 @@ pub(super) fn settle(
     w: &[Point],
     source: &[Point],
     aim: &[f64],
+    rings: usize,
     settings: &Settings,
 ) -> Settled {
     let snapped = snap(problem, w);
@@ -282,15 +284,21 @@ pub(super) fn settle(
         return Settled::Unsettled;
     }
     let local = global.local(&snapped, settings.k, aim);
-    finish_locally(problem, &snapped, source, &local.stubborn, settings)
+    finish_locally(problem, &snapped, source, &local.stubborn, rings, settings)
 }
 
-/// Rings of neighbours around the stubborn tets that the local finish may move. One ring
-/// certified every run that two did, on the meshes traced (benchmarks/results/tuning.md),
+/// Rings of neighbours around the stubborn tets that the first local finish may move. One
+/// ring certified every run that two did, on the meshes traced (benchmarks/results/tuning.md),
 /// and sooner: Algorithm 1's cost grows faster than its cluster, and with two rings the
 /// neighbourhoods of nearby stubborn tets merge (on TetGen -pq1.2 helmet, into one cluster of
 /// a third of the mesh, where Algorithm 1 needed 16 QPs).
 pub(super) const FINISH_RINGS: usize = 1;
+
+/// Each finish that leaves regions over the bound (and does not stop the run as stuck)
+/// widens the next one by a ring, up to this many. A large deformation can need more room
+/// than one ring: on Table 2's map at N = 37 the one-ring finishes failed again and again
+/// until the run stalled, and widening certified it.
+pub(super) const MAX_FINISH_RINGS: usize = 3;
 
 #[cfg(test)]
 mod tests {

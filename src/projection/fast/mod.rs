@@ -17,7 +17,8 @@
 //! aim shrinks by 3% (a per-tet continuation), and every 50 iterations, when few remain,
 //! Algorithm 1 runs on their neighbourhood alone, one run per connected cluster of it
 //! (small QPs, quadratic convergence, clusters in parallel); a cluster where the fast map
-//! folded gets a second run from a fresh start, closest to the source map.
+//! folded gets a second run from a fresh start, closest to the source map, and each finish
+//! that fails widens the next one's neighbourhood by a ring.
 //! The loop stops as soon as the independent certificate holds at K, or, stuck, when
 //! every cluster a local finish could not certify holds a tet around an interior edge
 //! shared by three tets (`Resisted::stuck`), which vertex motion alone rarely fixes.
@@ -143,6 +144,7 @@ pub fn project_fast(
     let (mut low, mut low_at) = (usize::MAX, 0);
     // per tet, whether it lies around an interior edge shared by three tets (when needed)
     let mut around: Option<Vec<bool>> = None;
+    let mut rings = FINISH_RINGS;
     for n in 1..=fast.max_iterations {
         let start = Instant::now();
         // a sliding boundary may settle slightly outside its sets while every tet is inside
@@ -150,7 +152,7 @@ pub fn project_fast(
         let ready = local.over == 0 && (local.slide_excess <= snap_tolerance || n % SNAP_EVERY == 0);
         let few = local.over > 0 && local.over <= finish_limit(problem.tets.len()) && n % FINISH_EVERY == 0;
         if ready || few {
-            match settle(problem, &global, &w, source, &aim, settings) {
+            match settle(problem, &global, &w, source, &aim, rings, settings) {
                 Settled::Certified(done) => {
                     let done = if free_gauge { super::recentre(source, done) } else { done };
                     let c = certify_with(&done, problem.tets, problem.reference, k, settings.measure);
@@ -172,6 +174,8 @@ pub fn project_fast(
                         };
                         return state.finish(Ending::NotReached(why), problem, source, &grads);
                     }
+                    // the next finish gets a wider neighbourhood
+                    rings = (rings + 1).min(MAX_FINISH_RINGS);
                 }
                 Settled::Unsettled => {}
             }
