@@ -212,3 +212,61 @@ fn screening_rows_changes_the_result_only_within_solver_tolerance() {
     assert!((d_all - d_screened).abs() <= 1e-6 * d_all, "Dist {} vs {}", d_all, d_screened);
     assert!(rows_screened[0] < rows_all[0] / 2, "screening kept {:?} of {:?} rows", rows_screened, rows_all);
 }
+
+/// A tet split 1-4 by an interior point, its bottom face a needle: with the boundary pinned
+/// no tet has four pinned vertices, but every tet on the needle is at least as distorted as
+/// it. Below the needle's K the run is refused up front, naming the triangle and its K (the
+/// floor checked against K of that triangle by its own Gram matrix here); just above it, the
+/// face floor lets the run start.
+#[test]
+fn pinned_triangles_over_the_bound_refuse_it_up_front() {
+    let outer = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, 0.05, 0.0], [0.5, 0.3, 1.0]];
+    let centre = [0.5, 0.1, 0.25];
+    let mut mesh = Mesh {
+        vertices: outer.iter().copied().chain([centre]).collect(),
+        vertex_refs: vec![0; 5],
+        ..Default::default()
+    };
+    for skip in 0..4u32 {
+        let mut t: Vec<u32> = (0..4).filter(|&v| v != skip).collect();
+        t.insert(skip as usize, 4);
+        let p: Vec<[f64; 3]> = t.iter().map(|&v| mesh.vertices[v as usize]).collect();
+        let d = |a: &[f64; 3], b: &[f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let (u, v, w) = (d(&p[1], &p[0]), d(&p[2], &p[0]), d(&p[3], &p[0]));
+        let det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+            + u[2] * (v[0] * w[1] - v[1] * w[0]);
+        if det < 0.0 {
+            t.swap(0, 1);
+        }
+        mesh.tets.push([t[0], t[1], t[2], t[3]]);
+        mesh.regions.push(1);
+    }
+    // K of the needle (0, 1, 2): the 3x2 map onto it from the equilateral triangle, by its
+    // Gram matrix's eigenvalues
+    let s3 = 3f64.sqrt();
+    let (e1, e2) = ([1.0, 0.0, 0.0], [0.5, 0.05, 0.0]);
+    let c2: Vec<f64> = (0..3).map(|k| -e1[k] / s3 + 2.0 * e2[k] / s3).collect();
+    let (g11, g22) = (1.0, c2.iter().map(|x| x * x).sum::<f64>());
+    let g12 = c2[0];
+    let disc = ((g11 - g22) * (g11 - g22) + 4.0 * g12 * g12).sqrt();
+    let needle = ((g11 + g22 + disc) / (g11 + g22 - disc)).sqrt();
+    assert!(needle > 10.0, "{}", needle);
+    let keep = |k: f64| ImproveOptions { keep_connectivity: true, ..settings(k, BoundaryMode::Pin) };
+    let refused = improve(&mesh, &keep(5.0), &mut ()).unwrap();
+    match &refused.outcome.ending {
+        Ending::NotReached(why @ StopReason::BelowFaceFloor { k, floor, faces, sliding: false }) => {
+            assert!(*k == 5.0 && *faces >= 1, "{:?}", why);
+            assert!((floor - needle).abs() < 1e-9 * needle, "floor {} against the needle's K {}", floor, needle);
+            assert!(why.to_string().contains("triangle") && why.to_string().contains("faces"), "{}", why);
+        }
+        other => panic!("expected the face floor to refuse K = 5, got {:?}", other),
+    }
+    assert!(refused.outcome.history.is_empty());
+    let above = improve(&mesh, &keep(needle * 1.01), &mut ()).unwrap();
+    assert!(
+        !matches!(above.outcome.ending, Ending::NotReached(StopReason::BelowFaceFloor { .. })),
+        "{:?}",
+        above.outcome.ending
+    );
+    assert!(!above.outcome.history.is_empty());
+}

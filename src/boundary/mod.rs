@@ -51,6 +51,35 @@ pub struct Floor {
     pub inverted: usize,
 }
 
+/// The K of every triangle that no vertex motion can change (a face of a tet with all three
+/// vertices pinned), each face once; K against an equilateral triangle, infinite for a
+/// degenerate one. A tet is at least as distorted as each of its faces: its differential
+/// restricted to a face's plane maps the reference's equilateral face onto that face, and
+/// the singular values of a restriction lie within the differential's. So these K are a
+/// floor too, and with a pinned boundary every boundary triangle is among them: a surface
+/// with needle or cap triangles holds the tets on it above their K whatever else moves.
+pub fn frozen_faces(mesh: &Mesh, pinned: &[bool]) -> Vec<f64> {
+    let mut faces: Vec<[u32; 3]> = mesh
+        .tets
+        .iter()
+        .flat_map(|t| crate::mesh::OPPOSITE_FACE.map(|f| f.map(|i| t[i])))
+        .filter(|f| f.iter().all(|&v| pinned[v as usize]))
+        .map(|mut f| {
+            f.sort_unstable();
+            f
+        })
+        .collect();
+    faces.sort_unstable();
+    faces.dedup();
+    faces
+        .iter()
+        .map(|f| {
+            let [a, b, c] = f.map(|v| mesh.vertices[v as usize]);
+            crate::measure::triangles::triangle_k(&a, &b, &c)
+        })
+        .collect()
+}
+
 /// The floor that `pinned` sets, from the input quality `q`.
 pub fn floor(mesh: &Mesh, pinned: &[bool], q: &[TetQuality]) -> Floor {
     let tets: Vec<usize> = (0..mesh.tets.len()).filter(|&t| mesh.tets[t].iter().all(|&v| pinned[v as usize])).collect();
@@ -58,5 +87,42 @@ pub fn floor(mesh: &Mesh, pinned: &[bool], q: &[TetQuality]) -> Floor {
         k: tets.iter().map(|&t| q[t].k).fold(1.0, f64::max),
         inverted: tets.iter().filter(|&&t| q[t].inverted()).count(),
         tets,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// frozen_faces against a brute force over vertex triples: on the 3x3x3 cube with its
+    /// boundary pinned, the faces of tets whose three vertices are all on the boundary,
+    /// each once; K of each matches the triangle's.
+    #[test]
+    fn frozen_faces_are_the_faces_with_three_pinned_vertices() {
+        let mesh = Mesh::unit_cube(3);
+        let pinned = Mesh::boundary_vertices(&mesh.topology().boundary, mesh.vertices.len());
+        let got = frozen_faces(&mesh, &pinned);
+        let mut want = vec![];
+        let n = mesh.vertices.len() as u32;
+        for a in 0..n {
+            for b in a + 1..n {
+                for c in b + 1..n {
+                    let all = [a, b, c].iter().all(|&v| pinned[v as usize]);
+                    let in_a_tet = mesh.tets.iter().any(|t| [a, b, c].iter().all(|v| t.contains(v)));
+                    if all && in_a_tet {
+                        let [p, q, r] = [a, b, c].map(|v| mesh.vertices[v as usize]);
+                        want.push(crate::measure::triangles::triangle_k(&p, &q, &r));
+                    }
+                }
+            }
+        }
+        // the boundary triangles alone are 6 x 9 x 2
+        assert!(want.len() >= 108, "{}", want.len());
+        let sorted = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        assert_eq!(sorted(got), sorted(want));
+        assert!(frozen_faces(&mesh, &vec![false; mesh.vertices.len()]).is_empty());
     }
 }

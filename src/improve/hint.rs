@@ -34,7 +34,7 @@ pub const NEAR_ONE: f64 = 2.0;
 /// least half of those left over (all-boundary tets with a pinned or sliding boundary
 /// whenever there are any, since those modes hold their vertices).
 pub fn hints(run: &Improvement, options: &ImproveOptions) -> Vec<Hint> {
-    let failed_after_work = matches!(run.outcome.ending, Ending::NotReached(ref r) if !matches!(r, StopReason::BelowFloor { .. } | StopReason::FrozenInverted { .. }));
+    let failed_after_work = matches!(run.outcome.ending, Ending::NotReached(ref r) if !matches!(r, StopReason::BelowFloor { .. } | StopReason::BelowFaceFloor { .. } | StopReason::FrozenInverted { .. }));
     if !failed_after_work || run.outcome.history.is_empty() {
         return Vec::new();
     }

@@ -102,6 +102,8 @@ pub struct Plan<'m> {
     pinned: Vec<bool>,
     /// The tets that pinning freezes, and their worst K.
     pub floor: Floor,
+    /// K of each triangle that pinning freezes (`boundary::frozen_faces`): a floor too.
+    frozen_faces: Vec<f64>,
     /// The tets with all four vertices on the boundary, and their worst K.
     pub boundary_tets: Floor,
     reference: Reference,
@@ -130,6 +132,11 @@ pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveOptions) -
     });
     let pinned = boundary::pinned(mesh, topo, settings.boundary, slide.as_ref());
     let mut floor = boundary::floor(mesh, &pinned, &quality);
+    // by K alone: a face's K bounds its tets' K, not their isometric distortion
+    let frozen_faces = match settings.projection.measure {
+        Measure::Distortion => boundary::frozen_faces(mesh, &pinned),
+        Measure::Isometric => Vec::new(),
+    };
     let boundary_tets = boundary::floor(mesh, &Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len()), &quality);
     let reference = phases.time("reference", || Reference::regular(mesh));
     if settings.projection.measure == Measure::Isometric {
@@ -137,7 +144,7 @@ pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveOptions) -
         let values = projection::certificate::values(&mesh.vertices, &mesh.tets, &reference, Measure::Isometric);
         floor.k = floor.tets.iter().map(|&t| values[t]).fold(1.0, f64::max);
     }
-    Ok(Plan { mesh, topo, quality, slide, pinned, floor, boundary_tets, reference, start, phases })
+    Ok(Plan { mesh, topo, quality, slide, pinned, floor, frozen_faces, boundary_tets, reference, start, phases })
 }
 
 /// Runs a planned improvement. A pinned run whose frozen tets already exceed the bound
@@ -150,7 +157,7 @@ pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteratio
         Problem { tets: &mesh.tets, reference: &plan.reference, pinned: &plan.pinned, slide: plan.slide.as_ref() };
     let mut phases = plan.phases.clone();
     let projecting = Instant::now();
-    let mut outcome = match check_floor(&plan.floor, k, plan.slide.is_some()) {
+    let mut outcome = match check_floor(&plan.floor, &plan.frozen_faces, k, plan.slide.is_some()) {
         Err(why) => refused(&problem, &mesh.vertices, k, settings.projection.measure, why),
         Ok(()) => match settings.method() {
             Method::Qp => {
@@ -287,14 +294,19 @@ fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, measure: Mea
     }
 }
 
-/// Refuses a bound below the floor set by frozen tets, saying why.
-/// `sliding`: the frozen vertices are the corners of a sliding boundary.
-fn check_floor(floor: &Floor, k: f64, sliding: bool) -> std::result::Result<(), StopReason> {
+/// Refuses a bound below the floor set by frozen tets, or by frozen faces (`faces`: their
+/// K), saying why. `sliding`: the frozen vertices are the corners of a sliding boundary.
+fn check_floor(floor: &Floor, faces: &[f64], k: f64, sliding: bool) -> std::result::Result<(), StopReason> {
     if floor.inverted > 0 {
         return Err(StopReason::FrozenInverted { tets: floor.inverted, sliding });
     }
     if floor.k > k {
         return Err(StopReason::BelowFloor { k, floor: floor.k, tets: floor.tets.len(), sliding });
+    }
+    let over = faces.iter().filter(|&&f| !(f <= k)).count();
+    if over > 0 {
+        let worst = faces.iter().copied().fold(1.0, f64::max);
+        return Err(StopReason::BelowFaceFloor { k, floor: worst, faces: over, sliding });
     }
     Ok(())
 }

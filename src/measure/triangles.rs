@@ -128,4 +128,34 @@ mod tests {
         assert!((triangle_k(&r[0], &r[1], &r[2]) - 3f64.sqrt()).abs() < 1e-12);
         assert_eq!(triangle_k(&r[0], &r[0], &r[2]), f64::INFINITY);
     }
+
+    /// The floor of frozen faces (`boundary::frozen_faces`) rests on K(face) <= K(tet):
+    /// checked on random tets, needles and slivers among them, with the tet's K from
+    /// nalgebra's SVD of P R^-1 (R the regular tet's edges), each face by the brute force.
+    #[test]
+    fn a_face_is_never_more_distorted_than_its_tet() {
+        use nalgebra::Matrix3;
+        let r = Matrix3::new(1.0, 0.5, 0.5, 0.0, 3f64.sqrt() / 2.0, 3f64.sqrt() / 6.0, 0.0, 0.0, (2.0f64 / 3.0).sqrt());
+        let r_inv = r.try_inverse().unwrap();
+        let mut rng = crate::linalg::test_util::Rng::new(23);
+        let mut checked = 0;
+        for n in 0..2000 {
+            let squash = [1.0, 1e-2, 1e-4][n % 3];
+            let p: [Point; 4] =
+                std::array::from_fn(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), squash * rng.range(-1.0, 1.0)]);
+            let e = Matrix3::from_fn(|i, j| p[j + 1][i] - p[0][i]);
+            let s = (e * r_inv).singular_values();
+            let (smax, smin) = (s.max(), s.min());
+            if !(smin > 0.0) {
+                continue;
+            }
+            let k_tet = smax / smin;
+            for f in [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]] {
+                let k_face = k_brute(&p[f[0]], &p[f[1]], &p[f[2]]);
+                assert!(k_face <= k_tet * (1.0 + 1e-9), "face {} over tet {} at {:?}", k_face, k_tet, p);
+            }
+            checked += 1;
+        }
+        assert!(checked > 1900);
+    }
 }

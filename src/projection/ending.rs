@@ -42,6 +42,10 @@ pub enum StopReason {
     /// Refused before any iteration: the bound `k` is below the `floor` set by `tets`
     /// frozen tets.
     BelowFloor { k: f64, floor: f64, tets: usize, sliding: bool },
+    /// Refused before any iteration: `faces` triangles with all three vertices pinned (or
+    /// fixed corners, `sliding`) have K above the bound, up to `floor` (infinite for a
+    /// degenerate one); a tet is at least as distorted as each of its faces.
+    BelowFaceFloor { k: f64, floor: f64, faces: usize, sliding: bool },
     /// Algorithm 1's QP of `iteration` has no solution within the bound `k`.
     Infeasible { iteration: usize, k: f64 },
     /// The QP solver stopped at `iteration` with `status`; its iterate was not used.
@@ -131,6 +135,27 @@ impl fmt::Display for StopReason {
                     "K = {} is below the floor {:.4} set by the {} tets whose four vertices are all {} (they cannot change); ask for K > {:.4} or {}",
                     k, floor, tets, which, floor, remedy
                 )
+            }
+            StopReason::BelowFaceFloor { k, floor, faces, sliding } => {
+                let (which, remedy) = frozen(*sliding);
+                if floor.is_finite() {
+                    write!(
+                        f,
+                        "K = {} is below the floor {:.4} set by the {} over it whose three vertices are all {} (they cannot change, and a tet is at least as distorted as each of its faces); ask for K > {:.4} or {}",
+                        k,
+                        floor,
+                        if *faces == 1 { "1 triangle".to_string() } else { format!("{} triangles", faces) },
+                        which,
+                        floor,
+                        remedy
+                    )
+                } else {
+                    write!(
+                        f,
+                        "{} triangles whose three vertices are all {} are over K = {}, some of them degenerate (zero area): no tet on them can be made valid; {}",
+                        faces, which, k, remedy
+                    )
+                }
             }
             StopReason::Infeasible { iteration, k } => write!(
                 f,
