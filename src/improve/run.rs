@@ -295,18 +295,19 @@ fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, measure: Mea
 }
 
 /// Refuses a bound below the floor set by frozen tets, or by frozen faces (`faces`: their
-/// K), saying why. `sliding`: the frozen vertices are the corners of a sliding boundary.
+/// K), saying why and naming the higher of the two floors (the bound a user must pass).
+/// `sliding`: the frozen vertices are the corners of a sliding boundary.
 fn check_floor(floor: &Floor, faces: &[f64], k: f64, sliding: bool) -> std::result::Result<(), StopReason> {
     if floor.inverted > 0 {
         return Err(StopReason::FrozenInverted { tets: floor.inverted, sliding });
     }
-    if floor.k > k {
+    let face_floor = faces.iter().copied().fold(1.0, f64::max);
+    if floor.k > k && floor.k >= face_floor {
         return Err(StopReason::BelowFloor { k, floor: floor.k, tets: floor.tets.len(), sliding });
     }
     let over = faces.iter().filter(|&&f| !(f <= k)).count();
     if over > 0 {
-        let worst = faces.iter().copied().fold(1.0, f64::max);
-        return Err(StopReason::BelowFaceFloor { k, floor: worst, faces: over, sliding });
+        return Err(StopReason::BelowFaceFloor { k, floor: face_floor, faces: over, sliding });
     }
     Ok(())
 }
