@@ -1,8 +1,9 @@
-"""What the benchmark summarisers share: the machine line, and one run's report row,
-exit code and wall time as the scripts leave them (WORK/rows/NAME.csv, WORK/logs/NAME.log
-ending with `exit RC, wall S s`)."""
+"""What the benchmark summarisers share: the machine line, one run's report row, exit code
+and wall time as the scripts leave them (WORK/rows/NAME.csv, WORK/logs/NAME.log ending with
+`exit RC, wall S s`), and the results files' CSV with its header and markdown tables."""
 import csv
 import os
+import time
 
 
 def machine():
@@ -33,3 +34,15 @@ def write_md_table(f, head, rows):
     f.write("| " + " | ".join(head) + " |\n|" + "---|" * len(head) + "\n")
     for r in rows:
         f.write("| " + " | ".join(str(x).replace("|", "/") for x in r) + " |\n")
+
+
+def stamp():
+    """The results files' date: now, in UTC."""
+    return time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+
+
+def write_csv(path, date, rev, command, head, rows):
+    """A results CSV: machine, date, revision and command as '#' lines, then the table."""
+    with open(path, "w", newline="") as f:
+        f.write(f"# machine: {machine()}\n# date: {date}; git revision {rev}\n# command: {command}\n")
+        csv.writer(f).writerows([head] + rows)

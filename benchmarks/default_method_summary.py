@@ -1,9 +1,9 @@
 """Summarises benchmarks/default_method.sh: one table row per mesh and boundary mode,
 Algorithm 1 (qp) beside the fast method, from tetbound's own report rows and the wall
 times the script logged. Usage: default_method_summary.py WORK RESULTS REVISION MESH..."""
-import csv, os, sys, time
+import os, sys
 
-from bench_common import machine, run, write_md_table
+from bench_common import machine, run, stamp, write_csv, write_md_table
 
 
 def cell(row, rc, wall):
@@ -30,10 +30,8 @@ def main():
             out_rows.append([base, tets, mode, k] + cell(*qp) + cell(*fast) + [f"{ratio:.1f}"])
     head = ["mesh", "tets", "boundary", "K", "qp status", "qp wall s", "qp K after", "qp Dist", "qp boundary displ.",
             "fast status", "fast wall s", "fast K after", "fast Dist", "fast boundary displ.", "qp/fast wall"]
-    stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    with open(os.path.join(results, "default_method.csv"), "w", newline="") as f:
-        f.write(f"# machine: {machine()}\n# date: {stamp}; git revision {rev}\n# command: bash benchmarks/default_method.sh\n")
-        csv.writer(f).writerows([head] + out_rows)
+    date = stamp()
+    write_csv(os.path.join(results, "default_method.csv"), date, rev, "bash benchmarks/default_method.sh", head, out_rows)
     qp_ok = sum(r[4] == "certified" for r in out_rows)
     fast_ok = sum(r[9] == "certified" for r in out_rows)
     only_qp = [f"{r[0]} ({r[2]})" for r in out_rows if r[4] == "certified" and r[9] != "certified"]
@@ -45,7 +43,7 @@ def main():
     dmed = dists[len(dists) // 2] if dists else float("nan")
     with open(os.path.join(results, "default_method.md"), "w") as f:
         f.write("# Default method: Algorithm 1 (qp) against the fast method\n\n")
-        f.write(f"- machine: {machine()}\n- date: {stamp}; git revision {rev}\n")
+        f.write(f"- machine: {machine()}\n- date: {date}; git revision {rev}\n")
         f.write("- command: `bash benchmarks/default_method.sh` (one run per cell, same binary, same session, "
                 "under `nice -n 10`; wall = the whole process; timeout 150 s)\n")
         f.write("- Dist: the paper's Dist (Section 3, volume-normalised) from the output map to the input, the report "

@@ -1,8 +1,8 @@
 """Summarises benchmarks/poor_surfaces.sh. Usage: poor_surfaces_summary.py WORK RESULTS
 REVISION "SURFACES" "CONFIGS"."""
-import csv, os, sys, time
+import os, sys
 
-from bench_common import machine, run, write_md_table
+from bench_common import machine, run, stamp, write_csv, write_md_table
 
 
 def main():
@@ -28,14 +28,12 @@ def main():
                          row.get("vertices_added", ""), row.get("flips_kept", ""),
                          f"{100 * float(row['max_deviation']):.3f}%", row["bijective"], row["crossings"],
                          row["reason"][:160]])
-    stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    date = stamp()
     command = f'CONFIGS="{" ".join(configs)}" bash benchmarks/poor_surfaces.sh'
-    with open(os.path.join(results, "poor_surfaces.csv"), "w", newline="") as f:
-        f.write(f"# machine: {machine()}\n# date: {stamp}; git revision {rev}\n# command: {command}\n")
-        csv.writer(f).writerows([head] + rows)
+    write_csv(os.path.join(results, "poor_surfaces.csv"), date, rev, command, head, rows)
     with open(os.path.join(results, "poor_surfaces.md"), "w") as f:
         f.write("# Poor surfaces: TetGen -pq1.2Y meshes at K = 5, free against sliding (0.5%)\n\n")
-        f.write(f"- machine: {machine()}\n- date: {stamp}; git revision {rev}\n")
+        f.write(f"- machine: {machine()}\n- date: {date}; git revision {rev}\n")
         f.write(f"- command: `{command}` (one run per cell, under `nice -n 10`, timeout 300 s; "
                 "wall = the whole process; x free = wall over the free run's on the same mesh)\n")
         f.write("- max deviation: the output boundary vertices' largest exact distance to the input surface, "

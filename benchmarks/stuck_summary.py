@@ -1,8 +1,8 @@
 """Summarises benchmarks/stuck.sh. Usage: stuck_summary.py WORK RESULTS REVISION "SURFACES"
 "CONFIGS" [BEFORE_BIN]."""
-import csv, os, sys, time
+import os, sys
 
-from bench_common import machine, run, write_md_table
+from bench_common import machine, run, stamp, write_csv, write_md_table
 
 
 def main():
@@ -22,14 +22,12 @@ def main():
                 continue
             rows.append([s, row["tets"], c, row["status"], f"{float(row['k_after']):.4f}", row["iterations"],
                          f"{wall:.1f}", ratio, row.get("flips_kept", ""), row["reason"][:150]])
-    stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    date = stamp()
     command = "bash benchmarks/stuck.sh" if not before else f"BEFORE_BIN={before} bash benchmarks/stuck.sh"
-    with open(os.path.join(results, "stuck.csv"), "w", newline="") as f:
-        f.write(f"# machine: {machine()}\n# date: {stamp}; git revision {rev}\n# command: {command}\n")
-        csv.writer(f).writerows([head] + rows)
+    write_csv(os.path.join(results, "stuck.csv"), date, rev, command, head, rows)
     with open(os.path.join(results, "stuck.md"), "w") as f:
         f.write("# Default flags on TetGen -pq1.2 meshes: how soon an honest failure comes\n\n")
-        f.write(f"- machine: {machine()}\n- date: {stamp}; git revision {rev} (uncommitted changes may be in)\n")
+        f.write(f"- machine: {machine()}\n- date: {date}; git revision {rev} (uncommitted changes may be in)\n")
         f.write(f"- command: `{command}` (one run per cell, same session, under `nice -n 10`, timeout 300 s; "
                 "wall = the whole process; x flip = wall over the --flip-valence3 run's on the same mesh)\n")
         f.write("- default: free boundary, fast method, connectivity kept; flip: --flip-valence3")
