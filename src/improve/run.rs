@@ -147,8 +147,9 @@ pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveOptions) -
     Ok(Plan { mesh, topo, quality, slide, pinned, floor, frozen_faces, boundary_tets, reference, start, phases })
 }
 
-/// Runs a planned improvement. A pinned run whose frozen tets already exceed the bound
-/// is refused before any iteration: its outcome is NotReached with no history. A sliding
+/// Runs a planned improvement. A run whose frozen tets or frozen triangles (all vertices
+/// pinned, or fixed corners of a sliding boundary) already exceed the bound is refused
+/// before any iteration: its outcome is NotReached with no history. A sliding
 /// run is certified only if every output boundary vertex also lies within the deviation
 /// bound of the input surface.
 pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteration)) -> Improvement {
