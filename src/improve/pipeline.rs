@@ -25,7 +25,16 @@ use super::run::{self, Improvement};
 /// vertices in the all-boundary tets over the bound and 3-2 flips
 /// (`ImproveOptions::reconnects_when_needed`); that second run is the result when it is
 /// certified.
+/// The fidelity to the input surface is measured on the returned run only.
 pub fn improve(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observer) -> Result<Improvement> {
+    let mut result = improve_unmeasured(mesh, options, observer)?;
+    // splits add interior vertices after the input's: the boundary indices are the input's
+    run::measure_fidelity(&mut result, mesh);
+    Ok(result)
+}
+
+/// `improve` but for the fidelity.
+fn improve_unmeasured(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observer) -> Result<Improvement> {
     let mut first = improve_once(mesh, options, observer)?;
     if first.certified() || !options.reconnects_when_needed() {
         return Ok(first);
@@ -77,7 +86,7 @@ fn improve_once(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Obser
     let (work, topo, flips, split) = phases.time("reconnect", || reconnect(options, work, topo, observer));
     let plan = run::plan(&work, &topo, options)?;
     observer.event(&Event::Planned { boundary_tets: &plan.boundary_tets, slide: plan.slide() });
-    let mut run = run::run(plan, options, |it| observer.iteration(it));
+    let mut run = run::run_unmeasured(plan, options, |it| observer.iteration(it));
     phases.extend(&run.phases);
     if let (Some((input, input_topo)), Some(flips)) = (&input, &flips) {
         let restored = phases.time("undo flips", || {

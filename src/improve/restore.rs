@@ -5,7 +5,6 @@ use std::time::Instant;
 
 use crate::boundary::{self, BoundaryMode};
 use crate::measure::bijectivity::{self, Bijectivity};
-use crate::measure::fidelity;
 use crate::measure::quality;
 use crate::mesh::{Mesh, Topology};
 use crate::projection::{self, Problem};
@@ -71,7 +70,6 @@ fn remeasure(run: &mut Improvement, input: &Mesh, topo: &Topology, out: Mesh, bi
     run.outcome.vertices = out.vertices.clone();
     run.outcome.best = out.vertices.clone();
     run.boundary_displacement = max_displacement(input, &out, topo);
-    run.fidelity = fidelity::fidelity(&input.vertices, &out.vertices, &topo.boundary, input.bbox_diagonal());
     run.volume_change = total_volume(&out) / total_volume(input) - 1.0;
     run.after = quality::summarize(&quality::mesh_quality(&out));
     run.bijectivity = bijectivity;

@@ -153,6 +153,15 @@ pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveOptions) -
 /// run is certified only if every output boundary vertex also lies within the deviation
 /// bound of the input surface.
 pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteration)) -> Improvement {
+    let input = plan.mesh;
+    let mut run = run_unmeasured(plan, settings, progress);
+    measure_fidelity(&mut run, input);
+    run
+}
+
+/// `run` without the fidelity (`Improvement::fidelity` left at its default), for a
+/// caller that may discard the run: the pipeline measures only the run it returns.
+pub(crate) fn run_unmeasured(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteration)) -> Improvement {
     let (mesh, topo, k) = (plan.mesh, plan.topo, settings.projection.k);
     let problem =
         Problem { tets: &mesh.tets, reference: &plan.reference, pinned: &plan.pinned, slide: plan.slide.as_ref() };
@@ -194,12 +203,10 @@ pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteratio
     if settings.require_bijective {
         check_bijective(&problem, &bijectivity, k, settings.projection.measure, &mut outcome);
     }
-    let fidelity = phases
-        .time("fidelity", || fidelity::fidelity(&mesh.vertices, &out.vertices, &topo.boundary, mesh.bbox_diagonal()));
     let measuring = Instant::now();
     Improvement {
         boundary_displacement: max_displacement(mesh, &out, topo),
-        fidelity,
+        fidelity: Fidelity::default(),
         slide: plan.slide(),
         bijectivity,
         topology: topo.clone(),
@@ -223,6 +230,18 @@ pub fn run(plan: Plan, settings: &ImproveOptions, progress: impl FnMut(&Iteratio
             phases
         },
     }
+}
+
+/// Measures how far `run`'s output boundary lies from that of `input`, the mesh it was
+/// made from (or one whose boundary vertices have the same indices and positions: the
+/// output may have more vertices, added inside).
+pub(crate) fn measure_fidelity(run: &mut Improvement, input: &Mesh) {
+    let start = Instant::now();
+    run.fidelity =
+        fidelity::fidelity(&input.vertices, &run.mesh.vertices, &run.topology.boundary, input.bbox_diagonal());
+    let seconds = start.elapsed().as_secs_f64();
+    run.phases.add("fidelity", seconds);
+    run.seconds += seconds;
 }
 
 /// Pulls a certified fast result back towards the input: one pull-back QP, then
