@@ -124,6 +124,14 @@ impl ImproveOptions {
             && self.split_boundary_tets == SplitBoundaryTets::No
     }
 
+    /// The options of the first try: when a second try follows, it ends at the first
+    /// local finish that fails (`FastSettings::stop_when_resisted`).
+    pub(crate) fn first_try(&self) -> ImproveOptions {
+        let mut first = self.clone();
+        first.fast.stop_when_resisted |= self.reconnects_when_needed();
+        first
+    }
+
     /// The options of that second try.
     pub(crate) fn with_connectivity_help(&self) -> ImproveOptions {
         ImproveOptions { split_boundary_tets: SplitBoundaryTets::OverBound, flip_valence3: true, ..self.clone() }

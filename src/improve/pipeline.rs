@@ -35,7 +35,7 @@ pub fn improve(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observ
 
 /// `improve` but for the fidelity.
 fn improve_unmeasured(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observer) -> Result<Improvement> {
-    let mut first = improve_once(mesh, options, observer)?;
+    let mut first = improve_once(mesh, &options.first_try(), observer)?;
     if first.certified() || !options.reconnects_when_needed() {
         return Ok(first);
     }

@@ -66,10 +66,11 @@ pub enum StopReason {
     /// low (1% below the lowest, `low` at iteration `low_at`) for `patience` iterations.
     NoNewLow { iterations: usize, patience: usize, low: usize, low_at: usize, last: Last },
     /// The local finish at `iteration` could not certify `regions` regions holding `tets`
-    /// tets over the bound, each region around an interior edge shared by three tets:
-    /// Algorithm 1 on the neighbourhood, the rest of the mesh held, found no map within
-    /// the bound (`Resisted::stuck`).
-    Resisting { iteration: usize, regions: usize, tets: usize, last: Last },
+    /// tets over the bound: Algorithm 1 on the neighbourhood, the rest of the mesh held,
+    /// found no map within the bound. `valence3`: each region lies around an interior
+    /// edge shared by three tets (`Resisted::stuck`); otherwise the run was a first try
+    /// told to stop at the first finish that fails (`FastSettings::stop_when_resisted`).
+    Resisting { iteration: usize, regions: usize, tets: usize, valence3: bool, last: Last },
     /// The iteration limit was reached.
     OutOfIterations { iterations: usize, last: Last },
     /// The loop said certified but its final map failed the certificate.
@@ -194,12 +195,13 @@ impl fmt::Display for StopReason {
                 "stalled: the tets over the bound or inverted have not fallen 1% below their lowest count ({} at iteration {}) in {} iterations, up to iteration {} (max K {:.4}, {} tets over the bound, {} inverted)",
                 low, low_at, patience, iterations, last.max_k, last.over_bound, last.inverted
             ),
-            StopReason::Resisting { iteration, regions, tets, last } => write!(
+            StopReason::Resisting { iteration, regions, tets, valence3, last } => write!(
                 f,
-                "stuck: {} region{} around {} tets over the bound, each next to an interior edge shared by three tets, resisted the local finish (Algorithm 1 on their neighbourhood, the rest held) at iteration {} (max K {:.4}, {} tets over the bound, {} inverted)",
+                "stuck: {} region{} around {} tets over the bound{} resisted the local finish (Algorithm 1 on their neighbourhood, the rest held) at iteration {} (max K {:.4}, {} tets over the bound, {} inverted)",
                 regions,
                 if *regions == 1 { "" } else { "s" },
                 tets,
+                if *valence3 { ", each next to an interior edge shared by three tets," } else { "" },
                 iteration,
                 last.max_k,
                 last.over_bound,

@@ -61,6 +61,11 @@ pub struct FastSettings {
     pub window: usize,
     /// Give up after this many global solves.
     pub max_iterations: usize,
+    /// End the run at the first local finish that fails, stuck or not. For a first try
+    /// that a try with connectivity help follows: regions that resist a finish are most
+    /// often what the help is for, and later finishes on a large mesh cost more than the
+    /// second try (benchmarks/results/tuning.md).
+    pub stop_when_resisted: bool,
 }
 
 /// The aim that works for every boundary mode and for maps with many tets far outside the
@@ -69,7 +74,7 @@ pub const DEFAULT_AIM: f64 = 0.95;
 
 impl Default for FastSettings {
     fn default() -> Self {
-        FastSettings { aim: None, window: 5, max_iterations: 3000 }
+        FastSettings { aim: None, window: 5, max_iterations: 3000, stop_when_resisted: false }
     }
 }
 
@@ -164,12 +169,14 @@ pub fn project_fast(
                 }
                 Settled::Resisted(resisted) => {
                     let around = around.get_or_insert_with(|| crate::remesh::flip::around_valence3(problem.tets, &[]));
-                    if resisted.stuck(around) {
+                    let valence3 = resisted.stuck(around);
+                    if valence3 || fast.stop_when_resisted {
                         let c = state.certificate;
                         let why = StopReason::Resisting {
                             iteration: n,
                             regions: resisted.regions.len(),
                             tets: resisted.tets(),
+                            valence3,
                             last: Last::from(&c),
                         };
                         return state.finish(Ending::NotReached(why), problem, source, &grads);
