@@ -324,8 +324,18 @@ fn stage(event: &Event) {
             f.flips, f.candidates, f.remaining, tets_after, tets_before, f.k_before, f.k_after
         ),
         Event::Split { split: s, vertices, tets } => eprintln!(
-            "tetbound: split {} interior edges of {} of the {} tets with all four vertices on the boundary ({} such tets remain); the mesh now has {} vertices and {} tets (connectivity changed, boundary surface unchanged)",
-            s.edges, s.splittable, s.boundary_tets, s.remaining, vertices, tets
+            "tetbound: split {} interior edges of {} of the {} tets with all four vertices on the boundary{} ({} such tets remain); the mesh now has {} vertices and {} tets (connectivity changed, boundary surface unchanged)",
+            s.edges,
+            s.splittable,
+            s.boundary_tets,
+            if s.flipped > 0 {
+                format!(", and 2-3 flipped {} without an interior edge towards an interior vertex", s.flipped)
+            } else {
+                String::new()
+            },
+            s.remaining,
+            vertices,
+            tets
         ),
         Event::Planned { boundary_tets: b, slide } => {
             if !b.tets.is_empty() {

@@ -279,9 +279,10 @@ pub struct ImproveArgs {
     /// Before improving, split the longest interior edge of every tet whose four vertices
     /// are all on the boundary (each tet around the edge splits in two; the boundary
     /// surface triangulation is unchanged). Such tets set the floor under --boundary pin and
-    /// barely move under slide. `=over` splits only those whose K is over the bound
-    /// (fewer vertices added). CHANGES THE CONNECTIVITY: the output has more vertices and
-    /// tets than the input.
+    /// barely move under slide. A tet all of whose edges are on the surface is 2-3 flipped
+    /// instead, with a neighbour whose fourth vertex is interior (counted in flips_kept).
+    /// `=over` splits only those whose K is over the bound (fewer vertices added). CHANGES
+    /// THE CONNECTIVITY: the output has more vertices and tets than the input.
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "all", require_equals = true, value_name = "WHICH")]
     pub split_boundary_tets: Option<SplitWhich>,
     /// Before improving, apply 3-2 flips to interior edges shared by exactly three tets:

@@ -71,14 +71,15 @@ impl Improvement {
         self.outcome.ending == Ending::Certified
     }
 
-    /// The 3-2 flips the output still has: all that were made, less those
-    /// `--fewest-flips` undid in the map it used.
+    /// The flips the output still has: the 3-2 flips made, less those `--fewest-flips`
+    /// undid in the map it used, and the 2-3 flips of `--split-boundary-tets`.
     pub fn flips_kept(&self) -> usize {
-        match (&self.flips, &self.restoration) {
+        let three_two = match (&self.flips, &self.restoration) {
             (None, _) => 0,
             (Some(_), Some(r)) if r.used => r.kept,
             (Some(f), _) => f.flips,
-        }
+        };
+        three_two + self.split.as_ref().map_or(0, |s| s.flipped)
     }
 
     /// Vertices the output has that the input had not (`--split-boundary-tets`).

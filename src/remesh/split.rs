@@ -5,8 +5,10 @@
 //! the tet's two halves each have a vertex the projection can move, while the boundary
 //! surface triangulation stays exactly as it was (the split edges run through the
 //! interior). This changes the connectivity, which is why it is opt-in
-//! (`tetbound improve --split-boundary-tets`). Tets all of whose edges are boundary edges
-//! (e.g. a tet filling a convex corner) are left alone.
+//! (`tetbound improve --split-boundary-tets`). A tet all of whose edges are boundary
+//! edges (e.g. a tet filling a convex corner) has none to split; it gets a 2-3 flip
+//! instead, through a face it shares with a tet whose fourth vertex is interior: the
+//! two tets become three around the new edge, each holding that interior vertex.
 //!
 //! The paper (Section 5.2) also subdivides so that no tet has all its vertices on the
 //! boundary; a split at the tet's centroid does not help (its four children are flatter
@@ -24,6 +26,8 @@ pub struct Split {
     pub splittable: usize,
     /// Interior edges split (one new vertex each).
     pub edges: usize,
+    /// 2-3 flips of picked tets without an interior edge (no vertex added).
+    pub flipped: usize,
     /// All-boundary tets after.
     pub remaining: usize,
 }
@@ -87,8 +91,98 @@ fn split_boundary_tets_where(mesh: &Mesh, topo: &Topology, pick: impl Fn(&[u32; 
         split_edge(&mut out, *e);
     }
     summary.edges = edges.len();
+    let unsplittable: Vec<usize> = (0..out.tets.len())
+        .filter(|&t| all_on(&out.tets[t]) && pick(&out.tets[t]))
+        .filter(|&t| longest_interior_edge(&out, &out.tets[t], &surface_edges).is_none())
+        .collect();
+    summary.flipped = flip_to_interior(&mut out, &unsplittable, &on, &topo.boundary);
     summary.remaining = out.tets.iter().filter(|t| all_on(t)).count();
     (out, summary)
+}
+
+/// Replaces each of the tets `picked` (all of whose vertices are on the boundary, `on`),
+/// with a neighbour across an interior face (not a `boundary` nor a listed face, the same
+/// region) whose fourth vertex e is interior, by the three tets around the new edge from
+/// its own fourth vertex to e: the 2-3 flip, made when the three are positive (exact
+/// orient3d) and the edge is new; of the faces that allow one, the flip whose worst new
+/// tet has the lowest K. A tet takes part in at most one flip. Returns the flips made.
+fn flip_to_interior(mesh: &mut Mesh, picked: &[usize], on: &[bool], boundary: &[[u32; 3]]) -> usize {
+    let sorted = |mut f: [u32; 3]| {
+        f.sort_unstable();
+        f
+    };
+    let mut by_face: std::collections::HashMap<[u32; 3], Vec<usize>> = std::collections::HashMap::new();
+    for (t, tet) in mesh.tets.iter().enumerate() {
+        for f in crate::mesh::OPPOSITE_FACE {
+            by_face.entry(sorted(f.map(|i| tet[i]))).or_default().push(t);
+        }
+    }
+    let mut incident = vec![Vec::new(); mesh.vertices.len()];
+    for (t, tet) in mesh.tets.iter().enumerate() {
+        tet.iter().for_each(|&v| incident[v as usize].push(t));
+    }
+    let held: HashSet<[u32; 3]> = boundary.iter().chain(&mesh.faces).map(|&f| sorted(f)).collect();
+    let interior = |v: u32| !on.get(v as usize).copied().unwrap_or(false);
+    let r_inv = crate::measure::quality::regular_edges_inverse();
+    let p = |v: u32| mesh.vertices[v as usize];
+    let mut touched = vec![false; mesh.tets.len()];
+    let mut made: Vec<(usize, usize, [[u32; 4]; 3])> = Vec::new();
+    let mut new_edges: HashSet<[u32; 2]> = HashSet::new();
+    for &t in picked {
+        if touched[t] {
+            continue;
+        }
+        let tet = mesh.tets[t];
+        let mut best: Option<(f64, usize, [[u32; 4]; 3], [u32; 2])> = None;
+        for (d_corner, f) in crate::mesh::OPPOSITE_FACE.iter().enumerate() {
+            let face = sorted(f.map(|i| tet[i]));
+            let Some(&n) = by_face[&face].iter().find(|&&n| n != t) else { continue };
+            let e = *mesh.tets[n].iter().find(|v| !face.contains(v)).expect("a tet's fourth vertex");
+            let d = tet[d_corner];
+            if touched[n] || held.contains(&face) || mesh.regions[n] != mesh.regions[t] || !interior(e) {
+                continue;
+            }
+            if incident[d as usize].iter().any(|&j| mesh.tets[j].contains(&e))
+                || new_edges.contains(&[d.min(e), d.max(e)])
+            {
+                continue; // the edge de exists already
+            }
+            // each corner of the shared face in turn replaced by e keeps the tet's orientation
+            let new = [0, 1, 2].map(|k| {
+                let mut n = tet;
+                n[f[k]] = e;
+                n
+            });
+            let positive = new.iter().all(|n| {
+                let q = n.map(p);
+                crate::geom::predicates::orient3d(q[0], q[1], q[2], q[3]) > 0.0
+            });
+            if !positive {
+                continue;
+            }
+            let worst = new
+                .iter()
+                .map(|n| crate::measure::quality::aspect_ratio_distortion(&n.map(p), &r_inv))
+                .fold(0.0, f64::max);
+            if best.as_ref().is_none_or(|b| worst < b.0) {
+                best = Some((worst, n, new, [d, e]));
+            }
+        }
+        if let Some((_, n, new, [d, e])) = best {
+            new_edges.insert([d.min(e), d.max(e)]);
+            touched[t] = true;
+            touched[n] = true;
+            made.push((t, n, new));
+        }
+    }
+    for &(t, n, new) in &made {
+        let region = mesh.regions[t];
+        mesh.tets[t] = new[0];
+        mesh.tets[n] = new[1];
+        mesh.tets.push(new[2]);
+        mesh.regions.push(region);
+    }
+    made.len()
 }
 
 /// The edges of the boundary surface, as sorted vertex pairs.
@@ -171,6 +265,65 @@ mod tests {
         let after: HashSet<[u32; 3]> = out.topology().boundary.iter().map(key).collect();
         assert_eq!(before, after);
         assert!(s.remaining < s.boundary_tets, "{:?}", s);
+    }
+
+    /// A flat cap on an octahedron coned from its centre: the cap tet has all four vertices
+    /// on the boundary and every edge on the surface, so there is no edge to split; its
+    /// one interior face is shared with a cone tet whose fourth vertex is the (interior)
+    /// centre. It is 2-3 flipped: three positive tets around the new edge from the cap's
+    /// apex to the centre, the volume and the boundary triangles the same, and no tet with
+    /// all four vertices on the boundary left over the bound.
+    #[test]
+    fn a_cap_without_an_interior_edge_is_flipped_towards_the_interior() {
+        let mut mesh = Mesh::default();
+        let axes =
+            [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+        mesh.vertices.extend(axes);
+        mesh.vertices.push([0.0; 3]);
+        // the apex just outside the face (+x, +y, +z): K of the cap is far over 5
+        let c = 1.0 / 3.0 + 0.02;
+        mesh.vertices.push([c, c, c]);
+        let positive = |p: &[crate::mesh::Point], t: [u32; 4]| {
+            if signed_volume(&t.map(|v| p[v as usize])) > 0.0 {
+                t
+            } else {
+                [t[0], t[2], t[1], t[3]]
+            }
+        };
+        for x in [0u32, 1] {
+            for y in [2u32, 3] {
+                for z in [4u32, 5] {
+                    let t = positive(&mesh.vertices, [x, y, z, 6]);
+                    mesh.tets.push(t);
+                }
+            }
+        }
+        let cap = positive(&mesh.vertices, [0, 2, 4, 7]);
+        mesh.tets.push(cap);
+        mesh.vertex_refs = vec![0; mesh.vertices.len()];
+        mesh.regions = vec![0; mesh.tets.len()];
+        let r_inv = crate::measure::quality::regular_edges_inverse();
+        let k = |m: &Mesh, t: usize| crate::measure::quality::aspect_ratio_distortion(&m.tet_points(t), &r_inv);
+        assert!(k(&mesh, 8) > 20.0, "the cap is not bad: {}", k(&mesh, 8));
+        let topo = mesh.topology();
+        let (out, s) = split_boundary_tets_over(&mesh, &topo, 5.0);
+        assert_eq!((s.edges, s.flipped), (0, 1), "{:?}", s);
+        assert_eq!(out.vertices, mesh.vertices);
+        assert_eq!(out.tets.len(), 10);
+        let volume = |m: &Mesh| (0..m.tets.len()).map(|t| signed_volume(&m.tet_points(t))).sum::<f64>();
+        assert!((volume(&out) - volume(&mesh)).abs() < 1e-12);
+        assert!((0..out.tets.len()).all(|t| signed_volume(&out.tet_points(t)) > 0.0));
+        assert!(!out.tets.contains(&cap));
+        assert_eq!(out.tets.iter().filter(|t| t.contains(&6) && t.contains(&7)).count(), 3);
+        let key = |f: &[u32; 3]| {
+            let mut k = *f;
+            k.sort_unstable();
+            k
+        };
+        let before: HashSet<[u32; 3]> = topo.boundary.iter().map(key).collect();
+        let after: HashSet<[u32; 3]> = out.topology().boundary.iter().map(key).collect();
+        assert_eq!(before, after);
+        assert_eq!(s.remaining, 0, "{:?}", s);
     }
 
     /// Listed faces on a split edge are split with it: on a cube of two regions (either side

@@ -141,7 +141,8 @@ pub struct ImproveRow {
     pub method: String,
     /// Whether the output has the input's tets, in order.
     pub keeps_connectivity: bool,
-    /// 3-2 flips the output keeps (`--flip-valence3`, `--fewest-flips`).
+    /// Flips the output keeps: 3-2 (`--flip-valence3`, `--fewest-flips`) and the 2-3 flips
+    /// of `--split-boundary-tets`.
     pub flips_kept: usize,
     /// Vertices added (`--split-boundary-tets`).
     pub vertices_added: usize,
