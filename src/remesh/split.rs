@@ -133,7 +133,7 @@ fn flip_to_interior(mesh: &mut Mesh, picked: &[usize], on: &[bool], boundary: &[
             continue;
         }
         let tet = mesh.tets[t];
-        let mut best: Option<(f64, usize, [[u32; 4]; 3], [u32; 2])> = None;
+        let mut best: Option<Flip23> = None;
         for (d_corner, f) in crate::mesh::OPPOSITE_FACE.iter().enumerate() {
             let face = sorted(f.map(|i| tet[i]));
             let Some(&n) = by_face[&face].iter().find(|&&n| n != t) else { continue };
@@ -164,12 +164,12 @@ fn flip_to_interior(mesh: &mut Mesh, picked: &[usize], on: &[bool], boundary: &[
                 .iter()
                 .map(|n| crate::measure::quality::aspect_ratio_distortion(&n.map(p), &r_inv))
                 .fold(0.0, f64::max);
-            if best.as_ref().is_none_or(|b| worst < b.0) {
-                best = Some((worst, n, new, [d, e]));
+            if best.as_ref().is_none_or(|b| worst < b.worst) {
+                best = Some(Flip23 { worst, neighbour: n, new, edge: [d.min(e), d.max(e)] });
             }
         }
-        if let Some((_, n, new, [d, e])) = best {
-            new_edges.insert([d.min(e), d.max(e)]);
+        if let Some(Flip23 { neighbour: n, new, edge, .. }) = best {
+            new_edges.insert(edge);
             touched[t] = true;
             touched[n] = true;
             made.push((t, n, new));
@@ -183,6 +183,15 @@ fn flip_to_interior(mesh: &mut Mesh, picked: &[usize], on: &[bool], boundary: &[
         mesh.regions.push(region);
     }
     made.len()
+}
+
+/// A candidate 2-3 flip of `flip_to_interior`: the neighbour across the shared face, the
+/// three new tets, their worst K and the new edge (sorted).
+struct Flip23 {
+    worst: f64,
+    neighbour: usize,
+    new: [[u32; 4]; 3],
+    edge: [u32; 2],
 }
 
 /// The edges of the boundary surface, as sorted vertex pairs.
