@@ -26,7 +26,7 @@ fn a_pinned_boundary_below_its_floor_is_refused_and_above_it_certified() {
     assert_eq!(run.outcome.ending, Ending::Certified);
     // the phase split names the stages in the order they ran, and no stage is negative
     let names: Vec<&str> = run.phases.0.iter().map(|p| p.0).collect();
-    let order = ["topology", "quality", "reference", "setup", "iterations", "bijectivity", "fidelity", "measures"];
+    let order = ["topology", "quality", "reference", "setup", "iterations", "bijectivity", "measures", "fidelity"];
     let at: Vec<usize> = order.iter().map(|n| names.iter().position(|m| m == n).expect(n)).collect();
     assert!(at.windows(2).all(|w| w[0] < w[1]), "{:?}", names);
     assert!(run.phases.0.iter().all(|p| p.1 >= 0.0) && run.phases.total() > 0.0);

@@ -236,10 +236,17 @@ pub(crate) fn run_unmeasured(plan: Plan, settings: &ImproveOptions, progress: im
 /// Measures how far `run`'s output boundary lies from that of `input`, the mesh it was
 /// made from (or one whose boundary vertices have the same indices and positions: the
 /// output may have more vertices, added inside).
+/// Measured in the frame the run was made in (`Mesh::frame_exponent`): squared lengths of
+/// a mesh at extreme coordinates would overflow or underflow.
 pub(crate) fn measure_fidelity(run: &mut Improvement, input: &Mesh) {
     let start = Instant::now();
-    run.fidelity =
-        fidelity::fidelity(&input.vertices, &run.mesh.vertices, &run.topology.boundary, input.bbox_diagonal());
+    let frame = input.frame_exponent();
+    let scaled = |v: &[crate::mesh::Point]| -> Vec<crate::mesh::Point> {
+        v.iter().map(|p| p.map(|c| crate::mesh::scale_pow2(c, frame))).collect()
+    };
+    let before = Mesh { vertices: scaled(&input.vertices), ..Mesh::default() };
+    let after = scaled(&run.mesh.vertices);
+    run.fidelity = fidelity::fidelity(&before.vertices, &after, &run.topology.boundary, before.bbox_diagonal());
     let seconds = start.elapsed().as_secs_f64();
     run.phases.add("fidelity", seconds);
     run.seconds += seconds;
