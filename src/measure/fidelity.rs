@@ -4,12 +4,14 @@
 //! - vertex deviation: the distance from each output boundary vertex to the input
 //!   boundary surface (exact point-triangle distance, R-tree accelerated); max and mean;
 //! - the symmetric Hausdorff distance between the two boundary surfaces, sampled: each
-//!   triangle of either surface contributes the points of a barycentric grid (its
-//!   corners, points along its edges and inside) fine enough that samples lie at most
-//!   `SPACING` x the bounding-box diagonal apart (at most `MAX_INTERVALS` intervals per
+//!   triangle of either surface is split into four again and again (`subdividing`)
+//!   until a piece provably cannot raise the largest distance found, or its edges are at
+//!   most `SPACING` x the bounding-box diagonal (at most `MAX_INTERVALS` pieces per
 //!   edge), and each sample's distance to the other surface is exact. The sampled value is
 //!   a lower bound of the true Hausdorff distance, short of it by at most `resolution`
-//!   (the largest sample spacing), because the distance to a surface is 1-Lipschitz.
+//!   (the longest edge of a piece that was not skipped), because the distance to a
+//!   surface is 1-Lipschitz. The same method serves two surfaces with their own
+//!   triangles (`fidelity_between`) and one triangulation at two positions (`fidelity`).
 
 use rayon::prelude::*;
 
@@ -37,10 +39,35 @@ pub struct Fidelity {
 
 /// Fidelity of the boundary `triangles` at positions `output` to the same triangles at
 /// positions `input`; `diagonal` normalises the lengths.
+///
+/// A triangle whose corners all moved at most as far as the largest corner distance
+/// already found cannot raise the maximum (each of its points lies within that distance
+/// of the same barycentric point of its twin on the other surface), so it is skipped
+/// without a query; the others are subdivided. (A fixed grid on the triangles not skipped
+/// took 3-13 times as long where every triangle moves, as on sliding runs, with a coarser
+/// resolution: benchmarks/results/tuning.md.)
 pub fn fidelity(input: &[Point], output: &[Point], triangles: &[[u32; 3]], diagonal: f64) -> Fidelity {
     measured((input, triangles), (output, triangles), diagonal, |before, after, h, max, back| {
-        (one_sided(output, input, triangles, before, h, max), one_sided(input, output, triangles, after, h, back))
+        (one_way(output, input, triangles, before, h, max), one_way(input, output, triangles, after, h, back))
     })
+}
+
+/// One direction of `fidelity`: the largest distance from the `triangles` at `points` to
+/// `surface` (the same triangles at `other`), and the resolution, for a target spacing `h`;
+/// `corners` is the largest distance of a corner to `surface`, a sample value already
+/// known. Triangles whose corners moved at most that far between `other` and `points` are
+/// skipped, the others subdivided.
+fn one_way(
+    points: &[Point],
+    other: &[Point],
+    triangles: &[[u32; 3]],
+    surface: &Surface,
+    h: f64,
+    corners: f64,
+) -> (f64, f64) {
+    let moved = |t: &&[u32; 3]| t.iter().map(|&v| dist2(&points[v as usize], &other[v as usize])).fold(0.0, f64::max);
+    let moving: Vec<[u32; 3]> = triangles.iter().filter(|t| moved(t) > corners * corners).copied().collect();
+    subdividing((points, &moving), (other, triangles), surface, h, corners)
 }
 
 /// Fidelity of one boundary surface to another that need not share its triangles or
@@ -90,41 +117,6 @@ pub(crate) fn vertex_deviations(points: &[Point], triangles: &[[u32; 3]], surfac
     let on = crate::mesh::Mesh::boundary_vertices(triangles, points.len());
     let vertices: Vec<usize> = (0..points.len()).filter(|&v| on[v]).collect();
     vertices.par_iter().map(|&v| surface.nearest(&points[v]).map_or(0.0, |n| n.distance)).collect()
-}
-
-/// Largest distance from the samples of `triangles` (at `points`) to `surface` (the same
-/// triangles at `other`), and the largest sample spacing, for a target spacing `h`.
-/// `corners` is the largest distance of a triangle corner to `surface`, a sample value
-/// already known. A triangle whose corners all moved at most that far between `points` and
-/// `other` cannot raise the maximum (each of its samples lies within that distance of the
-/// same barycentric point of its twin on `surface`), so its samples are not queried: the
-/// result is the same as querying them all.
-fn one_sided(
-    points: &[Point],
-    other: &[Point],
-    triangles: &[[u32; 3]],
-    surface: &Surface,
-    h: f64,
-    corners: f64,
-) -> (f64, f64) {
-    triangles
-        .par_iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| points[v as usize]);
-            let longest = dist2(&a, &b).max(dist2(&b, &c)).max(dist2(&c, &a)).sqrt();
-            let m = ((longest / h).ceil() as usize).clamp(1, MAX_INTERVALS);
-            let moved = t.iter().map(|&v| dist2(&points[v as usize], &other[v as usize])).fold(0.0, f64::max).sqrt();
-            let far = if moved <= corners {
-                corners
-            } else {
-                samples(&a, &b, &c, m)
-                    .iter()
-                    .map(|p| surface.nearest(p).map_or(0.0, |n| n.distance))
-                    .fold(corners, f64::max)
-            };
-            (far, longest / m as f64)
-        })
-        .reduce(|| (corners, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)))
 }
 
 /// Largest distance from the points of the triangles `from` to `surface` (the triangles
@@ -214,21 +206,21 @@ impl Pieces<'_> {
     }
 }
 
-/// The barycentric grid of triangle (a, b, c) with m intervals per edge.
-fn samples(a: &Point, b: &Point, c: &Point, m: usize) -> Vec<Point> {
-    let (ab, ac) = (sub(b, a), sub(c, a));
-    let mut out = Vec::with_capacity((m + 1) * (m + 2) / 2);
-    for i in 0..=m {
-        for j in 0..=(m - i) {
-            out.push(axpy(&axpy(a, i as f64 / m as f64, &ab), j as f64 / m as f64, &ac));
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The barycentric grid of triangle (a, b, c) with m intervals per edge.
+    fn samples(a: &Point, b: &Point, c: &Point, m: usize) -> Vec<Point> {
+        let (ab, ac) = (sub(b, a), sub(c, a));
+        let mut out = Vec::with_capacity((m + 1) * (m + 2) / 2);
+        for i in 0..=m {
+            for j in 0..=(m - i) {
+                out.push(axpy(&axpy(a, i as f64 / m as f64, &ab), j as f64 / m as f64, &ac));
+            }
+        }
+        out
+    }
 
     /// A closed surface: the boundary of a regular-ish octahedron scaled by `s`.
     fn octahedron(s: f64) -> (Vec<Point>, Vec<[u32; 3]>) {
@@ -244,14 +236,24 @@ mod tests {
         assert_eq!((f.max_deviation, f.mean_deviation, f.hausdorff), (0.0, 0.0, 0.0));
     }
 
-    /// The sampled one-sided distances by linear scan over every triangle, with no R-tree and
-    /// no skipping: what `fidelity` must equal.
-    fn brute_hausdorff(a: &[Point], b: &[Point], t: &[[u32; 3]], h: f64) -> f64 {
-        brute_one_sided((b, t), (a, t), h).0.max(brute_one_sided((a, t), (b, t), h).0)
+    /// The sampled symmetric distance by linear scan over every triangle's full grid, with
+    /// no R-tree and no skipping, and its resolution (the grid's largest spacing).
+    fn brute_hausdorff(a: &[Point], b: &[Point], t: &[[u32; 3]], h: f64) -> (f64, f64) {
+        let (x, y) = (brute_one_sided((b, t), (a, t), h), brute_one_sided((a, t), (b, t), h));
+        (x.0.max(y.0), x.1.max(y.1))
+    }
+
+    /// `fidelity` and the brute force are lower bounds of the same distance, each within
+    /// its resolution of it: they differ by at most the larger resolution, and `fidelity`'s
+    /// is no coarser than the grid's or the target spacing.
+    fn agrees_with_brute_force(f: &Fidelity, brute: (f64, f64), diagonal: f64) {
+        let (b, rb) = (brute.0 / diagonal, brute.1 / diagonal);
+        assert!((f.hausdorff - b).abs() <= f.resolution.max(rb) + 1e-15, "{:?} vs brute force {} ({})", f, b, rb);
+        assert!(f.resolution <= rb.max(SPACING) + 1e-15, "{:?} vs the grid's resolution {}", f, rb);
     }
 
     #[test]
-    fn skipping_triangles_that_barely_moved_changes_nothing() {
+    fn the_sampled_hausdorff_distance_agrees_with_brute_force() {
         // a 12 x 12 grid of the unit square, two triangles per cell; one vertex lifted far,
         // a few nudged, most unmoved
         let n = 12;
@@ -275,8 +277,7 @@ mod tests {
         b[id(2, 9) as usize][0] += 2e-3;
         b[id(10, 3) as usize][2] -= 5e-3;
         let f = fidelity(&a, &b, &t, diagonal);
-        let brute = brute_hausdorff(&a, &b, &t, SPACING * diagonal) / diagonal;
-        assert!((f.hausdorff - brute).abs() <= 1e-15, "{} vs brute force {}", f.hausdorff, brute);
+        agrees_with_brute_force(&f, brute_hausdorff(&a, &b, &t, SPACING * diagonal), diagonal);
         assert!(f.hausdorff > 0.2 / diagonal, "{:?}", f);
         // a bumpy surface, every vertex moved a little at random and a few more: the
         // farthest sample need not be a corner
@@ -292,8 +293,29 @@ mod tests {
             })
             .collect();
         let f = fidelity(&bumpy, &moved, &t, diagonal);
-        let brute = brute_hausdorff(&bumpy, &moved, &t, SPACING * diagonal) / diagonal;
-        assert!((f.hausdorff - brute).abs() <= 1e-15, "{} vs brute force {}", f.hausdorff, brute);
+        agrees_with_brute_force(&f, brute_hausdorff(&bumpy, &moved, &t, SPACING * diagonal), diagonal);
+    }
+
+    /// A tent (two slopes meeting at a ridge, x along the ridge) whose ridge vertex at x = 0
+    /// slides down a slope, staying on the surface: every corner of the moved surface lies
+    /// on the tent (distance 0), but the triangles from that vertex over the ridge cut below
+    /// it. `one_way` must find that interior distance (brute force, within the resolution),
+    /// not skip those triangles as unmoved.
+    #[test]
+    fn a_triangle_whose_corners_stay_on_the_surface_can_still_leave_it() {
+        let tent: Vec<Point> =
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.5, 0.5], [1.0, 0.5, 0.5]];
+        let t = vec![[0, 1, 5], [0, 5, 4], [4, 5, 3], [4, 3, 2]];
+        let mut slid = tent.clone();
+        slid[4] = [0.0, 0.25, 0.25];
+        let surface = Surface::new(&tent, &t);
+        let corners = vertex_deviations(&slid, &t, &surface).into_iter().fold(0.0, f64::max);
+        assert!(corners < 1e-15, "a corner left the tent: {}", corners);
+        let h = 0.01;
+        let ours = one_way(&slid, &tent, &t, &surface, h, corners);
+        let brute = brute_one_sided((&slid, &t), (&tent, &t), h);
+        assert!(brute.0 > 0.1, "{:?}", brute);
+        assert!((ours.0 - brute.0).abs() <= ours.1.max(brute.1) + 1e-15, "{:?} vs brute force {:?}", ours, brute);
     }
 
     #[test]
