@@ -261,10 +261,20 @@ mod tests {
         let (out, s) = split_boundary_tets(&mesh, &topo);
         // the 2x2x2 Kuhn cube has all-boundary tets with interior edges
         assert!(s.boundary_tets > 0 && s.edges > 0, "{:?}", s);
-        let volume = |m: &Mesh| (0..m.tets.len()).map(|t| signed_volume(&m.tet_points(t))).sum::<f64>();
-        assert!((volume(&out) - 1.0).abs() < 1e-12 && (volume(&mesh) - 1.0).abs() < 1e-12);
+        assert!((volume(&mesh) - 1.0).abs() < 1e-12);
+        same_volume_positive_and_surface(&mesh, &topo, &out);
+        assert!(s.remaining < s.boundary_tets, "{:?}", s);
+    }
+
+    fn volume(m: &Mesh) -> f64 {
+        (0..m.tets.len()).map(|t| signed_volume(&m.tet_points(t))).sum::<f64>()
+    }
+
+    /// `out` fills the volume of `mesh` (with topology `topo`) with positive tets and has
+    /// the same boundary triangles.
+    fn same_volume_positive_and_surface(mesh: &Mesh, topo: &Topology, out: &Mesh) {
+        assert!((volume(out) - volume(mesh)).abs() < 1e-12);
         assert!((0..out.tets.len()).all(|t| signed_volume(&out.tet_points(t)) > 0.0));
-        // the boundary surface is the same set of triangles
         let key = |f: &[u32; 3]| {
             let mut k = *f;
             k.sort_unstable();
@@ -273,7 +283,6 @@ mod tests {
         let before: HashSet<[u32; 3]> = topo.boundary.iter().map(key).collect();
         let after: HashSet<[u32; 3]> = out.topology().boundary.iter().map(key).collect();
         assert_eq!(before, after);
-        assert!(s.remaining < s.boundary_tets, "{:?}", s);
     }
 
     /// A flat cap on an octahedron coned from its centre: the cap tet has all four vertices
@@ -319,19 +328,9 @@ mod tests {
         assert_eq!((s.edges, s.flipped), (0, 1), "{:?}", s);
         assert_eq!(out.vertices, mesh.vertices);
         assert_eq!(out.tets.len(), 10);
-        let volume = |m: &Mesh| (0..m.tets.len()).map(|t| signed_volume(&m.tet_points(t))).sum::<f64>();
-        assert!((volume(&out) - volume(&mesh)).abs() < 1e-12);
-        assert!((0..out.tets.len()).all(|t| signed_volume(&out.tet_points(t)) > 0.0));
+        same_volume_positive_and_surface(&mesh, &topo, &out);
         assert!(!out.tets.contains(&cap));
         assert_eq!(out.tets.iter().filter(|t| t.contains(&6) && t.contains(&7)).count(), 3);
-        let key = |f: &[u32; 3]| {
-            let mut k = *f;
-            k.sort_unstable();
-            k
-        };
-        let before: HashSet<[u32; 3]> = topo.boundary.iter().map(key).collect();
-        let after: HashSet<[u32; 3]> = out.topology().boundary.iter().map(key).collect();
-        assert_eq!(before, after);
         assert_eq!(s.remaining, 0, "{:?}", s);
     }
 
