@@ -107,6 +107,9 @@ fn split_boundary_tets_where(mesh: &Mesh, topo: &Topology, pick: impl Fn(&[u32; 
 /// orient3d) and the edge is new; of the faces that allow one, the flip whose worst new
 /// tet has the lowest K. A tet takes part in at most one flip. Returns the flips made.
 fn flip_to_interior(mesh: &mut Mesh, picked: &[usize], on: &[bool], boundary: &[[u32; 3]]) -> usize {
+    if picked.is_empty() {
+        return 0; // and no face map of a large mesh to build
+    }
     let sorted = |mut f: [u32; 3]| {
         f.sort_unstable();
         f
@@ -137,7 +140,8 @@ fn flip_to_interior(mesh: &mut Mesh, picked: &[usize], on: &[bool], boundary: &[
         for (d_corner, f) in crate::mesh::OPPOSITE_FACE.iter().enumerate() {
             let face = sorted(f.map(|i| tet[i]));
             let Some(&n) = by_face[&face].iter().find(|&&n| n != t) else { continue };
-            let e = *mesh.tets[n].iter().find(|v| !face.contains(v)).expect("a tet's fourth vertex");
+            // (a tet naming a vertex twice, which the readers refuse, has no fourth vertex)
+            let Some(&e) = mesh.tets[n].iter().find(|v| !face.contains(v)) else { continue };
             let d = tet[d_corner];
             if touched[n] || held.contains(&face) || mesh.regions[n] != mesh.regions[t] || !interior(e) {
                 continue;
