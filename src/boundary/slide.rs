@@ -272,12 +272,7 @@ impl Slide {
             Some(Constraint::Plane { origin, normal }) => surface::axpy(p, -dot(&sub(p, &origin), &normal), &normal),
             Some(Constraint::Band) => {
                 let Some(n) = self.surface.nearest(p) else { return *p };
-                let band = fraction * self.delta;
-                if n.distance <= band {
-                    *p
-                } else {
-                    surface::axpy(&n.point, band / n.distance, &sub(p, &n.point))
-                }
+                into_band(p, &n, fraction * self.delta)
             }
         }
     }
@@ -291,6 +286,29 @@ impl Slide {
             Some(Constraint::Band) if moved > 0.0 => (moved - (1.0 - fraction) * self.delta).max(0.0),
             _ => moved,
         };
+        (q, excess)
+    }
+
+    /// `aim`, without the surface query for a band vertex that cannot have left the
+    /// narrowed band since its `anchor`: it lay `anchor.distance` from the surface at
+    /// `anchor.at`, so by the triangle inequality it lies at most that plus
+    /// |p - anchor.at| from it now, and `project` would return p. The fast method's
+    /// iterations ask this of every sliding vertex; most stay well inside the band.
+    /// Any other vertex is answered as `aim` does, and a band vertex queried is
+    /// anchored at p.
+    pub(crate) fn aim_near(&self, x: usize, p: &Point, fraction: f64, anchor: &mut Anchor) -> (Point, f64) {
+        if self.constraint[x] != Some(Constraint::Band) {
+            return self.aim(x, p, fraction);
+        }
+        let band = fraction * self.delta;
+        if anchor.distance + dist2(p, &anchor.at).sqrt() <= band * (1.0 - ANCHOR_MARGIN) {
+            return (*p, 0.0);
+        }
+        let Some(n) = self.surface.nearest(p) else { return (*p, 0.0) };
+        *anchor = Anchor { at: *p, distance: n.distance };
+        let q = into_band(p, &n, band);
+        let moved = dist2(p, &q).sqrt();
+        let excess = if moved > 0.0 { (moved - (1.0 - fraction) * self.delta).max(0.0) } else { 0.0 };
         (q, excess)
     }
 
@@ -341,6 +359,34 @@ impl Slide {
     }
 }
 
+/// p when its nearest surface point `n` lies within `band` of it, else the point at
+/// distance `band` from n towards p.
+fn into_band(p: &Point, n: &surface::Nearest, band: f64) -> Point {
+    if n.distance <= band {
+        *p
+    } else {
+        surface::axpy(&n.point, band / n.distance, &sub(p, &n.point))
+    }
+}
+
+/// Where a band vertex's surface distance was last measured (`Slide::aim_near`); the
+/// default anchor forces a query.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Anchor {
+    at: Point,
+    distance: f64,
+}
+
+impl Default for Anchor {
+    fn default() -> Self {
+        Anchor { at: [f64::NAN; 3], distance: f64::NAN }
+    }
+}
+
+/// Relative margin below the band within which `Slide::aim_near` queries anyway: the
+/// rounding of the distances it adds up must not decide what the query would.
+const ANCHOR_MARGIN: f64 = 1e-9;
+
 /// A vertex's admissible set linearised at its position (see `Slide::linearise`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Linearised {
@@ -360,4 +406,53 @@ fn across(t: &Point) -> (Point, Point) {
     let l1 = dot(&e1, &e1).sqrt();
     let e1 = e1.map(|c| c / l1);
     (e1, surface::cross(&t, &e1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::test_util::Rng;
+
+    /// The unit cube's mesh with its vertices pushed out onto a sphere (radius by the
+    /// max norm): a curved boundary without features, so every boundary vertex is `Band`.
+    fn ball(n: usize) -> Mesh {
+        let mut mesh = Mesh::unit_cube(n);
+        for p in &mut mesh.vertices {
+            let d = p.map(|c| c - 0.5);
+            let (max, len) = (d.iter().fold(0.0f64, |m, c| m.max(c.abs())), dot(&d, &d).sqrt());
+            if len > 0.0 {
+                *p = std::array::from_fn(|k| 0.5 + d[k] * max / len);
+            }
+        }
+        mesh
+    }
+
+    /// `aim_near` against `aim`, bit for bit, along random walks of boundary vertices
+    /// that step in and out of the band (steps of a third of its width), each vertex
+    /// keeping its anchor from step to step: skipping a query must never change an answer.
+    #[test]
+    fn anchored_aims_are_the_aims() {
+        let mesh = ball(4);
+        let topo = mesh.topology();
+        let slide = Slide::new(&mesh, &topo, &SlideSettings { max_deviation: 0.02, ..SlideSettings::default() });
+        let band: Vec<usize> =
+            (0..mesh.vertices.len()).filter(|&v| slide.constraint[v] == Some(Constraint::Band)).collect();
+        assert!(band.len() > 50, "{} band vertices", band.len());
+        let mut rng = Rng::new(7);
+        let (mut skipped, mut projected) = (0, 0);
+        for &v in &band {
+            let mut p = mesh.vertices[v];
+            let mut anchor = Anchor::default();
+            for _ in 0..60 {
+                p = p.map(|c| c + rng.range(-1.0, 1.0) * slide.delta / 3.0);
+                let before = anchor.at;
+                let got = slide.aim_near(v, &p, 0.9, &mut anchor);
+                assert_eq!(got, slide.aim(v, &p, 0.9), "vertex {} at {:?}", v, p);
+                skipped += usize::from(before == anchor.at);
+                projected += usize::from(got.0 != p);
+            }
+        }
+        // both branches ran: queries skipped, and points outside the band pulled back
+        assert!(skipped > 100 && projected > 100, "skipped {} projected {}", skipped, projected);
+    }
 }

@@ -3,10 +3,13 @@
 //! (the map whose differentials are closest to the local targets: one back-solve with the
 //! volume-weighted Laplacian, factored once; sliding vertices add a diagonal term).
 
+use std::sync::Mutex;
+
 use faer::Mat;
 use nalgebra::{Matrix3, Matrix4x3};
 use rayon::prelude::*;
 
+use crate::boundary::slide::Anchor;
 use crate::linalg::bounded::{project_ssvd, Measure};
 use crate::linalg::cholesky::Cholesky;
 use crate::linalg::ssvd::ssvd;
@@ -81,6 +84,10 @@ pub(super) struct Global<'a> {
     pub(super) measure: Measure,
     /// A sliding boundary's face terms (`super::faces`), when the loop uses them.
     pub(super) faces: Option<FaceTerms>,
+    /// Per vertex: where its last surface query was made (`Slide::aim_near`), so the
+    /// local steps skip the queries whose answer is known. A cache: it decides only
+    /// which queries are made, not what a step computes.
+    anchors: Mutex<Vec<Anchor>>,
 }
 
 impl<'a> Global<'a> {
@@ -127,7 +134,8 @@ impl<'a> Global<'a> {
         }
         let factor = Cholesky::new(&upper, &points).map_err(|e| format!("the Laplacian: {}", e))?;
         let incidence = incidence(problem.tets, problem.pinned.len());
-        Ok(Global { problem, grads, weight, unknowns, scale, factor, incidence, mu, measure, faces })
+        let anchors = Mutex::new(Vec::new());
+        Ok(Global { problem, grads, weight, unknowns, scale, factor, incidence, mu, measure, faces, anchors })
     }
 
     /// The local step on map `w`: Pr onto each tet's K_aim (`aim[j]` x K) where needed,
@@ -178,12 +186,15 @@ impl<'a> Global<'a> {
         let Some(slide) = self.problem.slide else { return (0.0, 0.0) };
         let s = self.scale;
         // (mu_v > 0 only for sliding vertices, which are unknowns)
-        let terms: Vec<(usize, usize, Point, f64)> = (0..w.len())
-            .into_par_iter()
-            .filter(|&v| self.mu[v] > 0.0)
-            .filter_map(|v| {
+        let mut anchors = self.anchors.lock().unwrap_or_else(|e| e.into_inner());
+        anchors.resize(w.len(), Anchor::default());
+        let terms: Vec<(usize, usize, Point, f64)> = anchors
+            .par_iter_mut()
+            .enumerate()
+            .filter(|(v, _)| self.mu[*v] > 0.0)
+            .filter_map(|(v, anchor)| {
                 let i = self.unknowns.index[v]? as usize;
-                let (target, excess) = slide.aim(v, &w[v], BAND_AIM);
+                let (target, excess) = slide.aim_near(v, &w[v], BAND_AIM, anchor);
                 Some((v, i, crate::boundary::surface::sub(&target, &w[v]), excess))
             })
             .collect();
