@@ -91,10 +91,5 @@ fn conclude(args: &ImproveArgs, run: &Improvement, options: &ImproveOptions) -> 
         );
     }
     let hint = print::hints(&improve::hints(run, options));
-    Err(Error::NotReached(format!(
-        "{}; no output written to {}{}",
-        run.outcome.ending.reason(),
-        args.output.display(),
-        hint
-    )))
+    Err(Error::NotReached(format!("{}; no output written to {}{}", run.reason(), args.output.display(), hint)))
 }

@@ -270,3 +270,24 @@ fn pinned_triangles_over_the_bound_refuse_it_up_front() {
     );
     assert!(!above.outcome.history.is_empty());
 }
+
+/// When the first try and the second (interior vertices in the all-boundary tets, 3-2
+/// flips) both fail, the result is the first, and its reason gives both: the unit cube's
+/// six tets, pinned, at K = 1.2. The first is refused by its tets (all four vertices
+/// pinned); the second splits them and is refused by the cube's own face triangles
+/// (right isosceles, K well above 1.2), which no interior vertex can change.
+#[test]
+fn when_both_tries_fail_the_reason_names_both() {
+    let mesh = Mesh::unit_cube(1);
+    let run = improve(&mesh, &settings(1.2, BoundaryMode::Pin), &mut ()).unwrap();
+    assert!(matches!(run.outcome.ending, Ending::NotReached(StopReason::BelowFloor { .. })), "{:?}", run.outcome);
+    assert!(
+        matches!(run.second_try, Some(Ending::NotReached(StopReason::BelowFaceFloor { .. }))),
+        "{:?}",
+        run.second_try
+    );
+    assert_eq!(run.mesh.tets, mesh.tets, "the first try is the result");
+    let reason = run.reason();
+    let (first, second) = reason.split_once("the second try").expect(&reason);
+    assert!(first.contains("tets") && second.contains("triangle"), "{}", reason);
+}

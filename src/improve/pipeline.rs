@@ -24,7 +24,8 @@ use super::run::{self, Improvement};
 /// band, and the second try guards against folds) is tried once more with interior
 /// vertices in the all-boundary tets over the bound and 3-2 flips
 /// (`ImproveOptions::reconnects_when_needed`); that second run is the result when it is
-/// certified.
+/// certified. When both fail, the first is the result, and `Improvement::second_try`
+/// says how the second ended.
 /// The fidelity to the input surface is measured on the returned run only.
 pub fn improve(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observer) -> Result<Improvement> {
     let mut result = improve_unmeasured(mesh, options, observer)?;
@@ -49,6 +50,7 @@ fn improve_unmeasured(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl
     }
     observer.event(&Event::RetryFailed { reason: second.outcome.ending.reason() });
     first.phases.extend(&second.phases);
+    first.second_try = Some(second.outcome.ending);
     Ok(first)
 }
 

@@ -53,6 +53,10 @@ pub struct Improvement {
     pub split: Option<crate::remesh::split::Split>,
     /// What `fewest_flips` undid.
     pub restoration: Option<Restoration>,
+    /// When this run is a first try that a second one, with connectivity help
+    /// (`ImproveOptions::with_connectivity_help`), followed and did not certify either:
+    /// how that second try ended. Its reason may name a lower floor or another cause.
+    pub second_try: Option<Ending>,
     /// The output map's singular values against the regular reference tets (the
     /// isometric distortion's range; `--isometric S` bounds it to [1/S, S]).
     pub sigma: crate::measure::map::SigmaRange,
@@ -69,6 +73,19 @@ impl Improvement {
     /// True when the output is certified.
     pub fn certified(&self) -> bool {
         self.outcome.ending == Ending::Certified
+    }
+
+    /// Why the run ended as it did (`Ending::reason`), and, when a second try with
+    /// connectivity help failed too, why that one did.
+    pub fn reason(&self) -> String {
+        match &self.second_try {
+            None => self.outcome.ending.reason(),
+            Some(second) => format!(
+                "{}; the second try, with interior vertices in the all-boundary tets over the bound and 3-2 flips: {}",
+                self.outcome.ending.reason(),
+                second.reason()
+            ),
+        }
     }
 
     /// The flips the output still has: the 3-2 flips made, less those `--fewest-flips`
@@ -214,6 +231,7 @@ pub(crate) fn run_unmeasured(plan: Plan, settings: &ImproveOptions, progress: im
         flips: None,
         split: None,
         restoration: None,
+        second_try: None,
         sigma: crate::measure::map::sigma_range(&out.vertices, &mesh.tets, &plan.reference),
         diagonal: mesh.bbox_diagonal(),
         volume_change: total_volume(&out) / total_volume(mesh) - 1.0,

@@ -168,7 +168,7 @@ impl ImproveRow {
         options: &crate::improve::ImproveOptions,
         written: Option<&Path>,
     ) -> ImproveRow {
-        let reason = run.outcome.ending.reason();
+        let reason = run.reason();
         let lower = |x: &dyn std::fmt::Debug| format!("{:?}", x).to_lowercase();
         ImproveRow {
             mesh: name.to_string(),
