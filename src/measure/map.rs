@@ -6,7 +6,7 @@
 
 use rayon::prelude::*;
 
-use super::quality::{cofactor, condition_number, edge_matrix, largest_singular_value};
+use super::quality::{cofactor, condition_from, edge_matrix, largest_singular_value};
 use crate::mesh::Point;
 use crate::projection::reference::Reference;
 
@@ -35,7 +35,7 @@ pub fn per_tet(vertices: &[Point], tets: &[[u32; 4]], reference: &Reference) -> 
             let det = b.determinant();
             let s3 = if s12 > 0.0 { det.abs() / s12 } else { 0.0 };
             let inverted = !(det > 0.0);
-            (s1, s3, if inverted { f64::INFINITY } else { condition_number(&b) }, inverted)
+            (s1, s3, if inverted { f64::INFINITY } else { condition_from(s1, s12, det) }, inverted)
         })
         .collect()
 }

@@ -59,9 +59,12 @@ pub fn signed_volume(p: &[Point; 4]) -> f64 {
 /// subtraction: sigma_1 = ||A||_2, sigma_1 sigma_2 = ||cof A||_2, sigma_3 = |det A| / (sigma_1 sigma_2),
 /// so K = ||A||_2 ||cof A||_2 / |det A|. Accurate on slivers; infinity when det A = 0.
 pub(crate) fn condition_number(a: &Matrix3<f64>) -> f64 {
-    let det = a.determinant().abs();
-    let s1 = largest_singular_value(a);
-    let s12 = largest_singular_value(&cofactor(a));
+    condition_from(largest_singular_value(a), largest_singular_value(&cofactor(a)), a.determinant().abs())
+}
+
+/// `condition_number` from its parts: s1 = ||A||_2, s12 = ||cof A||_2 and |det A|, for a
+/// caller that has them already.
+pub(crate) fn condition_from(s1: f64, s12: f64, det: f64) -> f64 {
     if det == 0.0 || !det.is_finite() {
         return f64::INFINITY;
     }
