@@ -306,7 +306,8 @@ pub struct ImproveArgs {
     /// that does not reach the bound on the input's connectivity is tried once more with
     /// --split-boundary-tets=over --flip-valence3 (the boundary surface triangulation is
     /// kept), and that result is written when it is certified (the report's
-    /// keeps_connectivity, flips_kept and vertices_added columns say so).
+    /// keeps_connectivity, flips_kept and vertices_added columns say so). Such a first try
+    /// ends at its first failed local finish, or after 300 iterations.
     #[arg(long, conflicts_with_all = ["split_boundary_tets", "flip_valence3", "fewest_flips"])]
     pub keep_connectivity: bool,
     /// Accept an output whose boundary intersects itself. By default such a run fails

@@ -68,6 +68,12 @@ pub struct ImproveOptions {
     pub keep_connectivity: bool,
 }
 
+/// The most fast iterations a first try gets when a second try, with connectivity help,
+/// follows its failure: well past where the first tries that certify end, well short of
+/// where those that fail crept on to, at most of a failing run's time
+/// (benchmarks/results/tuning.md).
+pub const FIRST_TRY_ITERATIONS: usize = 300;
+
 impl Default for ImproveOptions {
     fn default() -> Self {
         ImproveOptions {
@@ -125,10 +131,14 @@ impl ImproveOptions {
     }
 
     /// The options of the first try: when a second try follows, it ends at the first
-    /// local finish that fails (`FastSettings::stop_when_resisted`).
+    /// local finish that fails (`FastSettings::stop_when_resisted`), and after at most
+    /// `FIRST_TRY_ITERATIONS` fast iterations.
     pub(crate) fn first_try(&self) -> ImproveOptions {
         let mut first = self.clone();
-        first.fast.stop_when_resisted |= self.reconnects_when_needed();
+        if self.reconnects_when_needed() {
+            first.fast.stop_when_resisted = true;
+            first.fast.max_iterations = first.fast.max_iterations.min(FIRST_TRY_ITERATIONS);
+        }
         first
     }
 
@@ -195,5 +205,36 @@ impl ImproveOptions {
             return bad("--fewest-flips cannot be combined with --split-boundary-tets".into());
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A first try that a second follows stops at its first failed finish and after
+    /// FIRST_TRY_ITERATIONS; one that nothing follows (a free boundary, or connectivity
+    /// kept) keeps the limit and the patience asked for; the second try is not capped.
+    #[test]
+    fn only_a_first_try_that_a_second_follows_is_cut_short() {
+        let slide = ImproveOptions { boundary: BoundaryMode::Slide, ..ImproveOptions::default() };
+        let first = slide.first_try();
+        assert!(first.fast.stop_when_resisted);
+        assert_eq!(first.fast.max_iterations, FIRST_TRY_ITERATIONS);
+        assert!(FIRST_TRY_ITERATIONS < slide.fast.max_iterations);
+        let second = slide.with_connectivity_help();
+        assert_eq!(second.fast.max_iterations, slide.fast.max_iterations);
+        assert!(!second.reconnects_when_needed());
+        let mut fewer = slide.clone();
+        fewer.set_max_iterations(120);
+        assert_eq!(fewer.first_try().fast.max_iterations, 120);
+        for alone in [
+            ImproveOptions { boundary: BoundaryMode::Free, ..ImproveOptions::default() },
+            ImproveOptions { keep_connectivity: true, ..slide.clone() },
+        ] {
+            let first = alone.first_try();
+            assert!(!first.fast.stop_when_resisted);
+            assert_eq!(first.fast.max_iterations, alone.fast.max_iterations);
+        }
     }
 }
