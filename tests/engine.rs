@@ -287,6 +287,9 @@ fn when_both_tries_fail_the_reason_names_both() {
         run.second_try
     );
     assert_eq!(run.mesh.tets, mesh.tets, "the first try is the result");
+    // the time is both tries', so at least the sum of both tries' stages
+    assert_eq!(run.phases.to_string().matches("reconnect").count(), 2, "{}", run.phases);
+    assert!(run.seconds >= run.phases.total(), "{} s for stages {}", run.seconds, run.phases);
     let reason = run.reason();
     let (first, second) = reason.split_once("the second try").expect(&reason);
     assert!(first.contains("tets") && second.contains("triangle"), "{}", reason);

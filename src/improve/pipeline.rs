@@ -42,14 +42,18 @@ fn improve_unmeasured(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl
     }
     observer.event(&Event::Retrying { reason: first.outcome.ending.reason() });
     let mut second = improve_once(mesh, &options.with_connectivity_help(), &mut SecondPass(observer))?;
+    // the result's time and stages are those of both tries
+    let seconds = first.seconds + second.seconds;
     if second.certified() {
         let mut phases = first.phases.clone();
         phases.extend(&second.phases);
         second.phases = phases;
+        second.seconds = seconds;
         return Ok(second);
     }
     observer.event(&Event::RetryFailed { reason: second.outcome.ending.reason() });
     first.phases.extend(&second.phases);
+    first.seconds = seconds;
     first.second_try = Some(second.outcome.ending);
     Ok(first)
 }
@@ -71,6 +75,7 @@ impl<O: Observer> Observer for SecondPass<'_, O> {
 /// One pass of the pipeline with the connectivity changes `options` asks for.
 fn improve_once(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Observer) -> Result<Improvement> {
     options.validate()?;
+    let start = std::time::Instant::now();
     let mut phases = Phases::default();
     let topo = phases.time("topology", || mesh.topology());
     observer.event(&Event::Topology(&topo));
@@ -109,6 +114,7 @@ fn improve_once(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Obser
     run.flips = flips;
     run.split = split;
     run.phases = phases;
+    run.seconds = start.elapsed().as_secs_f64();
     if frame != 0 {
         unscale(&mut run, frame);
     }

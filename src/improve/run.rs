@@ -64,6 +64,7 @@ pub struct Improvement {
     pub diagonal: f64,
     /// (output volume - input volume) / input volume.
     pub volume_change: f64,
+    /// Wall time, of both tries when a second one followed.
     pub seconds: f64,
     /// Where the time went, stage by stage.
     pub phases: Phases,
