@@ -281,12 +281,16 @@ impl Slide {
     /// full width delta).
     pub fn aim(&self, x: usize, p: &Point, fraction: f64) -> (Point, f64) {
         let q = self.project(x, p, fraction);
-        let moved = dist2(p, &q).sqrt();
-        let excess = match self.constraint[x] {
+        (q, self.excess(x, p, &q, fraction))
+    }
+
+    /// How far p, whose projection at `fraction` is q, lies outside vertex x's exact set.
+    fn excess(&self, x: usize, p: &Point, q: &Point, fraction: f64) -> f64 {
+        let moved = dist2(p, q).sqrt();
+        match self.constraint[x] {
             Some(Constraint::Band) if moved > 0.0 => (moved - (1.0 - fraction) * self.delta).max(0.0),
             _ => moved,
-        };
-        (q, excess)
+        }
     }
 
     /// `aim`, without the surface query for a band vertex that cannot have left the
@@ -307,9 +311,7 @@ impl Slide {
         let Some(n) = self.surface.nearest(p) else { return (*p, 0.0) };
         *anchor = Anchor { at: *p, distance: n.distance };
         let q = into_band(p, &n, band);
-        let moved = dist2(p, &q).sqrt();
-        let excess = if moved > 0.0 { (moved - (1.0 - fraction) * self.delta).max(0.0) } else { 0.0 };
-        (q, excess)
+        (q, self.excess(x, p, &q, fraction))
     }
 
     /// The map with every sliding vertex moved onto its exact set (the band kept at
