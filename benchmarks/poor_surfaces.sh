@@ -10,6 +10,7 @@
 #   slide+split+flip    ... --split-boundary-tets --flip-valence3
 #   slide+split=over    ... --split-boundary-tets=over (only the all-boundary tets over K)
 #   slide+split=over+flip
+#   slide+refine        --boundary slide --refine-surface (the default second try included)
 # Each success is checked by tetbound's own certificate (exact orient3d, K), its exact
 # point-triangle deviation to the input surface and its self-intersection test, all in the
 # report row. Run from the repository root:
@@ -34,7 +35,8 @@ configs=("free|" "slide-keep|--boundary slide --keep-connectivity" "slide|--boun
   "slide+split|--boundary slide --split-boundary-tets"
   "slide+split+flip|--boundary slide --split-boundary-tets --flip-valence3"
   "slide+split=over|--boundary slide --split-boundary-tets=over"
-  "slide+split=over+flip|--boundary slide --split-boundary-tets=over --flip-valence3")
+  "slide+split=over+flip|--boundary slide --split-boundary-tets=over --flip-valence3"
+  "slide+refine|--boundary slide --refine-surface")
 # CONFIGS (environment) picks some of them by name, e.g. CONFIGS="free slide"
 if [[ -n "${CONFIGS:-}" ]]; then
   picked=()

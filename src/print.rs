@@ -323,6 +323,18 @@ fn stage(event: &Event) {
             "tetbound: {} 3-2 flips of the {} interior edges shared by three tets ({} such edges remain); the mesh now has {} tets instead of {}, worst K {:.4} -> {:.4} (connectivity changed, vertices and boundary surface unchanged)",
             f.flips, f.candidates, f.remaining, tets_after, tets_before, f.k_before, f.k_after
         ),
+        Event::SurfaceSplit { split: s, vertices, tets } => eprintln!(
+            "tetbound: --refine-surface: {} boundary triangles over the bound have three fixed corners; split {} boundary edges at their midpoints on the input surface{}; the mesh now has {} vertices and {} tets (surface triangulation changed, surface unchanged)",
+            s.frozen,
+            s.edges,
+            if s.wedged > 0 {
+                format!(" ({} left alone: two feature lines meet at their corner too narrowly for the bound)", s.wedged)
+            } else {
+                String::new()
+            },
+            vertices,
+            tets
+        ),
         Event::Split { split: s, vertices, tets } => eprintln!(
             "tetbound: split {} interior edges of {} of the {} tets with all four vertices on the boundary{} ({} such tets remain); the mesh now has {} vertices and {} tets (connectivity changed, boundary surface unchanged)",
             s.edges,

@@ -254,7 +254,7 @@ fn pinned_triangles_over_the_bound_refuse_it_up_front() {
     let keep = |k: f64| ImproveOptions { keep_connectivity: true, ..settings(k, BoundaryMode::Pin) };
     let refused = improve(&mesh, &keep(5.0), &mut ()).unwrap();
     match &refused.outcome.ending {
-        Ending::NotReached(why @ StopReason::BelowFaceFloor { k, floor, faces, sliding: false }) => {
+        Ending::NotReached(why @ StopReason::BelowFaceFloor { k, floor, faces, sliding: false, .. }) => {
             assert!(*k == 5.0 && *faces >= 1, "{:?}", why);
             assert!((floor - needle).abs() < 1e-9 * needle, "floor {} against the needle's K {}", floor, needle);
             assert!(why.to_string().contains("triangle") && why.to_string().contains("faces"), "{}", why);

@@ -305,11 +305,15 @@ fn slide_output_is_bit_identical_with_one_and_two_threads() {
 fn cli_rejects_bad_slide_flags_before_reading_the_mesh() {
     let dir = common::scratch("slide_bad_flags");
     let out = dir.join("out.vtk");
-    for (flag, value) in [("--max-deviation", "0"), ("--max-deviation", "nan"), ("--feature-angle", "200")] {
-        let run = Command::new(env!("CARGO_BIN_EXE_tetbound"))
-            .args(["improve", "no-such-file.mesh", "-o", out.to_str().unwrap(), "--boundary", "slide", flag, value])
-            .output()
-            .unwrap();
+    for (flag, value, boundary) in [
+        ("--max-deviation", "0", "slide"),
+        ("--max-deviation", "nan", "slide"),
+        ("--feature-angle", "200", "slide"),
+        ("--refine-surface", "", "pin"),
+    ] {
+        let mut args = vec!["improve", "no-such-file.mesh", "-o", out.to_str().unwrap(), "--boundary", boundary, flag];
+        args.extend((!value.is_empty()).then_some(value));
+        let run = Command::new(env!("CARGO_BIN_EXE_tetbound")).args(&args).output().unwrap();
         let stderr = String::from_utf8_lossy(&run.stderr);
         assert_eq!(run.status.code(), Some(2), "{} {}: {}", flag, value, stderr);
         assert!(stderr.contains(flag), "{} {}: the message should name the flag: {}", flag, value, stderr);
@@ -419,4 +423,85 @@ fn the_fold_guard_keeps_homers_reconnected_boundary_embedded() {
     assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
     check_reconnected(&mesh, &topo, &run.mesh);
     assert!(run.bijectivity.bijective, "{:?}", run.bijectivity);
+}
+
+/// K of triangle (a, b, c) against an equilateral one, from K + 1/K = (sum of squared
+/// edges) / (2 sqrt3 area): written here apart from the library's.
+fn triangle_k(a: &Point, b: &Point, c: &Point) -> f64 {
+    let e2 = |p: &Point, q: &Point| dot(&sub(p, q), &sub(p, q));
+    let area = 0.5 * norm(&cross(&sub(b, a), &sub(c, a)));
+    let r = (e2(a, b) + e2(b, c) + e2(c, a)) / (2.0 * 3f64.sqrt() * area);
+    0.5 * (r + (r * r - 4.0).max(0.0).sqrt())
+}
+
+/// `--refine-surface` on TetGen -pq1.2Y femur, whose one boundary triangle with three
+/// fixed corners (K 8.54) refused every sliding run at K = 5: the split leaves no
+/// boundary triangle over 5 whose three vertices are fixed (the fixed set recomputed on
+/// the refined mesh, K by the formula above), every tet positive by exact orient3d, the
+/// volume and the surface area unchanged, and every new boundary vertex on the input
+/// surface (brute-force distance). On hand, the frozen triangle's narrowest corner lies
+/// between two feature lines (8.3 degrees): no split can widen it, and none is made.
+#[test]
+fn refine_surface_splits_the_frozen_corner_triangles_it_can_help() {
+    if !common::have_meshing_tools("refine_surface_splits_the_frozen_corner_triangles_it_can_help") {
+        return;
+    }
+    use tetbound::boundary::slide::Slide;
+    use tetbound::remesh::surface_split::split_frozen_triangles;
+    let frozen_over = |m: &Mesh, k: f64| {
+        let topo = m.topology();
+        let fixed = Slide::new(m, &topo, &SlideSettings::default()).fixed();
+        let p = |v: u32| m.vertices[v as usize];
+        topo.boundary
+            .iter()
+            .filter(|f| f.iter().all(|&v| fixed[v as usize]) && triangle_k(&p(f[0]), &p(f[1]), &p(f[2])) > k)
+            .count()
+    };
+    let volume = |m: &Mesh| -> f64 {
+        m.tets
+            .iter()
+            .map(|t| {
+                let [a, b, c, d] = t.map(|v| m.vertices[v as usize]);
+                dot(&sub(&b, &a), &cross(&sub(&c, &a), &sub(&d, &a))) / 6.0
+            })
+            .sum()
+    };
+    let area = |m: &Mesh| -> f64 {
+        m.topology()
+            .boundary
+            .iter()
+            .map(|f| {
+                let [a, b, c] = f.map(|v| m.vertices[v as usize]);
+                0.5 * norm(&cross(&sub(&b, &a), &sub(&c, &a)))
+            })
+            .sum()
+    };
+    let femur = io::read(&common::tetgen_mesh("femur", "-pq1.2Y", "refine_surface_femur"), None).unwrap().mesh;
+    let topo = femur.topology();
+    assert_eq!(frozen_over(&femur, 5.0), 1);
+    let (refined, s) = split_frozen_triangles(&femur, &topo, &SlideSettings::default(), 5.0);
+    assert_eq!((s.frozen, s.edges, s.wedged), (1, 1, 0), "{:?}", s);
+    assert_eq!(frozen_over(&refined, 5.0), 0);
+    assert_eq!(refined.vertices.len(), femur.vertices.len() + 1);
+    for t in &refined.tets {
+        let [a, b, c, d] = t.map(|v| refined.vertices[v as usize]);
+        assert!(tetbound::geom::predicates::orient3d(a, b, c, d) > 0.0, "a split tet is not positive");
+    }
+    assert!((volume(&refined) / volume(&femur) - 1.0).abs() < 1e-12);
+    assert!((area(&refined) / area(&femur) - 1.0).abs() < 1e-12);
+    let input_triangles: Vec<[Point; 3]> =
+        topo.boundary.iter().map(|f| f.map(|v| femur.vertices[v as usize])).collect();
+    let new_on_boundary: Vec<u32> =
+        refined.topology().boundary.iter().flatten().copied().filter(|&v| v as usize >= femur.vertices.len()).collect();
+    assert!(!new_on_boundary.is_empty(), "the new vertex is not on the boundary");
+    for v in new_on_boundary {
+        let p = refined.vertices[v as usize];
+        let d =
+            input_triangles.iter().map(|t| triangle_distance(&p, &t[0], &t[1], &t[2])).fold(f64::INFINITY, f64::min);
+        assert!(d <= 1e-12 * femur.bbox_diagonal(), "new boundary vertex {} lies {} off the input surface", v, d);
+    }
+    let hand = io::read(&common::tetgen_mesh("hand", "-pq1.2Y", "refine_surface_hand"), None).unwrap().mesh;
+    let (same, s) = split_frozen_triangles(&hand, &hand.topology(), &SlideSettings::default(), 5.0);
+    assert_eq!((s.frozen, s.edges, s.wedged), (1, 0, 1), "{:?}", s);
+    assert_eq!(same.tets, hand.tets);
 }

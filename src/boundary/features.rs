@@ -36,7 +36,7 @@ fn face_labels(mesh: &Mesh, faces: &[[u32; 3]]) -> Vec<(i32, i32)> {
 }
 
 /// Boundary edges (sorted vertex pairs, in sorted order) with the faces that contain them.
-pub(super) fn edge_faces(faces: &[[u32; 3]]) -> Vec<([u32; 2], Vec<usize>)> {
+pub(crate) fn edge_faces(faces: &[[u32; 3]]) -> Vec<([u32; 2], Vec<usize>)> {
     let mut map: HashMap<[u32; 2], Vec<usize>> = HashMap::new();
     for (f, t) in faces.iter().enumerate() {
         for i in 0..3 {
@@ -65,6 +65,17 @@ pub(super) fn sharp_edges(
         fs.len() != 2 || labels[fs[0]] != labels[fs[1]] || dot(&normals[fs[0]], &normals[fs[1]]) < cos_limit
     };
     edges.iter().filter(|(_, fs)| sharp(fs)).map(|(e, _)| *e).collect()
+}
+
+/// The boundary edges (sorted pairs) that are feature lines for `feature_angle` degrees:
+/// the sharp edges of `edges` (with their faces, `edge_faces`) that `features` keeps.
+pub(crate) fn feature_edges(
+    mesh: &Mesh,
+    faces: &[[u32; 3]],
+    edges: &[([u32; 2], Vec<usize>)],
+    feature_angle: f64,
+) -> Vec<[u32; 2]> {
+    features(&sharp_edges(mesh, faces, edges, feature_angle.to_radians().cos()))
 }
 
 /// Patch number per face: components of faces joined across edges that are neither

@@ -27,7 +27,7 @@ use std::sync::Arc;
 
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
-use crate::boundary::features::{edge_faces, features, local_plane, patches, sharp_edges, turns};
+use crate::boundary::features::{edge_faces, feature_edges, local_plane, patches, turns};
 use crate::boundary::surface::{self, closest_on_segment, dist2, dot, sub, Surface};
 use crate::boundary::tangent::Tangent;
 use crate::mesh::{Mesh, Point, Topology};
@@ -114,7 +114,7 @@ impl Slide {
         let faces = &topo.boundary;
         let edges = edge_faces(faces);
         let cos_limit = settings.feature_angle.to_radians().cos();
-        let feature = features(&sharp_edges(mesh, faces, &edges, cos_limit));
+        let feature = feature_edges(mesh, faces, &edges, settings.feature_angle);
         let patches = patches(faces, &edges, &feature);
         let mut slide = Slide {
             constraint: vec![None; v.len()],

@@ -302,13 +302,22 @@ pub struct ImproveArgs {
     /// again). Free or pinned boundary.
     #[arg(long, conflicts_with = "split_boundary_tets")]
     pub fewest_flips: bool,
+    /// slide: before improving, split one edge of each boundary triangle over the bound
+    /// whose three vertices are fixed corners (such a triangle cannot change and refuses
+    /// the run), the longest edge off the feature lines, at its midpoint: the new vertex lies
+    /// on the input surface and slides. A triangle whose corner between two feature lines
+    /// is too narrow for the bound is left alone (no split can widen it). CHANGES THE
+    /// SURFACE TRIANGULATION (not the surface): the report's surface_splits column counts
+    /// the edges split, vertices_added includes them.
+    #[arg(long)]
+    pub refine_surface: bool,
     /// With a pinned or sliding boundary, never change the connectivity. By default a run
     /// that does not reach the bound on the input's connectivity is tried once more with
     /// --split-boundary-tets=over --flip-valence3 (the boundary surface triangulation is
     /// kept), and that result is written when it is certified (the report's
     /// keeps_connectivity, flips_kept and vertices_added columns say so). Such a first try
     /// ends at its first failed local finish, or after 300 iterations.
-    #[arg(long, conflicts_with_all = ["split_boundary_tets", "flip_valence3", "fewest_flips"])]
+    #[arg(long, conflicts_with_all = ["split_boundary_tets", "flip_valence3", "fewest_flips", "refine_surface"])]
     pub keep_connectivity: bool,
     /// Accept an output whose boundary intersects itself. By default such a run fails
     /// (exit code 3, no output, status self_intersecting; --best still gets the map): every

@@ -30,6 +30,7 @@ impl ImproveArgs {
             flip_valence3: self.flip_valence3,
             fewest_flips: self.fewest_flips,
             keep_connectivity: self.keep_connectivity,
+            refine_surface: self.refine_surface,
             split_boundary_tets: match self.split_boundary_tets {
                 None => SplitBoundaryTets::No,
                 Some(SplitWhich::All) => SplitBoundaryTets::All,

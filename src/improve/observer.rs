@@ -24,6 +24,9 @@ pub enum Event<'a> {
     Flipped { flips: &'a Flips, tets_before: usize, tets_after: usize },
     /// All-boundary tets were split; the mesh now has `vertices` and `tets`.
     Split { split: &'a Split, vertices: usize, tets: usize },
+    /// Boundary edges of frozen triangles were split (`--refine-surface`); the mesh now
+    /// has `vertices` and `tets`.
+    SurfaceSplit { split: &'a crate::remesh::surface_split::SurfaceSplit, vertices: usize, tets: usize },
     /// What bounds the reachable K, known before the first iteration: the tets with all
     /// four vertices on the boundary, and for a sliding boundary the deviation bound
     /// (absolute) and how its vertices were classified.

@@ -61,6 +61,10 @@ pub struct ImproveOptions {
     /// are on the boundary (all, or those over the bound; adds vertices; boundary surface
     /// unchanged).
     pub split_boundary_tets: SplitBoundaryTets,
+    /// Sliding boundary: before improving, split a boundary edge of each boundary triangle
+    /// over the bound whose three vertices are fixed corners (`remesh::surface_split`;
+    /// adds boundary vertices on the input surface, changes its triangulation).
+    pub refine_surface: bool,
     /// With a pinned or sliding boundary, never change the connectivity. Off (the
     /// default), a run on the input's connectivity that is not certified is tried once
     /// more with `split_boundary_tets = OverBound` and `flip_valence3` (the boundary
@@ -87,6 +91,7 @@ impl Default for ImproveOptions {
             flip_valence3: false,
             fewest_flips: false,
             split_boundary_tets: SplitBoundaryTets::No,
+            refine_surface: false,
             keep_connectivity: false,
         }
     }
@@ -200,6 +205,12 @@ impl ImproveOptions {
                 "--keep-connectivity cannot be combined with --flip-valence3, --fewest-flips or --split-boundary-tets"
                     .into(),
             );
+        }
+        if self.refine_surface && self.boundary != BoundaryMode::Slide {
+            return bad("--refine-surface splits edges of a sliding boundary: it needs --boundary slide".into());
+        }
+        if self.refine_surface && self.keep_connectivity {
+            return bad("--keep-connectivity cannot be combined with --refine-surface".into());
         }
         if self.fewest_flips && self.split_boundary_tets != SplitBoundaryTets::No {
             return bad("--fewest-flips cannot be combined with --split-boundary-tets".into());

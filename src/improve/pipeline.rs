@@ -85,11 +85,17 @@ fn improve_once(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Obser
         work.scale_by_pow2(frame);
         observer.event(&Event::Rescaled { diagonal: mesh.bbox_diagonal(), exponent: frame });
     }
-    let reconnecting =
-        options.flip_valence3 || options.fewest_flips || options.split_boundary_tets != SplitBoundaryTets::No;
+    let reconnecting = options.flip_valence3
+        || options.fewest_flips
+        || options.split_boundary_tets != SplitBoundaryTets::No
+        || options.refine_surface;
     // the input's quality, reported as "before" even when flips or splits change the mesh
     let input_quality = reconnecting.then(|| quality::summarize(&quality::mesh_quality(&work)));
     let input = options.fewest_flips.then(|| (work.clone(), topo.clone()));
+    let (work, topo, surface_split) = match options.refine_surface {
+        true => phases.time("refine surface", || refine_surface(options, work, topo, observer)),
+        false => (work, topo, None),
+    };
     let (work, topo, flips, split) = phases.time("reconnect", || reconnect(options, work, topo, observer));
     let plan = run::plan(&work, &topo, options)?;
     observer.event(&Event::Planned { boundary_tets: &plan.boundary_tets, slide: plan.slide() });
@@ -113,12 +119,30 @@ fn improve_once(mesh: &Mesh, options: &ImproveOptions, observer: &mut impl Obser
     }
     run.flips = flips;
     run.split = split;
+    run.surface_split = surface_split;
     run.phases = phases;
     run.seconds = start.elapsed().as_secs_f64();
     if frame != 0 {
         unscale(&mut run, frame);
     }
     Ok(run)
+}
+
+/// `refine_surface`'s splits of boundary edges, reported to `observer`.
+fn refine_surface(
+    options: &ImproveOptions,
+    mesh: Mesh,
+    topo: Topology,
+    observer: &mut impl Observer,
+) -> (Mesh, Topology, Option<crate::remesh::surface_split::SurfaceSplit>) {
+    let (refined, s) =
+        crate::remesh::surface_split::split_frozen_triangles(&mesh, &topo, &options.slide_settings(), options.k());
+    observer.event(&Event::SurfaceSplit { split: &s, vertices: refined.vertices.len(), tets: refined.tets.len() });
+    if s.edges == 0 {
+        return (mesh, topo, Some(s));
+    }
+    let topo = refined.topology();
+    (refined, topo, Some(s))
 }
 
 /// The opt-in connectivity changes (`flip_valence3` or `fewest_flips`, then

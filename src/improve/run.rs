@@ -51,6 +51,8 @@ pub struct Improvement {
     pub flips: Option<crate::remesh::flip::Flips>,
     /// The splits made before the projection (`split_boundary_tets`).
     pub split: Option<crate::remesh::split::Split>,
+    /// The boundary edges split before the projection (`refine_surface`).
+    pub surface_split: Option<crate::remesh::surface_split::SurfaceSplit>,
     /// What `fewest_flips` undid.
     pub restoration: Option<Restoration>,
     /// When this run is a first try that a second one, with connectivity help
@@ -100,9 +102,16 @@ impl Improvement {
         three_two + self.split.as_ref().map_or(0, |s| s.flipped)
     }
 
-    /// Vertices the output has that the input had not (`--split-boundary-tets`).
+    /// Vertices the output has that the input had not (`--split-boundary-tets`,
+    /// `--refine-surface`).
     pub fn vertices_added(&self) -> usize {
-        self.split.as_ref().map_or(0, |s| s.edges)
+        self.split.as_ref().map_or(0, |s| s.edges) + self.surface_splits()
+    }
+
+    /// Boundary edges split (`--refine-surface`): the output's surface triangulation is
+    /// the input's when this is 0.
+    pub fn surface_splits(&self) -> usize {
+        self.surface_split.as_ref().map_or(0, |s| s.edges)
     }
 
     /// Whether the output has the input's tets, in order (no flip kept, no vertex added).
@@ -186,23 +195,24 @@ pub(crate) fn run_unmeasured(plan: Plan, settings: &ImproveOptions, progress: im
         Problem { tets: &mesh.tets, reference: &plan.reference, pinned: &plan.pinned, slide: plan.slide.as_ref() };
     let mut phases = plan.phases.clone();
     let projecting = Instant::now();
-    let mut outcome = match check_floor(&plan.floor, &plan.frozen_faces, k, plan.slide.is_some()) {
-        Err(why) => refused(&problem, &mesh.vertices, k, settings.projection.measure, why),
-        Ok(()) => match settings.method() {
-            Method::Qp => {
-                let mut o = projection::project(&problem, &mesh.vertices, &settings.projection, progress);
-                snap_qp_result(&problem, k, &mut o);
-                o
-            }
-            Method::Fast => projection::fast::project_fast(
-                &problem,
-                &mesh.vertices,
-                &settings.projection,
-                &settings.fast(),
-                progress,
-            ),
-        },
-    };
+    let mut outcome =
+        match check_floor(&plan.floor, &plan.frozen_faces, k, plan.slide.is_some(), settings.refine_surface) {
+            Err(why) => refused(&problem, &mesh.vertices, k, settings.projection.measure, why),
+            Ok(()) => match settings.method() {
+                Method::Qp => {
+                    let mut o = projection::project(&problem, &mesh.vertices, &settings.projection, progress);
+                    snap_qp_result(&problem, k, &mut o);
+                    o
+                }
+                Method::Fast => projection::fast::project_fast(
+                    &problem,
+                    &mesh.vertices,
+                    &settings.projection,
+                    &settings.fast(),
+                    progress,
+                ),
+            },
+        };
     // the fast method's first iteration carries its setup (ordering, factorisation)
     let setup = match settings.method() {
         Method::Fast => outcome.history.first().map_or(0.0, |it| it.assembly_seconds),
@@ -231,6 +241,7 @@ pub(crate) fn run_unmeasured(plan: Plan, settings: &ImproveOptions, progress: im
         topology: topo.clone(),
         flips: None,
         split: None,
+        surface_split: None,
         restoration: None,
         second_try: None,
         sigma: crate::measure::map::sigma_range(&out.vertices, &mesh.tets, &plan.reference),
@@ -265,7 +276,17 @@ pub(crate) fn measure_fidelity(run: &mut Improvement, input: &Mesh) {
     };
     let before = Mesh { vertices: scaled(&input.vertices), ..Mesh::default() };
     let after = scaled(&run.mesh.vertices);
-    run.fidelity = fidelity::fidelity(&before.vertices, &after, &run.topology.boundary, before.bbox_diagonal());
+    run.fidelity = if run.surface_splits() == 0 {
+        fidelity::fidelity(&before.vertices, &after, &run.topology.boundary, before.bbox_diagonal())
+    } else {
+        // split boundary edges: the two surfaces no longer share their triangles
+        let input_surface = input.topology().boundary;
+        fidelity::fidelity_between(
+            (&before.vertices, &input_surface),
+            (&after, &run.topology.boundary),
+            before.bbox_diagonal(),
+        )
+    };
     let seconds = start.elapsed().as_secs_f64();
     run.phases.add("fidelity", seconds);
     run.seconds += seconds;
@@ -343,8 +364,15 @@ fn refused(problem: &Problem, input: &[crate::mesh::Point], k: f64, measure: Mea
 
 /// Refuses a bound below the floor set by frozen tets, or by frozen faces (`faces`: their
 /// K), saying why and naming the higher of the two floors (the bound a user must pass).
-/// `sliding`: the frozen vertices are the corners of a sliding boundary.
-fn check_floor(floor: &Floor, faces: &[f64], k: f64, sliding: bool) -> std::result::Result<(), StopReason> {
+/// `sliding`: the frozen vertices are the corners of a sliding boundary; `refined`: its
+/// surface was refined (`ImproveOptions::refine_surface`).
+fn check_floor(
+    floor: &Floor,
+    faces: &[f64],
+    k: f64,
+    sliding: bool,
+    refined: bool,
+) -> std::result::Result<(), StopReason> {
     if floor.inverted > 0 {
         return Err(StopReason::FrozenInverted { tets: floor.inverted, sliding });
     }
@@ -354,7 +382,7 @@ fn check_floor(floor: &Floor, faces: &[f64], k: f64, sliding: bool) -> std::resu
     }
     let over = faces.iter().filter(|&&f| !(f <= k)).count();
     if over > 0 {
-        return Err(StopReason::BelowFaceFloor { k, floor: face_floor, faces: over, sliding });
+        return Err(StopReason::BelowFaceFloor { k, floor: face_floor, faces: over, sliding, refined });
     }
     Ok(())
 }

@@ -44,8 +44,9 @@ pub enum StopReason {
     BelowFloor { k: f64, floor: f64, tets: usize, sliding: bool },
     /// Refused before any iteration: `faces` triangles with all three vertices pinned (or
     /// fixed corners, `sliding`) have K above the bound, up to `floor` (infinite for a
-    /// degenerate one); a tet is at least as distorted as each of its faces.
-    BelowFaceFloor { k: f64, floor: f64, faces: usize, sliding: bool },
+    /// degenerate one); a tet is at least as distorted as each of its faces. `refined`: the
+    /// surface refinement (`--refine-surface`) split every such triangle it could.
+    BelowFaceFloor { k: f64, floor: f64, faces: usize, sliding: bool, refined: bool },
     /// Algorithm 1's QP of `iteration` has no solution within the bound `k`.
     Infeasible { iteration: usize, k: f64 },
     /// The QP solver stopped at `iteration` with `status`; its iterate was not used.
@@ -137,8 +138,13 @@ impl fmt::Display for StopReason {
                     k, floor, tets, which, floor, remedy
                 )
             }
-            StopReason::BelowFaceFloor { k, floor, faces, sliding } => {
+            StopReason::BelowFaceFloor { k, floor, faces, sliding, refined } => {
                 let (which, remedy) = frozen(*sliding);
+                let remedy = match (*sliding, *refined) {
+                    (true, false) => format!("{}; --refine-surface splits an edge of each such boundary triangle when one is off the feature lines", remedy),
+                    (true, true) => format!("{} (--refine-surface split each such boundary triangle it could: in those left, two feature lines meet at a corner too narrow for the bound, or the triangle is inside the mesh)", remedy),
+                    (false, _) => remedy.to_string(),
+                };
                 if floor.is_finite() {
                     write!(
                         f,

@@ -225,7 +225,7 @@ fn longest_interior_edge(mesh: &Mesh, t: &[u32; 4], surface: &HashSet<[u32; 2]>)
 /// two, one with a replaced by m and one with b replaced by m (both keep the parent's
 /// orientation, since m lies on the segment ab, and its region); so does every listed
 /// face on the edge (keeping its marker). m's vertex reference is 0.
-fn split_edge(mesh: &mut Mesh, e: [u32; 2]) {
+pub(super) fn split_edge(mesh: &mut Mesh, e: [u32; 2]) {
     let [a, b] = e;
     let (pa, pb) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
     let m = mesh.vertices.len() as u32;

@@ -144,8 +144,11 @@ pub struct ImproveRow {
     /// Flips the output keeps: 3-2 (`--flip-valence3`, `--fewest-flips`) and the 2-3 flips
     /// of `--split-boundary-tets`.
     pub flips_kept: usize,
-    /// Vertices added (`--split-boundary-tets`).
+    /// Vertices added (`--split-boundary-tets`, `--refine-surface`).
     pub vertices_added: usize,
+    /// Boundary edges split (`--refine-surface`): 0 when the output's surface triangulation
+    /// is the input's.
+    pub surface_splits: usize,
     /// What `bound` bounds: "k" (aspect-ratio distortion) or "isometric" (every singular
     /// value in [1/bound, bound], `--isometric`).
     pub measure: String,
@@ -211,6 +214,7 @@ impl ImproveRow {
             keeps_connectivity: run.keeps_connectivity(),
             flips_kept: run.flips_kept(),
             vertices_added: run.vertices_added(),
+            surface_splits: run.surface_splits(),
             measure: match options.projection.measure {
                 crate::linalg::bounded::Measure::Distortion => "k".into(),
                 crate::linalg::bounded::Measure::Isometric => "isometric".into(),
