@@ -505,3 +505,27 @@ fn refine_surface_splits_the_frozen_corner_triangles_it_can_help() {
     assert_eq!((s.frozen, s.edges, s.wedged), (1, 0, 1), "{:?}", s);
     assert_eq!(same.tets, hand.tets);
 }
+
+/// A second try gives up at its third failed local finish (one at each neighbourhood
+/// width) rather than creep on: TetGen -pq1.2 helmet, slide at K = 5, whose second try
+/// crept from 53 to 3 tets over the bound through eight failed finishes before the stall
+/// rule ended it, now ends at the third, at iteration 150; its first try still stops at
+/// its first failed finish.
+#[test]
+fn a_second_try_gives_up_at_its_third_failed_finish() {
+    if !common::have_meshing_tools("a_second_try_gives_up_at_its_third_failed_finish") {
+        return;
+    }
+    use tetbound::projection::StopReason;
+    let mesh = io::read(&common::tetgen_mesh("helmet", "-pq1.2", "second_try_helmet"), None).unwrap().mesh;
+    let run = improve(&mesh, &ImproveOptions { require_bijective: true, ..settings(0.005) }, &mut ()).unwrap();
+    assert!(!run.certified());
+    match &run.outcome.ending {
+        Ending::NotReached(StopReason::Resisting { iteration: 50, .. }) => {}
+        other => panic!("the first try ended {:?}", other),
+    }
+    match &run.second_try {
+        Some(Ending::NotReached(StopReason::Resisting { iteration: 150, finishes: 3, valence3: false, .. })) => {}
+        other => panic!("the second try ended {:?}", other),
+    }
+}

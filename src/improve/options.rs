@@ -78,6 +78,10 @@ pub struct ImproveOptions {
 /// (benchmarks/results/tuning.md).
 pub const FIRST_TRY_ITERATIONS: usize = 300;
 
+/// The failed local finishes after which a second try gives up: one at each width of
+/// neighbourhood (`FastSettings::resisted_finishes`).
+pub const SECOND_TRY_RESISTED_FINISHES: usize = 3;
+
 impl Default for ImproveOptions {
     fn default() -> Self {
         ImproveOptions {
@@ -136,20 +140,24 @@ impl ImproveOptions {
     }
 
     /// The options of the first try: when a second try follows, it ends at the first
-    /// local finish that fails (`FastSettings::stop_when_resisted`), and after at most
+    /// local finish that fails (`FastSettings::resisted_finishes`), and after at most
     /// `FIRST_TRY_ITERATIONS` fast iterations.
     pub(crate) fn first_try(&self) -> ImproveOptions {
         let mut first = self.clone();
         if self.reconnects_when_needed() {
-            first.fast.stop_when_resisted = true;
+            first.fast.resisted_finishes = Some(1);
             first.fast.max_iterations = first.fast.max_iterations.min(FIRST_TRY_ITERATIONS);
         }
         first
     }
 
-    /// The options of that second try.
+    /// The options of that second try: it ends at its `SECOND_TRY_RESISTED_FINISHES`-th
+    /// local finish that fails.
     pub(crate) fn with_connectivity_help(&self) -> ImproveOptions {
-        ImproveOptions { split_boundary_tets: SplitBoundaryTets::OverBound, flip_valence3: true, ..self.clone() }
+        let mut second =
+            ImproveOptions { split_boundary_tets: SplitBoundaryTets::OverBound, flip_valence3: true, ..self.clone() };
+        second.fast.resisted_finishes = Some(SECOND_TRY_RESISTED_FINISHES);
+        second
     }
 
     /// Gives both methods the same iteration limit.
@@ -230,11 +238,12 @@ mod tests {
     fn only_a_first_try_that_a_second_follows_is_cut_short() {
         let slide = ImproveOptions { boundary: BoundaryMode::Slide, ..ImproveOptions::default() };
         let first = slide.first_try();
-        assert!(first.fast.stop_when_resisted);
+        assert_eq!(first.fast.resisted_finishes, Some(1));
         assert_eq!(first.fast.max_iterations, FIRST_TRY_ITERATIONS);
         assert!(FIRST_TRY_ITERATIONS < slide.fast.max_iterations);
         let second = slide.with_connectivity_help();
         assert_eq!(second.fast.max_iterations, slide.fast.max_iterations);
+        assert_eq!(second.fast.resisted_finishes, Some(SECOND_TRY_RESISTED_FINISHES));
         assert!(!second.reconnects_when_needed());
         let mut fewer = slide.clone();
         fewer.set_max_iterations(120);
@@ -244,7 +253,7 @@ mod tests {
             ImproveOptions { keep_connectivity: true, ..slide.clone() },
         ] {
             let first = alone.first_try();
-            assert!(!first.fast.stop_when_resisted);
+            assert_eq!(first.fast.resisted_finishes, None);
             assert_eq!(first.fast.max_iterations, alone.fast.max_iterations);
         }
     }

@@ -69,9 +69,9 @@ pub enum StopReason {
     /// The local finish at `iteration` could not certify `regions` regions holding `tets`
     /// tets over the bound: Algorithm 1 on the neighbourhood, the rest of the mesh held,
     /// found no map within the bound. `valence3`: each region lies around an interior
-    /// edge shared by three tets (`Resisted::stuck`); otherwise the run was a first try
-    /// told to stop at the first finish that fails (`FastSettings::stop_when_resisted`).
-    Resisting { iteration: usize, regions: usize, tets: usize, valence3: bool, last: Last },
+    /// edge shared by three tets (`Resisted::stuck`); otherwise the run was told to stop
+    /// at its `finishes`-th finish that fails (`FastSettings::resisted_finishes`).
+    Resisting { iteration: usize, regions: usize, tets: usize, valence3: bool, finishes: usize, last: Last },
     /// The iteration limit was reached.
     OutOfIterations { iterations: usize, last: Last },
     /// The loop said certified but its final map failed the certificate.
@@ -201,14 +201,15 @@ impl fmt::Display for StopReason {
                 "stalled: the tets over the bound or inverted have not fallen 1% below their lowest count ({} at iteration {}) in {} iterations, up to iteration {} (max K {:.4}, {} tets over the bound, {} inverted)",
                 low, low_at, patience, iterations, last.max_k, last.over_bound, last.inverted
             ),
-            StopReason::Resisting { iteration, regions, tets, valence3, last } => write!(
+            StopReason::Resisting { iteration, regions, tets, valence3, finishes, last } => write!(
                 f,
-                "stuck: {} region{} around {} tets over the bound{} resisted the local finish (Algorithm 1 on their neighbourhood, the rest held) at iteration {} (max K {:.4}, {} tets over the bound, {} inverted)",
+                "stuck: {} region{} around {} tets over the bound{} resisted the local finish (Algorithm 1 on their neighbourhood, the rest held) at iteration {}{} (max K {:.4}, {} tets over the bound, {} inverted)",
                 regions,
                 if *regions == 1 { "" } else { "s" },
                 tets,
                 if *valence3 { ", each next to an interior edge shared by three tets," } else { "" },
                 iteration,
+                if *finishes > 1 { format!(", its {} failed finishes having widened the neighbourhood each time", finishes) } else { String::new() },
                 last.max_k,
                 last.over_bound,
                 last.inverted

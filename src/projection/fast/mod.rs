@@ -61,11 +61,14 @@ pub struct FastSettings {
     pub window: usize,
     /// Give up after this many global solves.
     pub max_iterations: usize,
-    /// End the run at the first local finish that fails, stuck or not. For a first try
-    /// that a try with connectivity help follows: regions that resist a finish are most
-    /// often what the help is for, and later finishes on a large mesh cost more than the
-    /// second try (benchmarks/results/tuning.md).
-    pub stop_when_resisted: bool,
+    /// End the run at this many local finishes that fail, stuck or not (None: only a
+    /// stuck one ends it). A first try that a try with connectivity help follows stops at
+    /// the first: regions that resist a finish are most often what the help is for, and
+    /// later finishes on a large mesh cost more than the second try. That second try
+    /// stops at the third: in the corpus every second try that certified did so without a
+    /// failed finish, and those that failed crept on, each finish wider and dearer, until
+    /// the timeout (benchmarks/results/tuning.md).
+    pub resisted_finishes: Option<usize>,
 }
 
 /// The aim that works for every boundary mode and for maps with many tets far outside the
@@ -74,7 +77,7 @@ pub const DEFAULT_AIM: f64 = 0.95;
 
 impl Default for FastSettings {
     fn default() -> Self {
-        FastSettings { aim: None, window: 5, max_iterations: 3000, stop_when_resisted: false }
+        FastSettings { aim: None, window: 5, max_iterations: 3000, resisted_finishes: None }
     }
 }
 
@@ -150,6 +153,7 @@ pub fn project_fast(
     // per tet, whether it lies around an interior edge shared by three tets (when needed)
     let mut around: Option<Vec<bool>> = None;
     let mut rings = FINISH_RINGS;
+    let mut resisted_finishes = 0;
     for n in 1..=fast.max_iterations {
         let start = Instant::now();
         // a sliding boundary may settle slightly outside its sets while every tet is inside
@@ -170,13 +174,15 @@ pub fn project_fast(
                 Settled::Resisted(resisted) => {
                     let around = around.get_or_insert_with(|| crate::remesh::flip::around_valence3(problem.tets, &[]));
                     let valence3 = resisted.stuck(around);
-                    if valence3 || fast.stop_when_resisted {
+                    resisted_finishes += 1;
+                    if valence3 || fast.resisted_finishes.is_some_and(|most| resisted_finishes >= most) {
                         let c = state.certificate;
                         let why = StopReason::Resisting {
                             iteration: n,
                             regions: resisted.regions.len(),
                             tets: resisted.tets(),
                             valence3,
+                            finishes: resisted_finishes,
                             last: Last::from(&c),
                         };
                         return state.finish(Ending::NotReached(why), problem, source, &grads);
