@@ -310,6 +310,7 @@ fn cli_rejects_bad_slide_flags_before_reading_the_mesh() {
         ("--max-deviation", "nan", "slide"),
         ("--feature-angle", "200", "slide"),
         ("--refine-surface", "", "pin"),
+        ("--max-surface-distance", "0.001", "slide"),
     ] {
         let mut args = vec!["improve", "no-such-file.mesh", "-o", out.to_str().unwrap(), "--boundary", boundary, flag];
         args.extend((!value.is_empty()).then_some(value));
@@ -356,13 +357,19 @@ fn a_held_boundary_run_that_stalls_is_tried_again_with_connectivity_help() {
     assert!(run.bijectivity.bijective);
 }
 
-/// TetGen -pq1.2Y of eight slides to K = 5 within 0.5% on its own connectivity. It did not
-/// while the local finish let the held sliding vertices of each neighbourhood move and then
-/// put them back, under tets certified with them moved (the whole map then failed its
-/// certificate at every finish). Checked as above.
+/// TetGen -pq1.2Y of eight slides to K = 5 on its own connectivity with every boundary
+/// vertex within 0.5% of the input surface. (It did not while the local finish let the
+/// held sliding vertices of each neighbourhood move and then put them back, under tets
+/// certified with them moved.) But that surface has triangles 15% of the diagonal long,
+/// and a vertex that slides 3% along it leaves the input surface more than 1% from the
+/// output's: the run is refused as SurfaceMoved, its map kept as the best iterate. Checked
+/// on that map apart from the library: K by SVD, nothing inverted, every vertex within
+/// 0.5% by brute force (check_reconnected), and an input boundary vertex farther than the
+/// allowed 2 x 0.5% from every output boundary triangle (brute force), which is what the
+/// refusal claims.
 #[test]
-fn tetgen_eight_pq12y_slides_to_k5_on_its_own_connectivity() {
-    if !common::have_meshing_tools("tetgen_eight_pq12y_slides_to_k5_on_its_own_connectivity") {
+fn tetgen_eight_pq12y_is_within_the_bound_but_its_surface_moved() {
+    if !common::have_meshing_tools("tetgen_eight_pq12y_is_within_the_bound_but_its_surface_moved") {
         return;
     }
     let prefix = common::tetgen_mesh("eight", "-pq1.2Y", "slide_keep_eight");
@@ -370,11 +377,26 @@ fn tetgen_eight_pq12y_slides_to_k5_on_its_own_connectivity() {
     let topo = mesh.topology();
     let keep = ImproveOptions { require_bijective: true, keep_connectivity: true, ..settings(0.005) };
     let run = improve(&mesh, &keep, &mut ()).unwrap();
-    assert_eq!(run.outcome.ending, Ending::Certified, "{:?}", run.outcome.ending);
-    assert!(run.keeps_connectivity());
-    assert_eq!(run.mesh.tets, mesh.tets);
-    check_reconnected(&mesh, &topo, &run.mesh);
-    assert!(run.bijectivity.bijective);
+    match &run.outcome.ending {
+        Ending::NotReached(tetbound::projection::StopReason::SurfaceMoved { hausdorff, allowed, .. }) => {
+            assert!(hausdorff > allowed && (*allowed - 0.01).abs() < 1e-15, "{} {}", hausdorff, allowed)
+        }
+        other => panic!("{:?}", other),
+    }
+    let best = Mesh { vertices: run.outcome.best.clone(), ..mesh.clone() };
+    check_reconnected(&mesh, &topo, &best);
+    let output: Vec<[Point; 3]> = topo.boundary.iter().map(|f| f.map(|v| best.vertices[v as usize])).collect();
+    let on = Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len());
+    let farthest = (0..mesh.vertices.len())
+        .filter(|&v| on[v])
+        .map(|v| {
+            output
+                .iter()
+                .map(|t| triangle_distance(&mesh.vertices[v], &t[0], &t[1], &t[2]))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max);
+    assert!(farthest > 0.01 * mesh.bbox_diagonal(), "farthest input vertex {}", farthest / mesh.bbox_diagonal());
 }
 
 /// What a certified run that added interior vertices and flips promises: K <= 5 by an

@@ -269,6 +269,14 @@ pub struct ImproveArgs {
     /// the bounding-box diagonal (0.005 = 0.5%).
     #[arg(long, default_value_t = SlideSettings::default().max_deviation, value_name = "FRACTION")]
     pub max_deviation: f64,
+    /// slide: how far the output surface may lie from the input's (the sampled Hausdorff
+    /// distance, both ways), as a fraction of the bounding-box diagonal; at least
+    /// --max-deviation. Default: twice --max-deviation, at least 0.01. Every vertex can end
+    /// within --max-deviation while the triangles between them do not (a vertex that slid
+    /// far along a coarse surface leaves a tip or a bulge behind): such a run fails as
+    /// "surface moved".
+    #[arg(long, value_name = "FRACTION")]
+    pub max_surface_distance: Option<f64>,
     /// slide: boundary edges whose faces' normals differ by more than this many degrees
     /// are sharp features (as are edges between faces of different regions or markers);
     /// connected groups of fewer than 10 sharp edges are ignored. The default finds the

@@ -31,6 +31,7 @@ impl ImproveArgs {
             fewest_flips: self.fewest_flips,
             keep_connectivity: self.keep_connectivity,
             refine_surface: self.refine_surface,
+            surface_distance: self.max_surface_distance,
             split_boundary_tets: match self.split_boundary_tets {
                 None => SplitBoundaryTets::No,
                 Some(SplitWhich::All) => SplitBoundaryTets::All,

@@ -61,6 +61,10 @@ pub struct ImproveOptions {
     /// are on the boundary (all, or those over the bound; adds vertices; boundary surface
     /// unchanged).
     pub split_boundary_tets: SplitBoundaryTets,
+    /// Sliding boundary: how far the output surface may lie from the input's (the sampled
+    /// Hausdorff distance, both ways), a fraction of the bounding-box diagonal; None:
+    /// `max_surface_distance()`'s default.
+    pub surface_distance: Option<f64>,
     /// Sliding boundary: before improving, split a boundary edge of each boundary triangle
     /// over the bound whose three vertices are fixed corners (`remesh::surface_split`;
     /// adds boundary vertices on the input surface, changes its triangulation).
@@ -77,6 +81,13 @@ pub struct ImproveOptions {
 /// where those that fail crept on to, at most of a failing run's time
 /// (benchmarks/results/tuning.md).
 pub const FIRST_TRY_ITERATIONS: usize = 300;
+
+/// The least default of `max_surface_distance` (1% of the bounding-box diagonal): on the
+/// corpus' certified CGAL rows a 0.5% band ends with the surfaces up to 0.64% apart, a
+/// 0.2% band (the CGAL hand) 0.56%; TetGen -pq1.2Y triceratops came within 0.5% at every
+/// vertex with a horn tip 3.2% from the output surface, its tip vertex having slid 4.5%
+/// along it, and eight (15%-long triangles) 1.4%.
+pub const MIN_SURFACE_DISTANCE: f64 = 0.01;
 
 /// The failed local finishes after which a second try gives up: one at each width of
 /// neighbourhood (`FastSettings::resisted_finishes`).
@@ -96,6 +107,7 @@ impl Default for ImproveOptions {
             fewest_flips: false,
             split_boundary_tets: SplitBoundaryTets::No,
             refine_surface: false,
+            surface_distance: None,
             keep_connectivity: false,
         }
     }
@@ -160,6 +172,14 @@ impl ImproveOptions {
         second
     }
 
+    /// How far a sliding run's output surface may lie from the input's: the value asked
+    /// for, else twice the deviation bound and at least `MIN_SURFACE_DISTANCE`. The bound
+    /// holds every boundary vertex; the triangles between them are chords, and a vertex
+    /// that slides far along a coarse surface can leave more behind (a tip, a bulge).
+    pub fn max_surface_distance(&self) -> f64 {
+        self.surface_distance.unwrap_or((2.0 * self.slide.max_deviation).max(MIN_SURFACE_DISTANCE))
+    }
+
     /// Gives both methods the same iteration limit.
     pub fn set_max_iterations(&mut self, n: usize) {
         self.projection.max_iterations = n;
@@ -190,6 +210,14 @@ impl ImproveOptions {
                 "--max-deviation {} must be a positive fraction of the bounding-box diagonal",
                 self.slide.max_deviation
             ));
+        }
+        if let Some(d) = self.surface_distance {
+            if !(d >= self.slide.max_deviation && d.is_finite()) {
+                return bad(format!(
+                    "--max-surface-distance {} must be a fraction of the bounding-box diagonal at least --max-deviation ({})",
+                    d, self.slide.max_deviation
+                ));
+            }
         }
         if !(self.slide.feature_angle >= 0.0 && self.slide.feature_angle <= 180.0) {
             return bad(format!("--feature-angle {} must lie in [0, 180] degrees", self.slide.feature_angle));

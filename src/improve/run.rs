@@ -232,6 +232,12 @@ pub(crate) fn run_unmeasured(plan: Plan, settings: &ImproveOptions, progress: im
     if settings.require_bijective {
         check_bijective(&problem, &bijectivity, k, settings.projection.measure, &mut outcome);
     }
+    if plan.slide.is_some() && outcome.ending == Ending::Certified {
+        let surface = phases.time("surface check", || {
+            fidelity::fidelity(&mesh.vertices, &out.vertices, &topo.boundary, mesh.bbox_diagonal())
+        });
+        check_surface(&problem, &surface, settings, &mut outcome);
+    }
     let measuring = Instant::now();
     Improvement {
         boundary_displacement: max_displacement(mesh, &out, topo),
@@ -319,6 +325,26 @@ fn check_deviation(slide: &Slide, out: &Mesh, topo: &Topology, outcome: &mut Out
         (0..out.vertices.len()).filter(|&v| on[v]).map(|v| slide.deviation(&out.vertices[v])).fold(0.0, f64::max);
     if worst > slide.delta {
         outcome.ending = Ending::NotReached(StopReason::OffSurface { deviation: worst, bound: slide.delta });
+    }
+}
+
+/// A certified sliding outcome whose output surface lies farther from the input's than
+/// `ImproveOptions::max_surface_distance()` (`fidelity`, sampled) is not reached
+/// (`StopReason::SurfaceMoved`); its map (within the bound, only off the shape) becomes
+/// the best iterate, for `--best`.
+fn check_surface(problem: &Problem, fidelity: &Fidelity, settings: &ImproveOptions, outcome: &mut Outcome) {
+    let allowed = settings.max_surface_distance();
+    if fidelity.hausdorff > allowed {
+        let (k, measure) = (settings.projection.k, settings.projection.measure);
+        outcome.best = outcome.vertices.clone();
+        outcome.best_certificate =
+            projection::certificate::certify_with(&outcome.vertices, problem.tets, problem.reference, k, measure);
+        outcome.ending = Ending::NotReached(StopReason::SurfaceMoved {
+            hausdorff: fidelity.hausdorff,
+            resolution: fidelity.resolution,
+            allowed,
+            max_deviation: settings.slide.max_deviation,
+        });
     }
 }
 

@@ -81,6 +81,11 @@ pub enum StopReason {
     /// A sliding run's output vertex ended `deviation` from the input surface, beyond the
     /// `bound` (both absolute).
     OffSurface { deviation: f64, bound: f64 },
+    /// A sliding run's map is within the bound with every boundary vertex within the
+    /// deviation bound, but its output surface lies `hausdorff` from the input's (sampled
+    /// Hausdorff distance, within `resolution`), more than `allowed` for the deviation
+    /// bound `max_deviation`: every length a fraction of the bounding-box diagonal.
+    SurfaceMoved { hausdorff: f64, resolution: f64, allowed: f64, max_deviation: f64 },
 }
 
 impl Ending {
@@ -225,6 +230,15 @@ impl fmt::Display for StopReason {
                 f,
                 "a boundary vertex ended {:.3e} from the input surface, beyond the deviation bound {:.3e}",
                 deviation, bound
+            ),
+            StopReason::SurfaceMoved { hausdorff, resolution, allowed, max_deviation } => write!(
+                f,
+                "surface moved: every tet is within the bound and every boundary vertex within --max-deviation {} of the input surface, but the output surface lies {:.3}% of the diagonal from the input's (sampled Hausdorff distance, within {:.3}%), more than --max-surface-distance allows ({:.3}%): vertices slid far along a coarse surface and cut across it or left a tip behind; --max-surface-distance {:.3} accepts that, a finer input surface avoids it",
+                max_deviation,
+                100.0 * hausdorff,
+                100.0 * resolution,
+                100.0 * allowed,
+                (hausdorff * 1000.0).ceil() / 1000.0
             ),
         }
     }
