@@ -89,6 +89,13 @@ pub const FIRST_TRY_ITERATIONS: usize = 300;
 /// along it, and eight (15%-long triangles) 1.4%.
 pub const MIN_SURFACE_DISTANCE: f64 = 0.01;
 
+/// A second try ends at iteration 100 unless its tets over the bound or inverted have
+/// fallen to a third of their count at iteration 1 (`FastSettings::pace`). In the corpus
+/// the certified second tries were at a fifth or less by then (homer -pq1.2Y 0.19, the
+/// others certified sooner); the hopeless ones, which crept on to 300-525 iterations,
+/// were at 0.41-0.95 (benchmarks/results/tuning.md).
+pub const SECOND_TRY_PACE: (usize, f64) = (100, 1.0 / 3.0);
+
 /// The failed local finishes after which a second try gives up: one at each width of
 /// neighbourhood (`FastSettings::resisted_finishes`).
 pub const SECOND_TRY_RESISTED_FINISHES: usize = 3;
@@ -169,6 +176,7 @@ impl ImproveOptions {
         let mut second =
             ImproveOptions { split_boundary_tets: SplitBoundaryTets::OverBound, flip_valence3: true, ..self.clone() };
         second.fast.resisted_finishes = Some(SECOND_TRY_RESISTED_FINISHES);
+        second.fast.pace = Some(SECOND_TRY_PACE);
         second
     }
 
@@ -272,6 +280,8 @@ mod tests {
         let second = slide.with_connectivity_help();
         assert_eq!(second.fast.max_iterations, slide.fast.max_iterations);
         assert_eq!(second.fast.resisted_finishes, Some(SECOND_TRY_RESISTED_FINISHES));
+        assert_eq!(second.fast.pace, Some(SECOND_TRY_PACE));
+        assert_eq!(first.fast.pace, None);
         assert!(!second.reconnects_when_needed());
         let mut fewer = slide.clone();
         fewer.set_max_iterations(120);

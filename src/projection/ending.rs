@@ -72,6 +72,9 @@ pub enum StopReason {
     /// edge shared by three tets (`Resisted::stuck`); otherwise the run was told to stop
     /// at its `finishes`-th finish that fails (`FastSettings::resisted_finishes`).
     Resisting { iteration: usize, regions: usize, tets: usize, valence3: bool, finishes: usize, last: Last },
+    /// At `iteration`, `now` tets were still over the bound or inverted, more than
+    /// `fraction` of the `start` at iteration 1 (`FastSettings::pace`).
+    SlowPace { iteration: usize, start: usize, now: usize, fraction: f64, last: Last },
     /// The iteration limit was reached.
     OutOfIterations { iterations: usize, last: Last },
     /// The loop said certified but its final map failed the certificate.
@@ -218,6 +221,11 @@ impl fmt::Display for StopReason {
                 last.max_k,
                 last.over_bound,
                 last.inverted
+            ),
+            StopReason::SlowPace { iteration, start, now, fraction, last } => write!(
+                f,
+                "too slow: at iteration {} {} tets were still over the bound or inverted, more than {:.2} of the {} at the first (at that pace the run would not get there; max K {:.4}, {} inverted)",
+                iteration, now, fraction, start, last.max_k, last.inverted
             ),
             StopReason::OutOfIterations { iterations, last } => write!(
                 f,

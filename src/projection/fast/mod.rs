@@ -69,6 +69,11 @@ pub struct FastSettings {
     /// failed finish, and those that failed crept on, each finish wider and dearer, until
     /// the timeout (benchmarks/results/tuning.md).
     pub resisted_finishes: Option<usize>,
+    /// `Some((n, fraction))`: end the run at iteration n unless its count of tets over the
+    /// bound or inverted has fallen to at most `fraction` of its count at iteration 1. For
+    /// a second try, whose hopeless runs fall slowly from thousands (benchmarks/results/
+    /// tuning.md).
+    pub pace: Option<(usize, f64)>,
 }
 
 /// The aim that works for every boundary mode and for maps with many tets far outside the
@@ -77,7 +82,7 @@ pub const DEFAULT_AIM: f64 = 0.95;
 
 impl Default for FastSettings {
     fn default() -> Self {
-        FastSettings { aim: None, window: 5, max_iterations: 3000, resisted_finishes: None }
+        FastSettings { aim: None, window: 5, max_iterations: 3000, resisted_finishes: None, pace: None }
     }
 }
 
@@ -154,6 +159,7 @@ pub fn project_fast(
     let mut around: Option<Vec<bool>> = None;
     let mut rings = FINISH_RINGS;
     let mut resisted_finishes = 0;
+    let mut first_bad = 0;
     for n in 1..=fast.max_iterations {
         let start = Instant::now();
         // a sliding boundary may settle slightly outside its sets while every tet is inside
@@ -249,6 +255,17 @@ pub fn project_fast(
             );
         }
         let bad = local.over + local.inverted;
+        if n == 1 {
+            first_bad = bad;
+        }
+        if let Some((at, fraction)) = fast.pace {
+            if n == at && bad as f64 > fraction * first_bad as f64 {
+                let c = state.certificate;
+                let why =
+                    StopReason::SlowPace { iteration: n, start: first_bad, now: bad, fraction, last: Last::from(&c) };
+                return state.finish(Ending::NotReached(why), problem, source, &grads);
+            }
+        }
         if bad + (low / 100).max(1) <= low {
             (low, low_at) = (bad, n);
         } else if n - low_at >= LOW_PATIENCE {
