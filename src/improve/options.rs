@@ -92,7 +92,7 @@ pub const MIN_SURFACE_DISTANCE: f64 = 0.01;
 /// A second try ends at iteration 100 unless its tets over the bound or inverted have
 /// fallen to a third of their count at iteration 1 (`FastSettings::pace`). In the corpus
 /// the certified second tries were at a fifth or less by then (homer -pq1.2Y 0.19, the
-/// others certified sooner); the hopeless ones, which crept on to 300-525 iterations,
+/// others certified sooner); the hopeless ones, which crept on to 175-525 iterations,
 /// were at 0.41-0.95 (benchmarks/results/tuning.md).
 pub const SECOND_TRY_PACE: (usize, f64) = (100, 1.0 / 3.0);
 
