@@ -5,13 +5,14 @@
 #
 # Meshes (made by the pipelines' own generator rules, so each has its exact command
 # line next to it): CGAL Mesh_3 (ODT + perturb + exude) of elephant, hand, femur, knot1
-# and TetGen -pq1.2Y of hand, femur, elephant. Each is improved to K = 5 (the fast
+# and TetGen -pq1.2Y of the pipelines' eight surfaces (poor surface triangulations but
+# for elephant, fandisk and knot1). Each is improved to K = 5 (the fast
 # method) with a free boundary, a pinned one (at K = 5, and at 1.05 x the floor that its
 # all-boundary tets set), and a sliding one within 0.2%, 0.5% and 2% of the diagonal
 # (and 0.5% with sharp-feature detection off, --feature-angle 180). Results: benchmarks/results/slide.{csv,md}.
 #
 # Knobs (environment): K (5), DEVIATIONS ("0.002 0.005 0.02"), MAX_ITERATIONS (1500),
-# TIMEOUT (600 s per run), NICE ("nice -n 10"), SKIP_BUILD (0).
+# TIMEOUT (600 s per run), TG_SURFACES, NICE ("nice -n 10"), SKIP_BUILD (0).
 set -euo pipefail
 
 K=${K:-5}
@@ -22,7 +23,7 @@ BENCH=slide W=benchmarks/work/slide
 source "$(dirname "${BASH_SOURCE[0]}")/preamble.sh"
 
 CGAL_SURFACES="elephant hand femur knot1"
-TG_SURFACES="hand femur elephant"
+TG_SURFACES=${TG_SURFACES:-hand femur elephant fandisk homer knot1 triceratops eight}
 log "meshes (pipelines/Makefile rules, B=$W/pipeline)"
 make -C pipelines --no-print-directory B="$ROOT/$W/pipeline" NICE="$NICE" \
   SURFACES="$CGAL_SURFACES" TG_VARIANTS= CGAL_VARIANTS=odt meshes >&2

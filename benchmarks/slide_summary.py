@@ -17,7 +17,8 @@ from results_files import head_lines, write_csv, write_lines  # noqa: E402
 MODES = ["free", "pin", "pin-floor", "slide-0.002", "slide-0.005", "slide-0.02", "slide-0.005-smooth"]
 COLS = ["mesh", "mode", "bound", "status", "tets", "k_before", "k_after", "iterations", "seconds",
         "max_deviation", "max_excess_mid_run", "mean_deviation", "hausdorff", "hausdorff_resolution", "volume_change",
-        "bijective", "crossings", "boundary_tets", "boundary_tets_k", "frozen_tets", "frozen_k",
+        "bijective", "crossings", "vertices_added", "flips_kept", "surface_splits", "boundary_tets", "boundary_tets_k",
+        "frozen_tets", "frozen_k",
         "reason", "generator_cmd"]
 
 
@@ -80,10 +81,12 @@ def main():
         "A pinned run below its floor is refused up front (K stays the input's). Beyond band "
         "mid-run: the farthest a sliding vertex strayed outside its set during the iterations "
         "(the fast method keeps the band as a penalty term; the final map is snapped onto the "
-        "exact sets and certified again).",
+        "exact sets and certified again). Vertices added and flips kept: the connectivity help a "
+        "sliding run's second try took (interior vertices in all-boundary tets, 3-2 flips); 0 when "
+        "the input's connectivity sufficed or the run failed.",
         "",
-        "| mesh | mode | bound K | status | tets | K before | K reached | deviation | beyond band mid-run | Hausdorff | volume | bijective | iterations | seconds |",
-        "|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|"]
+        "| mesh | mode | bound K | status | tets | K before | K reached | deviation | beyond band mid-run | Hausdorff | volume | bijective | vertices added | flips kept | iterations | seconds |",
+        "|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|"]
     for r in rows:
         status = r.get("status", "")
         if status != "certified":
@@ -92,7 +95,8 @@ def main():
             r["mesh"], r["mode"], num(r.get("bound"), "{:.2f}"), status, r.get("tets", ""), num(r.get("k_before"), "{:.1f}"),
             num(r.get("k_after"), "{:.3f}"), pct(r.get("max_deviation")),
             pct(r.get("max_excess_mid_run")) if r["mode"].startswith("slide") else "", pct(r.get("hausdorff")),
-            pct(r.get("volume_change")), r.get("bijective", ""), r.get("iterations", ""),
+            pct(r.get("volume_change")), r.get("bijective", ""), r.get("vertices_added", ""),
+            r.get("flips_kept", ""), r.get("iterations", ""),
             num(r.get("seconds"), "{:.1f}")]) + " |")
     md += ["", "Reasons for rows not certified:", ""]
     for r in rows:
