@@ -378,13 +378,29 @@ fn suspects(made: &[Flip], tried: &[usize], tets: &[[u32; 4]], vertices: &[Point
 /// move (its five vertices and `rings` rings) and another's, so each gets a cluster of its
 /// own, small, and one that cannot be certified holds back no other.
 fn spread(made: &[Flip], costly: &[usize], tets: &[[u32; 4]], vertices: usize, rings: usize) -> Vec<usize> {
-    let mut at: Vec<Vec<u32>> = vec![Vec::new(); vertices];
+    if costly.is_empty() {
+        return Vec::new();
+    }
+    // the tets at each vertex, in compressed rows (a vector per vertex cost a second a
+    // round at 1M tets)
+    let mut start = vec![0usize; vertices + 1];
+    tets.iter().flatten().for_each(|&v| start[v as usize + 1] += 1);
+    for v in 0..vertices {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut at = vec![0u32; start[vertices]];
     for (j, t) in tets.iter().enumerate() {
-        t.iter().for_each(|&v| at[v as usize].push(j as u32));
+        for &v in t {
+            at[fill[v as usize]] = j as u32;
+            fill[v as usize] += 1;
+        }
     }
     let ring = |vs: &[u32]| -> Vec<u32> {
-        let mut out: Vec<u32> =
-            vs.iter().flat_map(|&v| at[v as usize].iter().flat_map(|&j| tets[j as usize])).collect();
+        let mut out: Vec<u32> = vs
+            .iter()
+            .flat_map(|&v| at[start[v as usize]..start[v as usize + 1]].iter().flat_map(|&j| tets[j as usize]))
+            .collect();
         out.sort_unstable();
         out.dedup();
         out
@@ -450,10 +466,13 @@ pub fn reference(input: &Mesh, tets: &[[u32; 4]], regions: &[i32]) -> Reference 
 /// The flips neither undone nor set aside whose two new tets are both present, in the
 /// order they were made, no two needing the same tet.
 fn ready_flips(made: &[Flip], queue: &Queue, tets: &[[u32; 4]]) -> Vec<usize> {
-    let present: HashSet<[u32; 4]> = tets.iter().map(|&t| sorted4(t)).collect();
+    let candidates: Vec<usize> = (0..made.len()).filter(|&i| !queue.undone[i] && !queue.aside[i]).collect();
+    // which of the candidates' tets the mesh has (a set of those, not of all its tets)
+    let wanted: HashSet<[u32; 4]> = candidates.iter().flat_map(|&i| made[i].new.map(sorted4)).collect();
+    let present: HashSet<[u32; 4]> = tets.iter().map(|&t| sorted4(t)).filter(|t| wanted.contains(t)).collect();
     let mut used: HashSet<[u32; 4]> = HashSet::new();
-    (0..made.len())
-        .filter(|&i| !queue.undone[i] && !queue.aside[i])
+    candidates
+        .into_iter()
         .filter(|&i| {
             let new = made[i].new.map(sorted4);
             let ok = new.iter().all(|t| present.contains(t) && !used.contains(t));
