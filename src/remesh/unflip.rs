@@ -396,27 +396,41 @@ fn spread(made: &[Flip], costly: &[usize], tets: &[[u32; 4]], vertices: usize, r
             fill[v as usize] += 1;
         }
     }
-    let ring = |vs: &[u32]| -> Vec<u32> {
-        let mut out: Vec<u32> = vs
-            .iter()
-            .flat_map(|&v| at[start[v as usize]..start[v as usize + 1]].iter().flat_map(|&j| tets[j as usize]))
-            .collect();
-        out.sort_unstable();
-        out.dedup();
-        out
-    };
+    // rings grown layer by layer from each flip's five vertices: `seen[v] == n` marks the
+    // vertices reached for the n-th flip, so a layer visits only the last one's tets
+    let mut seen = vec![usize::MAX; vertices];
     let mut near = vec![false; vertices];
     let mut picked = Vec::new();
-    for &i in costly {
-        let mut five: Vec<u32> = made[i].old.iter().flatten().copied().collect();
-        five.sort_unstable();
-        five.dedup();
-        let moving = (0..rings).fold(five, |vs, _| ring(&vs));
-        if moving.iter().any(|&v| near[v as usize]) {
-            continue;
+    for (n, &i) in costly.iter().enumerate() {
+        let mut moving: Vec<u32> = made[i].old.iter().flatten().copied().collect();
+        moving.sort_unstable();
+        moving.dedup();
+        moving.iter().for_each(|&v| seen[v as usize] = n);
+        let mut layer = moving.clone();
+        // `rings` layers make the vertices that may move; one more, the tets touching them
+        for ring in 0..=rings {
+            if ring == rings && moving.iter().any(|&v| near[v as usize]) {
+                break;
+            }
+            let mut next = Vec::new();
+            for &v in &layer {
+                for &j in &at[start[v as usize]..start[v as usize + 1]] {
+                    for &w in &tets[j as usize] {
+                        if seen[w as usize] != n {
+                            seen[w as usize] = n;
+                            next.push(w);
+                        }
+                    }
+                }
+            }
+            if ring < rings {
+                moving.extend_from_slice(&next);
+            } else {
+                moving.iter().chain(&next).for_each(|&v| near[v as usize] = true);
+                picked.push(i);
+            }
+            layer = next;
         }
-        ring(&moving).iter().for_each(|&v| near[v as usize] = true);
-        picked.push(i);
     }
     picked
 }

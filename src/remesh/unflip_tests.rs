@@ -32,32 +32,36 @@ fn spread_flips_have_apart_neighbourhoods_and_every_other_flip_meets_one() {
         })
         .collect();
     let costly: Vec<usize> = (0..made.len()).collect();
-    let picked = spread(&made, &costly, &tets, vertices, 1);
-    // brute force: the vertices a flip's local projection may move are those sharing
-    // a tet with its vertices
-    let moving = |i: usize| -> Vec<bool> {
-        let own: Vec<u32> = made[i].old.iter().flatten().copied().collect();
-        let mut m = vec![false; vertices];
-        for t in tets.iter().filter(|t| t.iter().any(|v| own.contains(v))) {
-            t.iter().for_each(|&v| m[v as usize] = true);
+    for rings in [1, 2, 3] {
+        let picked = spread(&made, &costly, &tets, vertices, rings);
+        // brute force: the vertices a flip's local projection may move are its own and
+        // `rings` times those sharing a tet with them
+        let moving = |i: usize| -> Vec<bool> {
+            let mut m = vec![false; vertices];
+            made[i].old.iter().flatten().for_each(|&v| m[v as usize] = true);
+            for _ in 0..rings {
+                let grow: Vec<&[u32; 4]> = tets.iter().filter(|t| t.iter().any(|&v| m[v as usize])).collect();
+                grow.iter().for_each(|t| t.iter().for_each(|&v| m[v as usize] = true));
+            }
+            m
+        };
+        let touches_both = |a: &[bool], b: &[bool]| {
+            tets.iter().any(|t| t.iter().any(|&v| a[v as usize]) && t.iter().any(|&v| b[v as usize]))
+        };
+        assert!(picked.len() > 1 && picked.len() < made.len(), "{} picked with {} rings", picked.len(), rings);
+        for (x, &i) in picked.iter().enumerate() {
+            for &j in &picked[x + 1..] {
+                assert!(!touches_both(&moving(i), &moving(j)), "flips {} and {} share a tet ({} rings)", i, j, rings);
+            }
         }
-        m
-    };
-    let touches_both = |a: &[bool], b: &[bool]| {
-        tets.iter().any(|t| t.iter().any(|&v| a[v as usize]) && t.iter().any(|&v| b[v as usize]))
-    };
-    assert!(picked.len() > 1 && picked.len() < made.len(), "{} picked", picked.len());
-    for (x, &i) in picked.iter().enumerate() {
-        for &j in &picked[x + 1..] {
-            assert!(!touches_both(&moving(i), &moving(j)), "flips {} and {} share a tet", i, j);
+        // greedy in order: a flip left out meets an earlier picked one
+        for i in (0..made.len()).filter(|i| !picked.contains(i)) {
+            assert!(
+                picked.iter().filter(|&&j| j < i).any(|&j| touches_both(&moving(i), &moving(j))),
+                "flip {} left out for nothing ({} rings)",
+                i,
+                rings
+            );
         }
-    }
-    // greedy in order: a flip left out meets an earlier picked one
-    for i in (0..made.len()).filter(|i| !picked.contains(i)) {
-        assert!(
-            picked.iter().filter(|&&j| j < i).any(|&j| touches_both(&moving(i), &moving(j))),
-            "flip {} left out for nothing",
-            i
-        );
     }
 }
