@@ -381,8 +381,8 @@ fn spread(made: &[Flip], costly: &[usize], tets: &[[u32; 4]], vertices: usize, r
     if costly.is_empty() {
         return Vec::new();
     }
-    // the tets at each vertex, in compressed rows (a vector per vertex cost a second a
-    // round at 1M tets)
+    // the tets at each vertex, in compressed rows: one pass, no vector per vertex
+    // (benchmarks/results/tuning.md)
     let mut start = vec![0usize; vertices + 1];
     tets.iter().flatten().for_each(|&v| start[v as usize + 1] += 1);
     for v in 0..vertices {
