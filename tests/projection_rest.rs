@@ -151,3 +151,26 @@ fn fast_method_on_the_table2_map_is_certified_and_the_same_with_one_and_two_thre
     assert!(bits(&one.vertices) == bits(&two.vertices), "1 and 2 threads gave different vertices");
     assert_eq!(one.history.len(), two.history.len());
 }
+
+/// The fast method on the Table-2 map at 83K tets: at its first local finish (iteration
+/// 50) one cluster of the neighbourhood is still folded and resists one ring; tried again
+/// at once with a second ring (the other clusters' new positions kept), it is certified,
+/// and so is the map. Before that retry the run waited for three more finishes, to
+/// iteration 200. K and inversion are checked independently.
+#[test]
+fn fast_method_on_the_table2_map_at_83k_tets_certifies_at_its_first_local_finish() {
+    use tetbound::projection::fast::{project_fast, FastSettings};
+    let mesh = tetbound::Mesh::unit_cube(24);
+    let rest = mesh.vertices.clone();
+    let source: Vec<Point> = rest.iter().map(f).collect();
+    let reference = Reference::rest(&rest, &mesh.tets).expect("rest tets are positive");
+    let pinned = vec![false; rest.len()];
+    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned, slide: None };
+    let settings = Settings { k: 5.0, ..Default::default() };
+    let out = project_fast(&problem, &source, &settings, &FastSettings::default(), |_| {});
+    assert_eq!(out.ending, Ending::Certified, "{:?}", out.ending);
+    let (k, inverted) = distortion(&out.vertices, &rest, &mesh.tets);
+    assert_eq!(inverted, 0);
+    assert!(k <= 5.0 * (1.0 + 1e-12), "independent K {}", k);
+    assert!(out.history.len() < 50, "{} iterations: the first local finish did not certify", out.history.len());
+}

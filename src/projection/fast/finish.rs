@@ -4,6 +4,7 @@
 
 use nalgebra::{Matrix3, Matrix4x3};
 use rayon::prelude::*;
+use std::ops::RangeInclusive;
 
 use super::global::*;
 use crate::linalg::bounded::Measure;
@@ -26,27 +27,56 @@ pub(super) fn finish_limit(tets: usize) -> usize {
     (tets / 500).max(50)
 }
 
-/// Algorithm 1 on the neighbourhood of the `stubborn` tets (`moving_vertices`; everything
-/// else held fixed), from the map `w`, one run per cluster of that neighbourhood. The QPs
-/// are small, and they converge where alternating projection creeps. The new map is
-/// Certified when every cluster is certified and then the whole map is (the certificate
-/// covers every tet); otherwise the clusters that were not certified are Resisted.
+/// Algorithm 1 on the neighbourhood of the `stubborn` tets (`moving_vertices`: their
+/// vertices and `rings.start()` rings of neighbours; everything else held fixed), from the
+/// map `w`, one run per cluster of that neighbourhood. The QPs are small, and they converge
+/// where alternating projection creeps. A cluster that is not certified and whose region
+/// still holds an inverted tet (the fast map folded there, and unfolding needs room) is
+/// tried again at once with one more ring, up to `rings.end()`, from the map with the
+/// certified clusters' new positions in place: a certified cluster leaves every tet that
+/// touches its moving vertices within the bound, so the retry only has to mend its own
+/// region, and one folded region no longer sends the whole map back to the alternating
+/// projection for another `FINISH_EVERY` iterations. A region that resists without a fold
+/// is not retried: on the pipelines' corpus no such retry certified, and they tripled the
+/// time of some sliding runs (benchmarks/results/tuning.md). The new map is Certified when
+/// every cluster is certified and then the whole map is (the certificate covers every
+/// tet); otherwise the regions given up are Resisted.
 pub(super) fn finish_locally(
     problem: &Problem,
     w: &[Point],
     source: &[Point],
     stubborn: &[bool],
-    rings: usize,
+    rings: RangeInclusive<usize>,
     settings: &Settings,
 ) -> Settled {
-    let finished = finish_clusters(problem, w, source, stubborn, rings, settings);
-    let resisted = finished.resisted(problem.tets, stubborn);
-    if !resisted.regions.is_empty() {
-        return Settled::Resisted(resisted);
-    }
     let mut out = w.to_vec();
-    for (v, p) in finished.moved.into_iter().flatten().flatten() {
-        out[v as usize] = p;
+    let mut stubborn = stubborn.to_vec();
+    let (mut rings, widest) = rings.into_inner();
+    let mut given_up: Vec<Vec<usize>> = Vec::new();
+    loop {
+        let finished = finish_clusters(problem, &out, source, &stubborn, rings, settings);
+        let resisted = finished.resisted(problem.tets, &stubborn);
+        for (v, p) in finished.moved.into_iter().flatten().flatten() {
+            out[v as usize] = p;
+        }
+        let (folded, unfolded): (Vec<Vec<usize>>, Vec<Vec<usize>>) =
+            resisted.regions.into_iter().partition(|r| r.iter().any(|&t| inverted(problem, &out, t)));
+        given_up.extend(unfolded);
+        if folded.is_empty() {
+            break;
+        }
+        if rings >= widest {
+            given_up.extend(folded);
+            break;
+        }
+        stubborn.fill(false);
+        for &t in folded.iter().flatten() {
+            stubborn[t] = true;
+        }
+        rings += 1;
+    }
+    if !given_up.is_empty() {
+        return Settled::Resisted(Resisted { regions: given_up });
     }
     let snapped = snap(problem, &out);
     if certify_with(&snapped, problem.tets, problem.reference, settings.k, settings.measure).holds() {
@@ -54,6 +84,13 @@ pub(super) fn finish_locally(
     } else {
         Settled::Unsettled
     }
+}
+
+/// Whether tet t of `problem` is inverted (or flat) in the map w, against its reference.
+fn inverted(problem: &Problem, w: &[Point], t: usize) -> bool {
+    let g = crate::projection::qp::gradient_operator(&problem.reference.r_inv[t]);
+    let b = crate::projection::differentials(w, &problem.tets[t..t + 1], &[g]);
+    !(b[0].determinant() > 0.0)
 }
 
 /// How an attempt to end the run went (`settle`).
@@ -265,14 +302,14 @@ pub(super) fn closest_to(problem: &Problem, w: &[Point], target: &[Point]) -> Op
 
 /// Tries to end the run from map `w`: snaps a sliding boundary onto its exact sets, and
 /// when a few tets are then over the bound, runs Algorithm 1 on their neighbourhood
-/// (`finish_locally`).
+/// (`finish_locally`, `rings` wide).
 pub(super) fn settle(
     problem: &Problem,
     global: &Global,
     w: &[Point],
     source: &[Point],
     aim: &[f64],
-    rings: usize,
+    rings: RangeInclusive<usize>,
     settings: &Settings,
 ) -> Settled {
     let snapped = snap(problem, w);
@@ -294,10 +331,13 @@ pub(super) fn settle(
 /// a third of the mesh, where Algorithm 1 needed 16 QPs).
 pub(super) const FINISH_RINGS: usize = 1;
 
-/// Each finish that leaves regions over the bound (and does not stop the run as stuck)
-/// widens the next one by a ring, up to this many. A large deformation can need more room
-/// than one ring: on Table 2's map at N = 37 the one-ring finishes failed again and again
-/// until the run stalled, and widening certified it.
+/// The widest neighbourhood, in rings, of a local finish: a folded cluster that resists
+/// is tried again with a ring more up to this many (`finish_locally`), and each finish
+/// that leaves regions over the bound (and does not stop the run as stuck) starts the next
+/// one a ring wider. A large deformation can need more room than one ring: on Table 2's
+/// map at N = 37 the one-ring finishes failed again and again until the run stalled, and
+/// widening certified it; there, rings 4 to 6 did not certify the region that 3 left
+/// (benchmarks/results/tuning.md).
 pub(super) const MAX_FINISH_RINGS: usize = 3;
 
 #[cfg(test)]

@@ -17,8 +17,9 @@
 //! aim shrinks by 3% (a per-tet continuation), and every 50 iterations, when few remain,
 //! Algorithm 1 runs on their neighbourhood alone, one run per connected cluster of it
 //! (small QPs, quadratic convergence, clusters in parallel); a cluster where the fast map
-//! folded gets a second run from a fresh start, closest to the source map, and each finish
-//! that fails widens the next one's neighbourhood by a ring.
+//! folded gets a second run from a fresh start, closest to the source map, one still folded
+//! is tried again at once with a ring more around it (the others' new positions kept), and
+//! each finish that fails widens the next one's first neighbourhood by a ring.
 //! The loop stops as soon as the independent certificate holds at K, or, stuck, when
 //! every cluster a local finish could not certify holds a tet around an interior edge
 //! shared by three tets (`Resisted::stuck`), which vertex motion alone rarely fixes.
@@ -67,7 +68,8 @@ pub struct FastSettings {
     /// later finishes on a large mesh cost more than the second try. That second try
     /// stops at the third: in the corpus every second try that certified did so without a
     /// failed finish, and those that failed crept on, each finish wider and dearer, until
-    /// the timeout (benchmarks/results/tuning.md).
+    /// the timeout (benchmarks/results/tuning.md). With a limit, a folded cluster that
+    /// resists a finish is not retried wider at once (`finish::finish_locally`).
     pub resisted_finishes: Option<usize>,
     /// `Some((n, fraction))`: end the run at iteration n unless its count of tets over the
     /// bound or inverted has fallen to at most `fraction` of its count at iteration 1. For
@@ -159,6 +161,11 @@ pub fn project_fast(
     let mut around: Option<Vec<bool>> = None;
     let mut rings = FINISH_RINGS;
     let mut resisted_finishes = 0;
+    // a folded cluster is retried wider at once (`finish_locally`), unless the run ends at
+    // its n-th failed finish: those runs have a second try with connectivity help behind
+    // them, and on the corpus's sliding runs the retries certified nothing and cost time
+    // (benchmarks/results/tuning.md)
+    let widest = |rings: usize| if fast.resisted_finishes.is_none() { MAX_FINISH_RINGS } else { rings };
     let mut first_bad = 0;
     for n in 1..=fast.max_iterations {
         let start = Instant::now();
@@ -167,7 +174,7 @@ pub fn project_fast(
         let ready = local.over == 0 && (local.slide_excess <= snap_tolerance || n % SNAP_EVERY == 0);
         let few = local.over > 0 && local.over <= finish_limit(problem.tets.len()) && n % FINISH_EVERY == 0;
         if ready || few {
-            match settle(problem, &global, &w, source, &aim, rings, settings) {
+            match settle(problem, &global, &w, source, &aim, rings..=widest(rings), settings) {
                 Settled::Certified(done) => {
                     let done = if free_gauge { super::recentre(source, done) } else { done };
                     let c = certify_with(&done, problem.tets, problem.reference, k, settings.measure);
