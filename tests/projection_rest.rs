@@ -125,28 +125,36 @@ fn unit_cube_grid_is_positive_and_fills_the_cube() {
     }
 }
 
-/// The fast method on the Table-2 map at 20K tets: its last tets over the bound are
-/// finished by Algorithm 1 on several clusters at once (two at this size), so the
-/// result must not depend on which thread ran which cluster.
-#[test]
-fn fast_method_on_the_table2_map_is_certified_and_the_same_with_one_and_two_threads() {
+/// The fast method on the Table-2 map over the Kuhn grid of n^3 cubes, on a pool of
+/// `threads` threads (None: the default pool), with the rest mesh; checks the outcome is
+/// certified and, independently, that K <= 5 with no tet inverted.
+fn fast_on_the_table2_map(n: usize, threads: Option<usize>) -> tetbound::projection::Outcome {
     use tetbound::projection::fast::{project_fast, FastSettings};
-    let mesh = tetbound::Mesh::unit_cube(15);
+    let mesh = tetbound::Mesh::unit_cube(n);
     let rest = mesh.vertices.clone();
     let source: Vec<Point> = rest.iter().map(f).collect();
     let reference = Reference::rest(&rest, &mesh.tets).expect("rest tets are positive");
     let pinned = vec![false; rest.len()];
     let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned, slide: None };
     let settings = Settings { k: 5.0, ..Default::default() };
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| project_fast(&problem, &source, &settings, &FastSettings::default(), |_| {}))
+    let project = || project_fast(&problem, &source, &settings, &FastSettings::default(), |_| {});
+    let out = match threads {
+        Some(t) => rayon::ThreadPoolBuilder::new().num_threads(t).build().unwrap().install(project),
+        None => project(),
     };
-    let (one, two) = (run(1), run(2));
-    assert_eq!(one.ending, Ending::Certified, "{:?}", one.ending);
-    let (k, inverted) = distortion(&one.vertices, &rest, &mesh.tets);
+    assert_eq!(out.ending, Ending::Certified, "{:?}", out.ending);
+    let (k, inverted) = distortion(&out.vertices, &rest, &mesh.tets);
     assert_eq!(inverted, 0);
     assert!(k <= 5.0 * (1.0 + 1e-12), "independent K {}", k);
+    out
+}
+
+/// The fast method on the Table-2 map at 20K tets: its last tets over the bound are
+/// finished by Algorithm 1 on several clusters at once (two at this size), so the
+/// result must not depend on which thread ran which cluster.
+#[test]
+fn fast_method_on_the_table2_map_is_certified_and_the_same_with_one_and_two_threads() {
+    let (one, two) = (fast_on_the_table2_map(15, Some(1)), fast_on_the_table2_map(15, Some(2)));
     let bits = |w: &[Point]| w.iter().flat_map(|p| p.map(f64::to_bits)).collect::<Vec<u64>>();
     assert!(bits(&one.vertices) == bits(&two.vertices), "1 and 2 threads gave different vertices");
     assert_eq!(one.history.len(), two.history.len());
@@ -159,18 +167,6 @@ fn fast_method_on_the_table2_map_is_certified_and_the_same_with_one_and_two_thre
 /// iteration 200. K and inversion are checked independently.
 #[test]
 fn fast_method_on_the_table2_map_at_83k_tets_certifies_at_its_first_local_finish() {
-    use tetbound::projection::fast::{project_fast, FastSettings};
-    let mesh = tetbound::Mesh::unit_cube(24);
-    let rest = mesh.vertices.clone();
-    let source: Vec<Point> = rest.iter().map(f).collect();
-    let reference = Reference::rest(&rest, &mesh.tets).expect("rest tets are positive");
-    let pinned = vec![false; rest.len()];
-    let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned, slide: None };
-    let settings = Settings { k: 5.0, ..Default::default() };
-    let out = project_fast(&problem, &source, &settings, &FastSettings::default(), |_| {});
-    assert_eq!(out.ending, Ending::Certified, "{:?}", out.ending);
-    let (k, inverted) = distortion(&out.vertices, &rest, &mesh.tets);
-    assert_eq!(inverted, 0);
-    assert!(k <= 5.0 * (1.0 + 1e-12), "independent K {}", k);
+    let out = fast_on_the_table2_map(24, None);
     assert!(out.history.len() < 50, "{} iterations: the first local finish did not certify", out.history.len());
 }
