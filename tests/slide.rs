@@ -552,23 +552,26 @@ fn a_second_try_gives_up_at_its_third_failed_finish() {
     }
 }
 
-/// A second try that falls too slowly ends at iteration 100: TetGen -p eight (no interior
-/// vertex, 1.5K tets), slide at K = 5, whose second try went from 3660 tets over the bound
-/// or inverted to 2350 by iteration 100 and crept on to iteration 500, ends there, over a
-/// third of its start (the count is checked against the reason's numbers).
+/// Both tries that fall too slowly end at iteration 100: TetGen -p eight (no interior
+/// vertex, 1.5K tets), slide at K = 5. Its first try went from 1145 tets over the bound or
+/// inverted to 936 by iteration 100 and crept on to its 300-iteration cap; its second try
+/// went from 3660 to 2350 and crept on to iteration 500. Each now ends at iteration 100,
+/// over a third of its start (the count is checked against the reason's numbers).
 #[test]
-fn a_second_try_that_falls_too_slowly_ends_at_iteration_100() {
-    if !common::have_meshing_tools("a_second_try_that_falls_too_slowly_ends_at_iteration_100") {
+fn tries_that_fall_too_slowly_end_at_iteration_100() {
+    if !common::have_meshing_tools("tries_that_fall_too_slowly_end_at_iteration_100") {
         return;
     }
     use tetbound::projection::StopReason;
     let mesh = io::read(&common::tetgen_mesh("eight", "-p", "second_try_pace_eight"), None).unwrap().mesh;
     let run = improve(&mesh, &ImproveOptions { require_bijective: true, ..settings(0.005) }, &mut ()).unwrap();
     assert!(!run.certified());
-    match &run.second_try {
+    let slow = |ending: Option<&Ending>, which: &str| match ending {
         Some(Ending::NotReached(StopReason::SlowPace { iteration: 100, start, now, fraction, .. })) => {
-            assert!(*now as f64 > fraction * *start as f64 && *start > 0, "{} of {}", now, start)
+            assert!(*now as f64 > fraction * *start as f64 && *start > 0, "{}: {} of {}", which, now, start)
         }
-        other => panic!("the second try ended {:?}", other),
-    }
+        other => panic!("the {} ended {:?}", which, other),
+    };
+    slow(Some(&run.outcome.ending), "first try");
+    slow(run.second_try.as_ref(), "second try");
 }

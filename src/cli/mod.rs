@@ -325,8 +325,8 @@ pub struct ImproveArgs {
     /// kept), and that result is written when it is certified (the report's
     /// keeps_connectivity, flips_kept and vertices_added columns say so). Such a first try
     /// ends at its first failed local finish, or after 300 iterations; the second try ends
-    /// at its third failed finish, or at iteration 100 if its tets over the bound have not
-    /// fallen to a third of their count at its first.
+    /// at its third failed finish. Either ends at iteration 100 if its tets over the bound
+    /// or inverted have not fallen to a third of their count at its first.
     #[arg(long, conflicts_with_all = ["split_boundary_tets", "flip_valence3", "fewest_flips", "refine_surface"])]
     pub keep_connectivity: bool,
     /// Accept an output whose boundary intersects itself. By default such a run fails

@@ -89,12 +89,15 @@ pub const FIRST_TRY_ITERATIONS: usize = 300;
 /// along it, and eight (15%-long triangles) 1.4%.
 pub const MIN_SURFACE_DISTANCE: f64 = 0.01;
 
-/// A second try ends at iteration 100 unless its tets over the bound or inverted have
-/// fallen to a third of their count at iteration 1 (`FastSettings::pace`). In the corpus
-/// the certified second tries were at a fifth or less by then (homer -pq1.2Y 0.19, the
-/// others certified sooner); the hopeless ones, which crept on to 175-525 iterations,
-/// were at 0.41-0.95 (benchmarks/results/tuning.md).
-pub const SECOND_TRY_PACE: (usize, f64) = (100, 1.0 / 3.0);
+/// A try with a sliding or pinned boundary ends at iteration 100 unless its tets over the
+/// bound or inverted have fallen to a third of their count at iteration 1
+/// (`FastSettings::pace`): the second try, and the first when that second try follows it.
+/// In the corpus the certified second tries were at a fifth or less by then (homer
+/// -pq1.2Y 0.19, the others certified sooner); the hopeless ones, which crept on to
+/// 175-525 iterations, were at 0.41-0.95. No first try that certified ran past iteration
+/// 99, and those that failed crept on to the `FIRST_TRY_ITERATIONS` cap (TetGen -p
+/// meshes, whose tets all have four boundary vertices; benchmarks/results/tuning.md).
+pub const TRY_PACE: (usize, f64) = (100, 1.0 / 3.0);
 
 /// The failed local finishes after which a second try gives up: one at each width of
 /// neighbourhood (`FastSettings::resisted_finishes`).
@@ -159,24 +162,25 @@ impl ImproveOptions {
     }
 
     /// The options of the first try: when a second try follows, it ends at the first
-    /// local finish that fails (`FastSettings::resisted_finishes`), and after at most
-    /// `FIRST_TRY_ITERATIONS` fast iterations.
+    /// local finish that fails (`FastSettings::resisted_finishes`), after at most
+    /// `FIRST_TRY_ITERATIONS` fast iterations, and at `TRY_PACE` when it falls too slowly.
     pub(crate) fn first_try(&self) -> ImproveOptions {
         let mut first = self.clone();
         if self.reconnects_when_needed() {
             first.fast.resisted_finishes = Some(1);
             first.fast.max_iterations = first.fast.max_iterations.min(FIRST_TRY_ITERATIONS);
+            first.fast.pace = Some(TRY_PACE);
         }
         first
     }
 
     /// The options of that second try: it ends at its `SECOND_TRY_RESISTED_FINISHES`-th
-    /// local finish that fails.
+    /// local finish that fails, and at `TRY_PACE` when it falls too slowly.
     pub(crate) fn with_connectivity_help(&self) -> ImproveOptions {
         let mut second =
             ImproveOptions { split_boundary_tets: SplitBoundaryTets::OverBound, flip_valence3: true, ..self.clone() };
         second.fast.resisted_finishes = Some(SECOND_TRY_RESISTED_FINISHES);
-        second.fast.pace = Some(SECOND_TRY_PACE);
+        second.fast.pace = Some(TRY_PACE);
         second
     }
 
@@ -280,8 +284,8 @@ mod tests {
         let second = slide.with_connectivity_help();
         assert_eq!(second.fast.max_iterations, slide.fast.max_iterations);
         assert_eq!(second.fast.resisted_finishes, Some(SECOND_TRY_RESISTED_FINISHES));
-        assert_eq!(second.fast.pace, Some(SECOND_TRY_PACE));
-        assert_eq!(first.fast.pace, None);
+        assert_eq!(second.fast.pace, Some(TRY_PACE));
+        assert_eq!(first.fast.pace, Some(TRY_PACE));
         assert!(!second.reconnects_when_needed());
         let mut fewer = slide.clone();
         fewer.set_max_iterations(120);
@@ -293,6 +297,7 @@ mod tests {
             let first = alone.first_try();
             assert_eq!(first.fast.resisted_finishes, None);
             assert_eq!(first.fast.max_iterations, alone.fast.max_iterations);
+            assert_eq!(first.fast.pace, None);
         }
     }
 }

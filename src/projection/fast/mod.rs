@@ -73,8 +73,8 @@ pub struct FastSettings {
     pub resisted_finishes: Option<usize>,
     /// `Some((n, fraction))`: end the run at iteration n unless its count of tets over the
     /// bound or inverted has fallen to at most `fraction` of its count at iteration 1. For
-    /// a second try, whose hopeless runs fall slowly from thousands (benchmarks/results/
-    /// tuning.md).
+    /// the tries of a held boundary (`improve::options::TRY_PACE`), whose hopeless runs
+    /// fall slowly from thousands (benchmarks/results/tuning.md).
     pub pace: Option<(usize, f64)>,
 }
 
