@@ -2,14 +2,18 @@
 //! f(x, y, z) = (x, y + x^2 sin(5 pi x), z + x^2 cos(5 pi x)) of a Kuhn grid of the unit
 //! cube onto the K-bounded maps (K = 5), the rest mesh's own tets being the reference.
 //!
-//! Usage: table2 N METHOD   (N cells per side: 6 N^3 tets; METHOD qp | fast)
+//! Usage: table2 N METHOD [K [CONSTRAINTS]]   (N cells per side: 6 N^3 tets; METHOD qp |
+//! fast; K defaults to 5; CONSTRAINTS single (Section 4.5's one row per tet, the default)
+//! or all (the six rows of Algorithm 1 as printed))
 //! Prints one CSV row (no header): n, vertices, tets, method, status, iterations,
 //! total_s, per_iteration_s, ssvd_s, solve_s, setup_s, max_k, dist_to_source, peak_rss_mib.
-//! One size per process, so the peak memory is that run's.
+//! With TABLE2_TRACE set, each iteration's max K, tets over the bound, inverted tets and
+//! Dist(Psi^{n+1}, Psi^n) go to stderr. One size per process, so the peak memory is that run's.
 
 use std::time::Instant;
 use tetbound::mesh::Point;
 use tetbound::projection::fast::{project_fast, FastSettings};
+use tetbound::projection::qp::Constraints;
 use tetbound::projection::reference::Reference;
 use tetbound::projection::{certificate::certify, project, Ending, Problem, Settings};
 
@@ -32,22 +36,38 @@ fn peak_rss_mib() -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let n: usize = args.get(1).and_then(|a| a.parse().ok()).expect("usage: table2 N qp|fast");
+    let usage = "usage: table2 N qp|fast [K [single|all]]";
+    let n: usize = args.get(1).and_then(|a| a.parse().ok()).expect(usage);
     let method = args.get(2).map(String::as_str).unwrap_or("fast");
+    let k: f64 = args.get(3).map_or(Some(5.0), |a| a.parse().ok()).expect(usage);
+    let constraints = match args.get(4).map(String::as_str) {
+        None | Some("single") => Constraints::Single,
+        Some("all") => Constraints::All,
+        Some(_) => panic!("{usage}"),
+    };
     let start = Instant::now();
     let mesh = tetbound::Mesh::unit_cube(n);
     let source: Vec<Point> = mesh.vertices.iter().map(f).collect();
     let reference = Reference::rest(&mesh.vertices, &mesh.tets).expect("Kuhn tets are positive");
     let pinned = vec![false; mesh.vertices.len()];
     let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned, slide: None };
-    let settings = Settings { k: 5.0, ..Default::default() };
+    let settings = Settings { k, constraints, ..Default::default() };
     let setup = start.elapsed().as_secs_f64();
     let out = match method {
         "qp" => project(&problem, &source, &settings, |_| {}),
         _ => project_fast(&problem, &source, &settings, &FastSettings::default(), |_| {}),
     };
     let total = start.elapsed().as_secs_f64();
-    let c = certify(&out.vertices, &mesh.tets, &reference, 5.0);
+    let c = certify(&out.vertices, &mesh.tets, &reference, k);
+    if std::env::var_os("TABLE2_TRACE").is_some() {
+        for h in &out.history {
+            let c = &h.certificate;
+            eprintln!(
+                "iteration {}: max K {:.4}, {} over, {} inverted, Dist {:.3e}",
+                h.n, c.max_k, c.over_bound, c.inverted, h.dist
+            );
+        }
+    }
     let iterations = out.history.len();
     let ssvd: f64 = out.history.iter().map(|h| h.ssvd_seconds).sum();
     let solve: f64 = out.history.iter().map(|h| h.solve_seconds).sum();
