@@ -69,9 +69,16 @@ fn free_boundary_tetgen_hand_reaches_k5_with_quadratic_convergence() {
     }
     let h: Vec<f64> = run.outcome.history.iter().map(|it| it.dist).collect();
     assert!(h.len() <= 12, "{} iterations", h.len());
-    // order of convergence from the last three steps: log(d3/d2) / log(d2/d1) ~ 2
+    // the order of convergence as the paper plots it (Section 5.5): the slope of
+    // log Dist(Psi^{n+1}, Psi^n) against log Dist(Psi^n, Psi^{n-1}), 2 for quadratic, here
+    // fitted by least squares over the last three pairs, which are Algorithm 1's own full
+    // steps (the step control leaves them alone)
     let n = h.len();
-    let order = (h[n - 1] / h[n - 2]).ln() / (h[n - 2] / h[n - 3]).ln();
+    assert!(run.outcome.history[n - 4..].iter().all(|it| it.step == 1.0));
+    let pairs: Vec<(f64, f64)> = (n - 3..n).map(|i| (h[i - 1].ln(), h[i].ln())).collect();
+    let (mx, my) = (pairs.iter().map(|p| p.0).sum::<f64>() / 3.0, pairs.iter().map(|p| p.1).sum::<f64>() / 3.0);
+    let order = pairs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / pairs.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
     assert!(order > 1.6, "order of convergence {} from Dist {:?}", order, h);
     // the surface moved (the paper's free boundary) and the report says by how much
     assert!(run.boundary_displacement > 0.0 && run.boundary_displacement < 0.5);

@@ -95,6 +95,14 @@ fn table2_map_on_a_unit_cube_projects_to_k5_all_six_constraints() {
     run(Constraints::All, 4);
 }
 
+/// The Table-2 map at 8K tets (N = 11), the paper's 8K row (6 QPs there): with every QP's
+/// full step, Algorithm 1 took 18 QPs here, its max K jumping between 33 and 2434 on the way
+/// (benchmarks/results/table2_qp.md); with the step control (the default) it takes 7.
+#[test]
+fn table2_map_at_8k_tets_takes_few_qps_with_step_control() {
+    run(Constraints::Single, 11);
+}
+
 #[test]
 fn an_already_bounded_map_is_certified_without_moving() {
     if !common::have_meshing_tools("an_already_bounded_map_is_certified_without_moving") {

@@ -59,6 +59,13 @@ pub struct Settings {
     /// (every sigma in [1/k, k], Section 4.4), which only the fast method supports (its
     /// local step is Theorem 1's recipe for either set; Algorithm 1's rows are for K).
     pub measure: Measure,
+    /// Step control (`controlled_step`): when a QP's full step leaves more tets inverted,
+    /// or a higher max K over the bound, than the map it started from, the half or the
+    /// quarter step is taken instead where it is better. Never with a sliding boundary, whose sets a
+    /// partial step would leave. Algorithm 1 as printed takes every full step; on the
+    /// paper's Table-2 map its max K then oscillates from QP to QP (benchmarks/results/
+    /// tuning.md). The fast method's local finish turns it off.
+    pub step_control: bool,
 }
 
 impl Default for Settings {
@@ -72,6 +79,7 @@ impl Default for Settings {
             qp: QpSettings::default(),
             screen: 0.5,
             measure: Measure::Distortion,
+            step_control: true,
         }
     }
 }
@@ -99,6 +107,9 @@ pub struct Iteration {
     /// Sliding boundary: how far the farthest sliding vertex of Psi^n lies outside its
     /// admissible set (beyond the deviation bound, off its plane or line); 0 otherwise.
     pub slide_excess: f64,
+    /// The fraction of the QP's step that was taken: 1 (the full step), or 0.5 or 0.25
+    /// under `Settings::step_control`. 1 for the fast method.
+    pub step: f64,
 }
 
 /// The result of a projection.
@@ -167,6 +178,7 @@ pub fn project(
             qp_unknowns: 3 * unknowns.count,
             qp_rows: rows,
             slide_excess: 0.0,
+            step: 1.0,
         };
         if !sol.status.usable() {
             report.seconds = start.elapsed().as_secs_f64();
@@ -178,8 +190,10 @@ pub fn project(
             };
             return state.finish(Ending::NotReached(why), problem, source, &grads);
         }
+        let (next, certificate, step) = controlled_step(problem, &state, next, settings);
         report.dist = dist(&state.current, &next, problem.tets, &grads, &problem.reference.weight);
-        report.certificate = certify_with(&next, problem.tets, problem.reference, settings.k, settings.measure);
+        report.certificate = certificate;
+        report.step = step;
         report.slide_excess = slide_excess(problem, &next);
         report.seconds = start.elapsed().as_secs_f64();
         progress(&report);
@@ -239,6 +253,43 @@ impl Step<'_> {
             round += 1;
         }
     }
+}
+
+/// The map an iteration ends with, from the QP's `full` step, its certificate and the
+/// fraction of the step taken. With
+/// `Settings::step_control` (and no sliding boundary), when the full step leaves more tets
+/// inverted than the current map, or a max K over the bound and higher than the current
+/// one, the half and the quarter step are tried, and the best of the three (fewest
+/// inverted, then lowest max K) is taken. Near convergence every tet is within the bound
+/// after the full step, which is then always taken: the stopping rule, Algorithm 1's fixed
+/// point and its quadratic convergence are unchanged.
+fn controlled_step(
+    problem: &Problem,
+    state: &LoopState,
+    full: Vec<Point>,
+    settings: &Settings,
+) -> (Vec<Point>, Certificate, f64) {
+    let certify = |w: &[Point]| certify_with(w, problem.tets, problem.reference, settings.k, settings.measure);
+    let c = certify(&full);
+    let now = state.certificate;
+    let worse = c.inverted > now.inverted || (c.max_k > settings.k && c.max_k > now.max_k);
+    if !settings.step_control || problem.slide.is_some() || !worse {
+        return (full, c, 1.0);
+    }
+    let mut best = (full.clone(), c, 1.0);
+    for alpha in [0.5, 0.25] {
+        let w: Vec<Point> = state
+            .current
+            .iter()
+            .zip(&full)
+            .map(|(a, b)| std::array::from_fn(|i| a[i] + alpha * (b[i] - a[i])))
+            .collect();
+        let c = certify(&w);
+        if (c.inverted, c.max_k) < (best.1.inverted, best.1.max_k) {
+            best = (w, c, alpha);
+        }
+    }
+    best
 }
 
 /// What the loop carries from one iteration to the next.

@@ -177,7 +177,10 @@ pub fn finish_clusters(
     // any certified map will do, as the fast map it starts from minimises no Dist either,
     // so neither a tight Dist nor a tight interior-point gap is needed
     let qp = QpSettings { gap_tolerance: settings.qp.tolerance, ..settings.qp.clone() };
-    let settings = &Settings { screen: 0.0, dist_tolerance: f64::INFINITY, qp, ..settings.clone() };
+    // no step control: on Table 2's map it took some sizes' finishes longer and others
+    // shorter (benchmarks/results/tuning.md)
+    let settings =
+        &Settings { screen: 0.0, dist_tolerance: f64::INFINITY, qp, step_control: false, ..settings.clone() };
     let groups = tets_by_cluster(problem.tets, &label, count);
     // the largest clusters first, one per task, so that the last one left running is small
     let mut by_size: Vec<usize> = (0..count).collect();

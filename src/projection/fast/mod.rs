@@ -233,6 +233,7 @@ pub fn project_fast(
             qp_unknowns: 3 * unknowns.count,
             qp_rows: next_local.projected,
             slide_excess: next_local.slide_excess,
+            step: 1.0,
         };
         progress(&report);
         state.advance(next.clone(), report);
