@@ -2,9 +2,10 @@
 //! f(x, y, z) = (x, y + x^2 sin(5 pi x), z + x^2 cos(5 pi x)) of a Kuhn grid of the unit
 //! cube onto the K-bounded maps (K = 5), the rest mesh's own tets being the reference.
 //!
-//! Usage: table2 N METHOD [K [CONSTRAINTS]]   (N cells per side: 6 N^3 tets; METHOD qp |
-//! fast; K defaults to 5; CONSTRAINTS single (Section 4.5's one row per tet, the default)
-//! or all (the six rows of Algorithm 1 as printed))
+//! Usage: table2 N METHOD [K [CONSTRAINTS [STEPS]]]   (N cells per side: 6 N^3 tets;
+//! METHOD qp | fast; K defaults to 5; CONSTRAINTS single (Section 4.5's one row per tet,
+//! the default) or all (the six rows of Algorithm 1 as printed); STEPS controlled (the
+//! default, `Settings::step_control`) or full (every QP's full step, as printed))
 //! Prints one CSV row (no header): n, vertices, tets, method, status, iterations,
 //! total_s, per_iteration_s, ssvd_s, solve_s, setup_s, max_k, dist_to_source, peak_rss_mib.
 //! With TABLE2_TRACE set, each iteration's max K, tets over the bound, inverted tets and
@@ -36,7 +37,7 @@ fn peak_rss_mib() -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let usage = "usage: table2 N qp|fast [K [single|all]]";
+    let usage = "usage: table2 N qp|fast [K [single|all [controlled|full]]]";
     let n: usize = args.get(1).and_then(|a| a.parse().ok()).expect(usage);
     let method = args.get(2).map(String::as_str).unwrap_or("fast");
     let k: f64 = args.get(3).map_or(Some(5.0), |a| a.parse().ok()).expect(usage);
@@ -45,13 +46,18 @@ fn main() {
         Some("all") => Constraints::All,
         Some(_) => panic!("{usage}"),
     };
+    let step_control = match args.get(5).map(String::as_str) {
+        None | Some("controlled") => true,
+        Some("full") => false,
+        Some(_) => panic!("{usage}"),
+    };
     let start = Instant::now();
     let mesh = tetbound::Mesh::unit_cube(n);
     let source: Vec<Point> = mesh.vertices.iter().map(f).collect();
     let reference = Reference::rest(&mesh.vertices, &mesh.tets).expect("Kuhn tets are positive");
     let pinned = vec![false; mesh.vertices.len()];
     let problem = Problem { tets: &mesh.tets, reference: &reference, pinned: &pinned, slide: None };
-    let settings = Settings { k, constraints, ..Default::default() };
+    let settings = Settings { k, constraints, step_control, ..Default::default() };
     let setup = start.elapsed().as_secs_f64();
     let out = match method {
         "qp" => project(&problem, &source, &settings, |_| {}),

@@ -12,16 +12,16 @@ from pathlib import Path
 
 from results_files import head_lines, markdown_table, write_csv, write_lines
 
-ROW = ["k", "constraints", "n", "vertices", "tets", "method", "status", "iterations", "total_s",
+ROW = ["k", "constraints", "steps", "n", "vertices", "tets", "method", "status", "iterations", "total_s",
        "per_iteration_s", "ssvd_s", "solve_s", "setup_s", "max_k", "dist_to_source", "peak_rss_mib"]
-COLS = ["tets", "k", "constraints", "status", "iterations", "first_inside", "worst_k_on_the_way",
+COLS = ["tets", "k", "constraints", "steps", "status", "iterations", "first_inside", "worst_k_on_the_way",
         "max_k", "dist_to_source", "total_s", "per_iteration_s"]
 TRACE = re.compile(r"iteration (\d+): max K (\S+), (\d+) over, (\d+) inverted")
 
 
 def trace_of(work: Path, r):
     """(first iteration with no tet over the bound or inverted, largest max K), from the trace."""
-    path = work / f"n{r['n']}-k{r['k']}-{r['constraints']}.trace"
+    path = work / f"n{r['n']}-k{r['k']}-{r['constraints']}-{r['steps']}.trace"
     first, worst = None, None
     for line in path.read_text().splitlines() if path.exists() else []:
         m = TRACE.match(line)
@@ -45,11 +45,13 @@ def main():
     results = Path("benchmarks/results")
     head = head_lines(f"bash benchmarks/table2_qp.sh ({knobs})")
     write_csv(results / "table2_qp.csv", head, COLS, rows)
-    lines = ["# Algorithm 1 on the paper's Table-2 map: QPs against K and the rows per tet", ""]
+    lines = ["# Algorithm 1 on the paper's Table-2 map: QPs against K, the rows per tet and the step", ""]
     lines += [f"- {h}" for h in head]
     lines += ["- first_inside: the first QP after which no tet was over the bound or inverted (the paper counts to",
               "  there: \"penetrated the bounded-distortion space after 5 iterations\"); iterations also wait for",
               "  Dist(Psi^{n+1}, Psi^n) < 1e-4; worst_k_on_the_way: the largest max K after any QP",
+              "- steps: full = every QP's full step (Algorithm 1 as printed); controlled = the half or quarter",
+              "  step where the full one leaves more tets inverted or a higher max K (`Settings::step_control`)",
               "- paper (Table 2, K not stated): 384 tets 6 QPs, 2K 6, 4K 7, 8K 6, 20K 6, 40K 6, 83K 6", ""]
     lines += markdown_table(COLS, rows)
     write_lines(results / "table2_qp.md", lines)
