@@ -357,8 +357,8 @@ pub struct ImproveArgs {
     /// by Algorithm 1 on their neighbourhood; qp: Algorithm 1 throughout, one convex QP per
     /// iteration, the closest result (Dist to the input about 0.85 x fast's) at 6 to 55
     /// times the time on 3K-25K-tet meshes (benchmarks/results/default_method.md). A QP
-    /// step that leaves more tets inverted or a higher max K than before is halved or
-    /// quartered where that is better (not with --boundary slide).
+    /// step that leaves more tets inverted, or a max K over the bound and higher than
+    /// before, is halved or quartered where that is better (not with --boundary slide).
     #[arg(long, value_enum)]
     pub method: Option<Method>,
     /// fast method: finish with one Algorithm-1 QP that pulls the certified result back
@@ -454,8 +454,8 @@ pub struct ProjectArgs {
     /// fast (default): prefactored alternating projection with Anderson acceleration, the
     /// last tets finished by Algorithm 1 on their neighbourhood; qp: Algorithm 1
     /// throughout (the closest map, one convex QP per iteration; a step that leaves more
-    /// tets inverted or a higher max K than before is halved or quartered where that is
-    /// better).
+    /// tets inverted, or a max K over the bound and higher than before, is halved or
+    /// quartered where that is better).
     #[arg(long, value_enum)]
     pub method: Option<Method>,
     /// Do not look for the lowest reachable bound when the bound is not reached.

@@ -60,11 +60,11 @@ pub struct Settings {
     /// local step is Theorem 1's recipe for either set; Algorithm 1's rows are for K).
     pub measure: Measure,
     /// Step control (`controlled_step`): when a QP's full step leaves more tets inverted,
-    /// or a higher max K over the bound, than the map it started from, the half or the
-    /// quarter step is taken instead where it is better. Never with a sliding boundary, whose sets a
-    /// partial step would leave. Algorithm 1 as printed takes every full step; on the
-    /// paper's Table-2 map its max K then oscillates from QP to QP (benchmarks/results/
-    /// tuning.md). The fast method's local finish turns it off.
+    /// or a max K over the bound and higher, than the map it started from, the half or the
+    /// quarter step is taken instead where it is better. Never with a sliding boundary,
+    /// whose sets a partial step would leave. Algorithm 1 as printed takes every full step;
+    /// on the paper's Table-2 map its max K then oscillates from QP to QP (benchmarks/
+    /// results/tuning.md). The fast method's local finish turns it off.
     pub step_control: bool,
 }
 
@@ -256,13 +256,12 @@ impl Step<'_> {
 }
 
 /// The map an iteration ends with, from the QP's `full` step, its certificate and the
-/// fraction of the step taken. With
-/// `Settings::step_control` (and no sliding boundary), when the full step leaves more tets
-/// inverted than the current map, or a max K over the bound and higher than the current
-/// one, the half and the quarter step are tried, and the best of the three (fewest
-/// inverted, then lowest max K) is taken. Near convergence every tet is within the bound
-/// after the full step, which is then always taken: the stopping rule, Algorithm 1's fixed
-/// point and its quadratic convergence are unchanged.
+/// fraction of the step taken. With `Settings::step_control` (and no sliding boundary),
+/// when the full step leaves more tets inverted than the current map, or a max K over the
+/// bound and higher than the current one, the half and the quarter step are tried, and the
+/// best of the three (fewest inverted, then lowest max K) is taken. Near convergence every
+/// tet is within the bound after the full step, which is then always taken: the stopping
+/// rule, Algorithm 1's fixed point and its quadratic convergence are unchanged.
 fn controlled_step(
     problem: &Problem,
     state: &LoopState,
