@@ -50,4 +50,4 @@ pub use io::{read, write, Format};
 pub use measure::compare::{compare, Comparison};
 pub use measure::quality::{mesh_quality, summarize, Summary, TetQuality};
 pub use mesh::Mesh;
-pub use projection::{Ending, Outcome, StopReason};
+pub use projection::{Ending, Frozen, Outcome, StopReason};

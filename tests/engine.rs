@@ -13,7 +13,7 @@ use tetbound::improve::{improve, ImproveOptions, Method, Observer};
 use tetbound::io;
 use tetbound::measure::quality::dihedral_angles;
 use tetbound::mesh::Mesh;
-use tetbound::projection::{Ending, Settings, StopReason};
+use tetbound::projection::{Ending, Frozen, Settings, StopReason};
 
 /// Extreme dihedral angles of K <= 5 tets (see tests/quality_closed_forms.rs).
 const K5_DIHEDRAL_MIN: f64 = 16.098933951056782;
@@ -130,7 +130,7 @@ fn pinned_boundary_tetgen_box_reaches_k10_and_refuses_k5_up_front() {
     let keep = ImproveOptions { keep_connectivity: true, ..settings(5.0, BoundaryMode::Pin) };
     let refused = improve(&mesh, &keep, &mut qps).unwrap();
     match &refused.outcome.ending {
-        Ending::NotReached(why @ StopReason::BelowFloor { k, floor, tets, sliding: false }) => {
+        Ending::NotReached(why @ StopReason::BelowFloor { k, floor, tets, frozen: Frozen::Pinned }) => {
             assert!(*k == 5.0 && *floor > 5.0 && *tets > 0, "{:?}", why);
             assert!(why.to_string().contains("floor") && why.to_string().contains("tets"), "{}", why);
         }
@@ -261,7 +261,7 @@ fn pinned_triangles_over_the_bound_refuse_it_up_front() {
     let keep = |k: f64| ImproveOptions { keep_connectivity: true, ..settings(k, BoundaryMode::Pin) };
     let refused = improve(&mesh, &keep(5.0), &mut ()).unwrap();
     match &refused.outcome.ending {
-        Ending::NotReached(why @ StopReason::BelowFaceFloor { k, floor, faces, sliding: false, .. }) => {
+        Ending::NotReached(why @ StopReason::BelowFaceFloor { k, floor, faces, frozen: Frozen::Pinned, .. }) => {
             assert!(*k == 5.0 && *faces >= 1, "{:?}", why);
             assert!((floor - needle).abs() < 1e-9 * needle, "floor {} against the needle's K {}", floor, needle);
             assert!(why.to_string().contains("triangle") && why.to_string().contains("faces"), "{}", why);

@@ -575,3 +575,67 @@ fn tries_that_fall_too_slowly_end_at_iteration_100() {
     slow(Some(&run.outcome.ending), "first try");
     slow(run.second_try.as_ref(), "second try");
 }
+
+/// Corners that come from the mesh itself are named as such. A flat tet hangs on the rest
+/// of the mesh by its six edges alone (a further tet on each edge, as in CGAL's cow, whose
+/// floor is such a tet): every edge has four boundary faces, so its four vertices are
+/// fixed corners of a sliding boundary at any feature angle. The refusal gives the tet's K
+/// as the floor (K checked with nalgebra's SVD of its edges against a regular tet's, not
+/// with the library's), says no --feature-angle releases it, and says the same at 180.
+#[test]
+fn corners_of_non_manifold_edges_are_not_blamed_on_the_feature_angle() {
+    use tetbound::projection::{Frozen, StopReason};
+    let h = 3f64.sqrt() / 2.0;
+    let mut vertices: Vec<Point> = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, h, 0.0], [0.5, h / 3.0, 0.1]];
+    let centre: Point = std::array::from_fn(|k| vertices.iter().map(|p| p[k]).sum::<f64>() / 4.0);
+    let mut tets: Vec<[u32; 4]> = vec![[0, 1, 2, 3]];
+    for (a, b) in [(0u32, 1u32), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+        let (pa, pb) = (vertices[a as usize], vertices[b as usize]);
+        let mid: Point = std::array::from_fn(|k| 0.5 * (pa[k] + pb[k]));
+        let out = sub(&mid, &centre);
+        let out: Point = out.map(|c| c / norm(&out));
+        let across = cross(&sub(&pb, &pa), &out);
+        let across: Point = across.map(|c| c / norm(&across));
+        let n = vertices.len() as u32;
+        vertices.push(std::array::from_fn(|k| mid[k] + 0.5 * out[k] + 0.3 * across[k]));
+        vertices.push(std::array::from_fn(|k| mid[k] + 0.5 * out[k] - 0.3 * across[k]));
+        let [p, q, r, s] = [a, b, n, n + 1].map(|v| vertices[v as usize]);
+        let positive = dot(&sub(&q, &p), &cross(&sub(&r, &p), &sub(&s, &p))) > 0.0;
+        tets.push(if positive { [a, b, n, n + 1] } else { [a, b, n + 1, n] });
+    }
+    let mesh =
+        Mesh { vertex_refs: vec![0; vertices.len()], regions: vec![1; tets.len()], vertices, tets, ..Mesh::default() };
+    let edges = |p: &[Point; 4]| nalgebra::Matrix3::from_fn(|r, c| p[c + 1][r] - p[0][r]);
+    let regular = nalgebra::Matrix3::new(1.0, 0.5, 0.5, 0.0, h, h / 3.0, 0.0, 0.0, (2.0f64 / 3.0).sqrt());
+    let sv = (edges(&mesh.tet_points(0)) * regular.try_inverse().unwrap()).singular_values();
+    let k_flat = sv.max() / sv.min();
+    assert!(k_flat > 5.0, "{}", k_flat);
+    for angle in [SlideSettings::default().feature_angle, 180.0] {
+        let options = ImproveOptions {
+            keep_connectivity: true,
+            slide: SlideSettings { feature_angle: angle, ..settings(0.005).slide },
+            ..settings(0.005)
+        };
+        let run = improve(&mesh, &options, &mut ()).unwrap();
+        match &run.outcome.ending {
+            Ending::NotReached(
+                why @ StopReason::BelowFloor {
+                    floor,
+                    tets: 1,
+                    frozen: Frozen::Corners { without_features: Some(f) },
+                    ..
+                },
+            ) => {
+                assert!((floor - k_flat).abs() < 1e-9 * k_flat, "floor {} against K {}", floor, k_flat);
+                assert_eq!(f, floor);
+                let text = why.to_string();
+                assert!(
+                    text.contains("no --feature-angle releases") && !text.contains("raise --feature-angle"),
+                    "{}",
+                    text
+                );
+            }
+            other => panic!("feature angle {}: expected the flat tet's floor, got {:?}", angle, other),
+        }
+    }
+}

@@ -5,7 +5,7 @@
 
 use std::time::Instant;
 
-use crate::boundary::slide::{Census, Slide};
+use crate::boundary::slide::{Census, Slide, SlideSettings};
 use crate::boundary::{self, BoundaryMode, Floor};
 use crate::error::{Error, Result};
 use crate::linalg::bounded::Measure;
@@ -15,7 +15,7 @@ use crate::measure::fidelity::{self, Fidelity};
 use crate::measure::quality::{self, Summary};
 use crate::measure::triangles::{self, TriangleSummary};
 use crate::mesh::{Mesh, Topology};
-use crate::projection::{self, reference::Reference, Ending, Iteration, Outcome, Problem, StopReason};
+use crate::projection::{self, reference::Reference, Ending, Frozen, Iteration, Outcome, Problem, StopReason};
 
 use super::options::{ImproveOptions, Method};
 use super::phases::Phases;
@@ -132,6 +132,9 @@ pub struct Plan<'m> {
     pub floor: Floor,
     /// K of each triangle that pinning freezes (`boundary::frozen_faces`): a floor too.
     frozen_faces: Vec<f64>,
+    /// Which vertices froze them: for a refused sliding run, whether the floor stays
+    /// with features off.
+    frozen: Frozen,
     /// The tets with all four vertices on the boundary, and their worst K.
     pub boundary_tets: Floor,
     reference: Reference,
@@ -159,20 +162,62 @@ pub fn plan<'m>(mesh: &'m Mesh, topo: &'m Topology, settings: &ImproveOptions) -
         (settings.boundary == BoundaryMode::Slide).then(|| Slide::new(mesh, topo, &settings.slide_settings()))
     });
     let pinned = boundary::pinned(mesh, topo, settings.boundary, slide.as_ref());
-    let mut floor = boundary::floor(mesh, &pinned, &quality);
-    // by K alone: a face's K bounds its tets' K, not their isometric distortion
-    let frozen_faces = match settings.projection.measure {
-        Measure::Distortion => boundary::frozen_faces(mesh, &pinned),
-        Measure::Isometric => Vec::new(),
-    };
     let boundary_tets = boundary::floor(mesh, &Mesh::boundary_vertices(&topo.boundary, mesh.vertices.len()), &quality);
     let reference = phases.time("reference", || Reference::regular(mesh));
-    if settings.projection.measure == Measure::Isometric {
-        // the frozen tets' isometric distortion, not their K, is what the bound meets
-        let values = projection::certificate::values(&mesh.vertices, &mesh.tets, &reference, Measure::Isometric);
-        floor.k = floor.tets.iter().map(|&t| values[t]).fold(1.0, f64::max);
+    let (floor, frozen_faces) = floors(mesh, &pinned, &quality, &reference, settings);
+    let mut frozen = match slide {
+        Some(_) => Frozen::Corners { without_features: None },
+        None => Frozen::Pinned,
+    };
+    if slide.is_some() && check_floor(&floor, &frozen_faces, k, frozen, false).is_err() {
+        // refused: would the corners that features do not make (non-manifold edges,
+        // region or marker changes) refuse it too?
+        let off = SlideSettings { feature_angle: 180.0, ..settings.slide_settings() };
+        let corners = Slide::new(mesh, topo, &off).fixed();
+        let (floor, faces) = floors(mesh, &corners, &quality, &reference, settings);
+        let without_features = match check_floor(&floor, &faces, k, frozen, false) {
+            Err(StopReason::FrozenInverted { .. }) => Some(f64::INFINITY),
+            Err(_) => Some(faces.iter().copied().fold(floor.k, f64::max)),
+            Ok(()) => None,
+        };
+        frozen = Frozen::Corners { without_features };
     }
-    Ok(Plan { mesh, topo, quality, slide, pinned, floor, frozen_faces, boundary_tets, reference, start, phases })
+    Ok(Plan {
+        mesh,
+        topo,
+        quality,
+        slide,
+        pinned,
+        floor,
+        frozen_faces,
+        frozen,
+        boundary_tets,
+        reference,
+        start,
+        phases,
+    })
+}
+
+/// The floors that the `pinned` vertices set: the tets with all four pinned (their K, or
+/// their isometric distortion under that measure) and the K of each triangle with all
+/// three pinned (`boundary::frozen_faces`; none under the isometric measure, since a
+/// face's K bounds its tets' K, not their isometric distortion).
+fn floors(
+    mesh: &Mesh,
+    pinned: &[bool],
+    quality: &[quality::TetQuality],
+    reference: &Reference,
+    settings: &ImproveOptions,
+) -> (Floor, Vec<f64>) {
+    let mut floor = boundary::floor(mesh, pinned, quality);
+    match settings.projection.measure {
+        Measure::Distortion => (floor, boundary::frozen_faces(mesh, pinned)),
+        Measure::Isometric => {
+            let values = projection::certificate::values(&mesh.vertices, &mesh.tets, reference, Measure::Isometric);
+            floor.k = floor.tets.iter().map(|&t| values[t]).fold(1.0, f64::max);
+            (floor, Vec::new())
+        }
+    }
 }
 
 /// Runs a planned improvement. A run whose frozen tets or frozen triangles (all vertices
@@ -195,24 +240,23 @@ pub(crate) fn run_unmeasured(plan: Plan, settings: &ImproveOptions, progress: im
         Problem { tets: &mesh.tets, reference: &plan.reference, pinned: &plan.pinned, slide: plan.slide.as_ref() };
     let mut phases = plan.phases.clone();
     let projecting = Instant::now();
-    let mut outcome =
-        match check_floor(&plan.floor, &plan.frozen_faces, k, plan.slide.is_some(), settings.refine_surface) {
-            Err(why) => refused(&problem, &mesh.vertices, k, settings.projection.measure, why),
-            Ok(()) => match settings.method() {
-                Method::Qp => {
-                    let mut o = projection::project(&problem, &mesh.vertices, &settings.projection, progress);
-                    snap_qp_result(&problem, k, &mut o);
-                    o
-                }
-                Method::Fast => projection::fast::project_fast(
-                    &problem,
-                    &mesh.vertices,
-                    &settings.projection,
-                    &settings.fast(),
-                    progress,
-                ),
-            },
-        };
+    let mut outcome = match check_floor(&plan.floor, &plan.frozen_faces, k, plan.frozen, settings.refine_surface) {
+        Err(why) => refused(&problem, &mesh.vertices, k, settings.projection.measure, why),
+        Ok(()) => match settings.method() {
+            Method::Qp => {
+                let mut o = projection::project(&problem, &mesh.vertices, &settings.projection, progress);
+                snap_qp_result(&problem, k, &mut o);
+                o
+            }
+            Method::Fast => projection::fast::project_fast(
+                &problem,
+                &mesh.vertices,
+                &settings.projection,
+                &settings.fast(),
+                progress,
+            ),
+        },
+    };
     // the fast method's first iteration carries its setup (ordering, factorisation)
     let setup = match settings.method() {
         Method::Fast => outcome.history.first().map_or(0.0, |it| it.assembly_seconds),
@@ -396,19 +440,19 @@ fn check_floor(
     floor: &Floor,
     faces: &[f64],
     k: f64,
-    sliding: bool,
+    frozen: Frozen,
     refined: bool,
 ) -> std::result::Result<(), StopReason> {
     if floor.inverted > 0 {
-        return Err(StopReason::FrozenInverted { tets: floor.inverted, sliding });
+        return Err(StopReason::FrozenInverted { tets: floor.inverted, frozen });
     }
     let face_floor = faces.iter().copied().fold(1.0, f64::max);
     if floor.k > k && floor.k >= face_floor {
-        return Err(StopReason::BelowFloor { k, floor: floor.k, tets: floor.tets.len(), sliding });
+        return Err(StopReason::BelowFloor { k, floor: floor.k, tets: floor.tets.len(), frozen });
     }
     let over = faces.iter().filter(|&&f| !(f <= k)).count();
     if over > 0 {
-        return Err(StopReason::BelowFaceFloor { k, floor: face_floor, faces: over, sliding, refined });
+        return Err(StopReason::BelowFaceFloor { k, floor: face_floor, faces: over, frozen, refined });
     }
     Ok(())
 }

@@ -28,7 +28,7 @@ use crate::linalg::bounded::Measure;
 use crate::measure::map::SigmaRange;
 use crate::project::ProjectOptions;
 use crate::projection::certificate::{certify_planar, Certificate};
-use crate::projection::{Ending, StopReason};
+use crate::projection::{Ending, Frozen, StopReason};
 
 /// A projected planar map and what its report row says.
 pub struct PlanarProjection {
@@ -359,9 +359,9 @@ fn frozen_floor(
     };
     let s = sigma_range(w, &tris, &sub, measure);
     if s.inverted > 0 {
-        Some(StopReason::FrozenInverted { tets: s.inverted, sliding: false })
+        Some(StopReason::FrozenInverted { tets: s.inverted, frozen: Frozen::Pinned })
     } else if s.k_max > bound {
-        Some(StopReason::BelowFloor { k: bound, floor: s.k_max, tets: frozen.len(), sliding: false })
+        Some(StopReason::BelowFloor { k: bound, floor: s.k_max, tets: frozen.len(), frozen: Frozen::Pinned })
     } else {
         None
     }

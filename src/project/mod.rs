@@ -29,7 +29,7 @@ use crate::measure::quality::signed_volume;
 use crate::mesh::{scale_pow2, Mesh, Point};
 use crate::projection::certificate::certify_with;
 use crate::projection::reference::Reference;
-use crate::projection::{self, fast, Ending, Outcome, Problem, StopReason};
+use crate::projection::{self, fast, Ending, Frozen, Outcome, Problem, StopReason};
 
 /// A projected map: the output mesh (the mapped mesh with the projected positions) and
 /// what its report row says.
@@ -193,9 +193,9 @@ fn frozen_floor(frozen: &[usize], source: &[Point], problem: &Problem, k: f64, m
         Measure::Isometric => s.sigma_max.max(1.0 / s.sigma_min),
     };
     if s.inverted > 0 {
-        Some(StopReason::FrozenInverted { tets: s.inverted, sliding: false })
+        Some(StopReason::FrozenInverted { tets: s.inverted, frozen: Frozen::Pinned })
     } else if floor > k {
-        Some(StopReason::BelowFloor { k, floor, tets: frozen.len(), sliding: false })
+        Some(StopReason::BelowFloor { k, floor, tets: frozen.len(), frozen: Frozen::Pinned })
     } else {
         None
     }

@@ -33,20 +33,33 @@ impl From<&super::certificate::Certificate> for Last {
     }
 }
 
+/// The vertices that cannot move and so set a floor under the bound.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Frozen {
+    /// The pinned boundary's.
+    Pinned,
+    /// The fixed corners of a sliding boundary. Most come from the feature lines, which
+    /// --feature-angle sets; others from the mesh itself (non-manifold edges, changes of
+    /// region or marker), which no feature angle releases. `without_features`: the floor
+    /// that still refuses the bound with features off (--feature-angle 180), None when
+    /// nothing would.
+    Corners { without_features: Option<f64> },
+}
+
 /// Why the bound was not reached.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StopReason {
     /// Refused before any iteration: `tets` frozen tets (all four vertices pinned, or
-    /// corners of a sliding boundary) are inverted or flat.
-    FrozenInverted { tets: usize, sliding: bool },
+    /// corners of a sliding boundary: `frozen`) are inverted or flat.
+    FrozenInverted { tets: usize, frozen: Frozen },
     /// Refused before any iteration: the bound `k` is below the `floor` set by `tets`
     /// frozen tets.
-    BelowFloor { k: f64, floor: f64, tets: usize, sliding: bool },
-    /// Refused before any iteration: `faces` triangles with all three vertices pinned (or
-    /// fixed corners, `sliding`) have K above the bound, up to `floor` (infinite for a
-    /// degenerate one); a tet is at least as distorted as each of its faces. `refined`: the
-    /// surface refinement (`--refine-surface`) split every such triangle it could.
-    BelowFaceFloor { k: f64, floor: f64, faces: usize, sliding: bool, refined: bool },
+    BelowFloor { k: f64, floor: f64, tets: usize, frozen: Frozen },
+    /// Refused before any iteration: `faces` triangles with all three vertices frozen have
+    /// K above the bound, up to `floor` (infinite for a degenerate one); a tet is at least
+    /// as distorted as each of its faces. `refined`: the surface refinement
+    /// (`--refine-surface`) split every such triangle it could.
+    BelowFaceFloor { k: f64, floor: f64, faces: usize, frozen: Frozen, refined: bool },
     /// Algorithm 1's QP of `iteration` has no solution within the bound `k`.
     Infeasible { iteration: usize, k: f64 },
     /// The QP solver stopped at `iteration` with `status`; its iterate was not used.
@@ -121,34 +134,43 @@ impl Ending {
 
 impl fmt::Display for StopReason {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let frozen = |sliding: bool| {
-            if sliding {
-                (
-                    "fixed corners of the sliding boundary",
-                    "raise --feature-angle so fewer corners are detected, or free the boundary",
-                )
-            } else {
-                ("on the pinned boundary", "free the boundary")
-            }
+        // which vertices froze the floor, and what lowers it after "ask for K > floor or "
+        let frozen = |frozen: &Frozen, floor: f64| {
+            match *frozen {
+            Frozen::Pinned => ("on the pinned boundary", "free the boundary".to_string()),
+            Frozen::Corners { without_features: None } => (
+                "fixed corners of the sliding boundary",
+                "raise --feature-angle so fewer corners are detected, or free the boundary".to_string(),
+            ),
+            Frozen::Corners { without_features: Some(f) } if !(f < floor) => (
+                "fixed corners of the sliding boundary",
+                "free the boundary: these corners come from the mesh itself (non-manifold edges, or changes of region or marker), which no --feature-angle releases".to_string(),
+            ),
+            Frozen::Corners { without_features: Some(f) } => (
+                "fixed corners of the sliding boundary",
+                format!("K > {:.4} with --feature-angle 180 (the corners left then come from non-manifold edges or changes of region or marker), or free the boundary", f),
+            ),
+        }
         };
         match self {
-            StopReason::FrozenInverted { tets, sliding } => write!(
+            StopReason::FrozenInverted { tets, frozen: which } => write!(
                 f,
                 "{} tets with all four vertices {} are inverted or flat: no motion of the other vertices can fix them",
                 tets,
-                frozen(*sliding).0
+                frozen(which, f64::INFINITY).0
             ),
-            StopReason::BelowFloor { k, floor, tets, sliding } => {
-                let (which, remedy) = frozen(*sliding);
+            StopReason::BelowFloor { k, floor, tets, frozen: which } => {
+                let (which, remedy) = frozen(which, *floor);
                 write!(
                     f,
                     "K = {} is below the floor {:.4} set by the {} tets whose four vertices are all {} (they cannot change); ask for K > {:.4} or {}",
                     k, floor, tets, which, floor, remedy
                 )
             }
-            StopReason::BelowFaceFloor { k, floor, faces, sliding, refined } => {
-                let (which, remedy) = frozen(*sliding);
-                let remedy = match (*sliding, *refined) {
+            StopReason::BelowFaceFloor { k, floor, faces, frozen: by, refined } => {
+                let (which, remedy) = frozen(by, *floor);
+                let sliding = matches!(by, Frozen::Corners { .. });
+                let remedy = match (sliding, *refined) {
                     (true, false) => format!("{}; --refine-surface splits an edge of each such boundary triangle when one is off the feature lines", remedy),
                     (true, true) => format!("{} (--refine-surface split each such boundary triangle it could: in those left, two feature lines meet at a corner too narrow for the bound, or the triangle is inside the mesh)", remedy),
                     (false, _) => remedy.to_string(),

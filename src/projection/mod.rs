@@ -32,7 +32,7 @@ use crate::linalg::bounded::Measure;
 use crate::linalg::ssvd::ssvd_all;
 use crate::mesh::Point;
 use certificate::{certify_with, Certificate};
-pub use ending::{Ending, Last, StopReason};
+pub use ending::{Ending, Frozen, Last, StopReason};
 use qp::{Constraints, Unknowns};
 use reference::Reference;
 use solver::{QpSettings, QpStatus};
