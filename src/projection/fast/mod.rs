@@ -179,6 +179,10 @@ pub fn project_fast(
                     let done = if free_gauge { super::recentre(source, done) } else { done };
                     let c = certify_with(&done, problem.tets, problem.reference, k, settings.measure);
                     if c.holds() {
+                        // the certified map is the best iterate too, with its certificate
+                        // (which `finish` would otherwise compute again for the best)
+                        state.best = done.clone();
+                        state.best_certificate = c;
                         state.certificate = c;
                         state.current = done;
                         return state.finish(Ending::Certified, problem, source, &grads);
