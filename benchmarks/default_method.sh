@@ -8,7 +8,8 @@
 #     surfaces, made by the pipelines' own generator rules (exact commands beside them),
 #     TetGen -pq1.2 only where it stays under 30K tets (Algorithm 1 is slow beyond).
 # Free boundary at K = 5, and a pinned boundary on the CGAL meshes at 1.05 x the floor
-# that their all-boundary tets set (read from tetbound's refusal at K = 5).
+# that their all-boundary tets set (read from tetbound's refusal at K = 5), the input's
+# connectivity kept (--keep-connectivity) so that both methods solve the same problem.
 # Run from the repository root:
 #
 #   bash benchmarks/default_method.sh
@@ -58,10 +59,14 @@ for mesh in "${meshes[@]}"; do
   for method in qp fast; do
     run "$base~free~$method" "$mesh" -K 5 --method "$method"; names+=("$base~free~$method")
     if [[ $mesh == *.mesh ]]; then
-      # the pinned boundary's floor (its all-boundary tets cannot change), from the refusal at K = 5
-      floor=$("$BIN" improve "$mesh" -o "$W/out.vtk" -K 5 --pin-boundary -q 2>&1 | sed -n 's/.*below the floor \([0-9.]*\).*/\1/p' || true)
+      # the pinned boundary's floor (its all-boundary tets cannot change), from the refusal
+      # at K = 5 with the input's connectivity (the first floor the message names; a second
+      # try's, after splits, follows it); both methods then keep that connectivity
+      floor=$("$BIN" improve "$mesh" -o "$W/out.vtk" -K 5 --pin-boundary --keep-connectivity -q 2>&1 \
+        | grep -o 'below the floor [0-9.]*' | head -n 1 | grep -o '[0-9.]*$' || true)
       k=$(awk -v f="${floor:-4.7619}" 'BEGIN { printf "%.4f", f * 1.05 }')
-      run "$base~pin~$method" "$mesh" -K "$k" --pin-boundary --method "$method"; names+=("$base~pin~$method")
+      run "$base~pin~$method" "$mesh" -K "$k" --pin-boundary --keep-connectivity --method "$method"
+      names+=("$base~pin~$method")
     fi
   done
 done

@@ -276,7 +276,32 @@ impl fmt::Display for StopReason {
 
 #[cfg(test)]
 mod tests {
-    use super::Ending;
+    use super::{Ending, Frozen, StopReason};
+
+    /// The remedy of a floor follows what froze it: the pinned boundary; corners that a
+    /// larger feature angle releases; corners that stay with features off, wholly or in
+    /// part (the floor left at 180 is named).
+    #[test]
+    fn a_floor_names_the_remedy_of_what_froze_it() {
+        let floor = |frozen| StopReason::BelowFloor { k: 5.0, floor: 6.4382, tets: 6, frozen }.to_string();
+        let pinned = floor(Frozen::Pinned);
+        assert!(pinned.contains("on the pinned boundary") && pinned.ends_with("free the boundary"), "{}", pinned);
+        let features = floor(Frozen::Corners { without_features: None });
+        assert!(features.contains("raise --feature-angle"), "{}", features);
+        let mesh = floor(Frozen::Corners { without_features: Some(6.4382) });
+        assert!(mesh.contains("no --feature-angle releases") && !mesh.contains("raise --feature-angle"), "{}", mesh);
+        let part = floor(Frozen::Corners { without_features: Some(5.5) });
+        assert!(part.contains("K > 5.5000 with --feature-angle 180"), "{}", part);
+        let faces = StopReason::BelowFaceFloor {
+            k: 5.0,
+            floor: 9.0,
+            faces: 1,
+            frozen: Frozen::Corners { without_features: Some(9.0) },
+            refined: false,
+        }
+        .to_string();
+        assert!(faces.contains("no --feature-angle releases") && faces.contains("--refine-surface"), "{}", faces);
+    }
 
     #[test]
     fn a_self_intersecting_reason_names_the_remedy_of_its_boundary_mode() {
