@@ -76,7 +76,7 @@ fn write_reports(args: &ImproveArgs, run: &Improvement, options: &ImproveOptions
 /// and returns the not-reached error (with the flip hint where it applies).
 fn conclude(args: &ImproveArgs, run: &Improvement, options: &ImproveOptions) -> Result<()> {
     if run.certified() {
-        return io::write_with_quality(&args.output, &run.mesh, format(args.to), args.faces);
+        return io::write_with_tet_quality(&args.output, &run.mesh, &run.after_tets, format(args.to), args.faces);
     }
     if let Some(best) = &args.best {
         let mut m = run.mesh.clone();

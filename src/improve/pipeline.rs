@@ -186,4 +186,7 @@ fn unscale(run: &mut Improvement, frame: i32) {
         }
     }
     run.diagonal = scale_pow2(run.diagonal, -frame);
+    for q in run.after_tets.iter_mut() {
+        q.volume = scale_pow2(q.volume, -3 * frame);
+    }
 }

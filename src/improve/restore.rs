@@ -71,7 +71,8 @@ fn remeasure(run: &mut Improvement, input: &Mesh, topo: &Topology, out: Mesh, bi
     run.outcome.best = out.vertices.clone();
     run.boundary_displacement = max_displacement(input, &out, topo);
     run.volume_change = total_volume(&out) / total_volume(input) - 1.0;
-    run.after = quality::summarize(&quality::mesh_quality(&out));
+    run.after_tets = quality::mesh_quality(&out);
+    run.after = quality::summarize(&run.after_tets);
     run.bijectivity = bijectivity;
     run.topology = topo.clone();
     run.mesh = out;

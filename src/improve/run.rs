@@ -28,6 +28,9 @@ pub struct Improvement {
     pub outcome: Outcome,
     pub before: Summary,
     pub after: Summary,
+    /// The output mesh's per-tet quality, which `after` summarises (for the writer's
+    /// quality arrays: computed once).
+    pub after_tets: Vec<quality::TetQuality>,
     /// The tets that pinning freezes, and their worst K.
     pub floor: Floor,
     /// Largest displacement of a boundary vertex over the bounding-box diagonal.
@@ -283,6 +286,7 @@ pub(crate) fn run_unmeasured(plan: Plan, settings: &ImproveOptions, progress: im
         check_surface(&problem, &surface, settings, &mut outcome);
     }
     let measuring = Instant::now();
+    let after_tets = quality::mesh_quality(&out);
     Improvement {
         boundary_displacement: max_displacement(mesh, &out, topo),
         fidelity: Fidelity::default(),
@@ -300,7 +304,8 @@ pub(crate) fn run_unmeasured(plan: Plan, settings: &ImproveOptions, progress: im
         surface_before: triangles::summarize(&mesh.vertices, &topo.boundary),
         surface_after: triangles::summarize(&out.vertices, &topo.boundary),
         before: quality::summarize(&plan.quality),
-        after: quality::summarize(&quality::mesh_quality(&out)),
+        after: quality::summarize(&after_tets),
+        after_tets,
         floor: plan.floor,
         boundary_tets: plan.boundary_tets,
         mesh: out,

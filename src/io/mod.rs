@@ -219,7 +219,18 @@ fn normalise_orientation(mesh: &mut Mesh) -> Option<String> {
 /// asks for the listed triangles too; the other formats always keep them (in sections of
 /// their own, which viewers show apart from the tets).
 pub fn write_with_quality(path: &Path, mesh: &Mesh, format: Option<Format>, faces: bool) -> Result<()> {
-    let q = crate::measure::quality::mesh_quality(mesh);
+    write_with_tet_quality(path, mesh, &crate::measure::quality::mesh_quality(mesh), format, faces)
+}
+
+/// `write_with_quality` with the mesh's per-tet quality `q` already computed
+/// (`crate::measure::quality::mesh_quality` of this mesh, one entry per tet).
+pub fn write_with_tet_quality(
+    path: &Path,
+    mesh: &Mesh,
+    q: &[crate::measure::quality::TetQuality],
+    format: Option<Format>,
+    faces: bool,
+) -> Result<()> {
     let k: Vec<f64> = q.iter().map(|t| t.k).collect();
     let dmin: Vec<f64> = q.iter().map(|t| t.dihedral_min).collect();
     let dmax: Vec<f64> = q.iter().map(|t| t.dihedral_max).collect();
