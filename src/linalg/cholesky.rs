@@ -6,6 +6,15 @@
 //! the TetGen and CGAL meshes tried, and trying both costs little beside the factorisation
 //! (measurements in benchmarks/results/tuning.md). Factoring and solving run
 //! sequentially, so the choice and the bits do not depend on the thread count.
+//!
+//! The factor may be kept in single precision (`Precision::Single`): half the memory,
+//! and half the memory traffic of each solve, which is memory-bound. That serves the
+//! fast method's global step, which solves for a correction of the current map (its
+//! right-hand side is the energy's gradient there): an error relative to that correction
+//! is corrected in turn by the next step, and the fixed points, where the gradient
+//! vanishes, are those of the exact step. A single-precision factor is kept only when a
+//! test solve recovers a known vector within `SINGLE_TOLERANCE`; an ill-conditioned
+//! matrix gets a double-precision one.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -18,16 +27,37 @@ use faer::{Conj, MatMut, Par, Side};
 
 use crate::mesh::Point;
 
+/// The precision a factor is asked to be kept in (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Precision {
+    /// f32 when the test solve allows it, else f64: for solves whose errors the caller
+    /// corrects (the fast method's global step).
+    Single,
+    /// f64: for solves that must be accurate.
+    Double,
+}
+
+/// The factor's entries, in the precision it was kept in.
+enum Values {
+    Single(Vec<f32>),
+    Double(Vec<f64>),
+}
+
 /// A factored matrix, ready for repeated solves.
 pub(crate) struct Cholesky {
     symbolic: SymbolicCholesky<usize>,
-    values: Vec<f64>,
+    values: Values,
 }
+
+/// The largest relative error (2-norm) of the test solve with which a single-precision
+/// factor is kept.
+const SINGLE_TOLERANCE: f64 = 1e-3;
 
 impl Cholesky {
     /// Factors the n x n matrix given by its upper-triangle entries (i <= j; repeated
-    /// entries add up), whose unknowns sit at `points` (which guide the ordering).
-    pub fn new(upper: &[(u32, u32, f64)], points: &[Point]) -> Result<Cholesky, String> {
+    /// entries add up), whose unknowns sit at `points` (which guide the ordering), in
+    /// `precision`.
+    pub fn new(upper: &[(u32, u32, f64)], points: &[Point], precision: Precision) -> Result<Cholesky, String> {
         let n = points.len();
         let a = lower_columns(n, upper)?;
         let analyse = |ordering: SymmetricOrdering<'_, usize>| {
@@ -42,35 +72,110 @@ impl Cholesky {
         );
         let (amd, dissection) = (amd?, dissection?);
         let symbolic = if dissection.len_val() < amd.len_val() { dissection } else { amd };
-        let mut values = vec![0.0; symbolic.len_val()];
-        let mut scratch =
-            MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()))
-                .map_err(|e| format!("{:?}", e))?;
-        symbolic
-            .factorize_numeric_llt(
-                &mut values,
-                a.as_ref(),
-                Side::Lower,
-                LltRegularization::default(),
-                Par::Seq,
-                MemStack::new(&mut scratch),
-                Default::default(),
-            )
-            .map_err(|e| format!("the matrix is not positive definite: {:?}", e))?;
-        Ok(Cholesky { symbolic, values })
+        if precision == Precision::Single {
+            let single = SparseColMat::new(
+                a.symbolic().to_owned().map_err(|e| format!("{:?}", e))?,
+                a.val().iter().map(|&v| v as f32).collect(),
+            );
+            if let Ok(values) = factor_single(&symbolic, &single) {
+                let factor = Cholesky { symbolic, values: Values::Single(values) };
+                if factor.test_error(&a) <= SINGLE_TOLERANCE {
+                    return Ok(factor);
+                }
+                let values = factor_double(&factor.symbolic, &a)?;
+                return Ok(Cholesky { symbolic: factor.symbolic, values: Values::Double(values) });
+            }
+        }
+        let values = factor_double(&symbolic, &a)?;
+        Ok(Cholesky { symbolic, values: Values::Double(values) })
+    }
+
+    /// Whether the factor is kept in single precision.
+    #[cfg(test)]
+    pub(crate) fn is_single(&self) -> bool {
+        matches!(self.values, Values::Single(_))
     }
 
     /// Overwrites `rhs` (n x m) with A^-1 rhs.
-    pub(crate) fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
-        let mut scratch = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), Par::Seq));
-        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
-            Conj::No,
-            rhs,
-            Par::Seq,
-            MemStack::new(&mut scratch),
-        );
+    pub(crate) fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) {
+        match &self.values {
+            Values::Double(values) => solve_double(&self.symbolic, values, rhs),
+            Values::Single(values) => {
+                let mut single = faer::Mat::<f32>::from_fn(rhs.nrows(), rhs.ncols(), |i, j| rhs[(i, j)] as f32);
+                solve_single(&self.symbolic, values, single.as_mut());
+                for j in 0..rhs.ncols() {
+                    for i in 0..rhs.nrows() {
+                        rhs[(i, j)] = single[(i, j)] as f64;
+                    }
+                }
+            }
+        }
+    }
+
+    /// |x - y| / |y| for x the solve of A y, y a fixed vector with entries in [-1, 1]
+    /// (`a`: the lower triangle of A).
+    fn test_error(&self, a: &SparseColMat<usize, f64>) -> f64 {
+        let n = a.ncols();
+        let y: Vec<f64> = (0..n).map(|i| ((i as f64 + 1.0) * 0.618_033_988_749_894_9).fract() * 2.0 - 1.0).collect();
+        let mut x = faer::Mat::<f64>::zeros(n, 1);
+        for c in 0..n {
+            for (&r, &v) in a.symbolic().row_idx_of_col_raw(c).iter().zip(a.val_of_col(c)) {
+                x[(r, 0)] += v * y[c];
+                if r != c {
+                    x[(c, 0)] += v * y[r];
+                }
+            }
+        }
+        self.solve_in_place(x.as_mut());
+        let error: f64 = (0..n).map(|i| (x[(i, 0)] - y[i]).powi(2)).sum();
+        let norm: f64 = y.iter().map(|v| v * v).sum();
+        let relative = (error / norm).sqrt();
+        if relative.is_nan() {
+            f64::INFINITY
+        } else {
+            relative
+        }
     }
 }
+
+/// `$factor`: the numeric factor of `a` (lower triangle) by `symbolic`; `$solve`:
+/// overwrites `rhs` with A^-1 rhs for that factor (`values`). One pair per precision
+/// (faer does not export the trait its sparse Cholesky is generic over).
+macro_rules! numeric {
+    ($factor:ident, $solve:ident, $t:ty) => {
+        fn $factor(symbolic: &SymbolicCholesky<usize>, a: &SparseColMat<usize, $t>) -> Result<Vec<$t>, String> {
+            let mut values = vec![0.0 as $t; symbolic.len_val()];
+            let mut scratch =
+                MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<$t>(Par::Seq, Default::default()))
+                    .map_err(|e| format!("{:?}", e))?;
+            symbolic
+                .factorize_numeric_llt(
+                    &mut values,
+                    a.as_ref(),
+                    Side::Lower,
+                    LltRegularization::default(),
+                    Par::Seq,
+                    MemStack::new(&mut scratch),
+                    Default::default(),
+                )
+                .map_err(|e| format!("the matrix is not positive definite: {:?}", e))?;
+            Ok(values)
+        }
+
+        fn $solve(symbolic: &SymbolicCholesky<usize>, values: &[$t], rhs: MatMut<'_, $t>) {
+            let mut scratch = MemBuffer::new(symbolic.solve_in_place_scratch::<$t>(rhs.ncols(), Par::Seq));
+            LltRef::new(symbolic, values).solve_in_place_with_conj(
+                Conj::No,
+                rhs,
+                Par::Seq,
+                MemStack::new(&mut scratch),
+            );
+        }
+    };
+}
+
+numeric!(factor_single, solve_single, f32);
+numeric!(factor_double, solve_double, f64);
 
 /// The lower triangle (faer's side) of the n x n symmetric matrix given by its
 /// upper-triangle entries (i <= j; repeated entries add up, in the order given), in
@@ -132,17 +237,17 @@ fn dissection_order(upper: &[(u32, u32, f64)], points: &[Point]) -> Perm<usize> 
 
 #[cfg(test)]
 mod tests {
-    use super::Cholesky;
+    use super::{Cholesky, Precision, SINGLE_TOLERANCE};
     use crate::linalg::test_util::Rng;
-    use crate::mesh::Mesh;
+    use crate::mesh::{Mesh, Point};
 
-    /// The solve against the residual A x - b, with A applied from its entries directly:
-    /// a graph Laplacian of the cube mesh with random positive edge weights, plus a
-    /// small diagonal shift, and three random right-hand sides.
-    #[test]
-    fn solves_a_mesh_laplacian() {
+    /// A graph Laplacian of the cube mesh with random positive edge weights, plus
+    /// `shift` on the diagonal, as upper-triangle entries, and the unknowns' positions.
+    /// With `held`, vertex 0 is held (its row and column dropped, the others numbered
+    /// from 0), as the fast method holds one vertex of a free mesh.
+    fn laplacian(shift: f64, held: bool) -> (Vec<Point>, Vec<(u32, u32, f64)>) {
         let mesh = Mesh::unit_cube(6);
-        let n = mesh.vertices.len();
+        let first = held as u32;
         let mut rng = Rng::new(5);
         let mut upper = vec![];
         for t in &mesh.tets {
@@ -150,29 +255,96 @@ mod tests {
                 for b in a + 1..4 {
                     let (i, j) = (t[a].min(t[b]), t[a].max(t[b]));
                     let w = rng.range(0.5, 2.0);
-                    upper.extend([(i, j, -w), (i, i, w), (j, j, w)]);
+                    if i >= first {
+                        upper.extend([(i - first, j - first, -w), (i - first, i - first, w)]);
+                    }
+                    upper.push((j - first, j - first, w));
                 }
             }
         }
-        upper.extend((0..n as u32).map(|i| (i, i, 1e-3)));
-        let factor = Cholesky::new(&upper, &mesh.vertices).unwrap();
+        let points = mesh.vertices[first as usize..].to_vec();
+        upper.extend((0..points.len() as u32).map(|i| (i, i, shift)));
+        (points, upper)
+    }
+
+    /// Three right-hand sides with entries in [-1, 1], and their solves by `factor`.
+    fn solved(factor: &Cholesky, n: usize) -> (faer::Mat<f64>, faer::Mat<f64>) {
+        let mut rng = Rng::new(11);
         let b = faer::Mat::<f64>::from_fn(n, 3, |_, _| rng.range(-1.0, 1.0));
         let mut x = b.clone();
         factor.solve_in_place(x.as_mut());
-        let mut ax = faer::Mat::<f64>::zeros(n, 3);
-        for &(i, j, v) in &upper {
-            for k in 0..3 {
+        (b, x)
+    }
+
+    /// A x, with A applied from its upper-triangle entries directly.
+    fn apply(upper: &[(u32, u32, f64)], x: &faer::Mat<f64>) -> faer::Mat<f64> {
+        let mut ax = faer::Mat::<f64>::zeros(x.nrows(), x.ncols());
+        for &(i, j, v) in upper {
+            for k in 0..x.ncols() {
                 ax[(i as usize, k)] += v * x[(j as usize, k)];
                 if i != j {
                     ax[(j as usize, k)] += v * x[(i as usize, k)];
                 }
             }
         }
+        ax
+    }
+
+    /// The energy norm sqrt(x^T A x), summed over the columns.
+    fn energy(upper: &[(u32, u32, f64)], x: &faer::Mat<f64>) -> f64 {
+        let ax = apply(upper, x);
+        (0..x.nrows())
+            .flat_map(|i| (0..x.ncols()).map(move |k| (i, k)))
+            .map(|(i, k)| x[(i, k)] * ax[(i, k)])
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// The solve against the residual A x - b.
+    #[test]
+    fn solves_a_mesh_laplacian() {
+        let (points, upper) = laplacian(1e-3, false);
+        let n = points.len();
+        let factor = Cholesky::new(&upper, &points, Precision::Double).unwrap();
+        assert!(!factor.is_single());
+        let (b, x) = solved(&factor, n);
+        let ax = apply(&upper, &x);
         let worst = (0..n)
             .flat_map(|i| (0..3).map(move |k| (i, k)))
             .map(|(i, k)| (ax[(i, k)] - b[(i, k)]).abs())
             .fold(0.0, f64::max);
         assert!(worst < 1e-9, "residual {:e}", worst);
+    }
+
+    /// A single-precision factor of a Laplacian with one vertex held is kept, and its solves
+    /// agree with the double-precision ones within `SINGLE_TOLERANCE` in the energy norm
+    /// (which measures the differentials of a map, what the fast method's steps are
+    /// for), relative, and no closer than single precision can (so it is not a double
+    /// factor in disguise).
+    #[test]
+    fn a_single_precision_factor_solves_within_its_tolerance() {
+        let (points, upper) = laplacian(0.0, true);
+        let n = points.len();
+        let single = Cholesky::new(&upper, &points, Precision::Single).unwrap();
+        assert!(single.is_single());
+        let double = Cholesky::new(&upper, &points, Precision::Double).unwrap();
+        let ((_, xs), (_, xd)) = (solved(&single, n), solved(&double, n));
+        let relative = energy(&upper, &(&xs - &xd)) / energy(&upper, &xd);
+        assert!(relative <= SINGLE_TOLERANCE && relative > 1e-12, "relative difference {:e}", relative);
+    }
+
+    /// With a shift of 1e-12 the Laplacian's condition number is near 1e13, beyond single
+    /// precision: a request for a single-precision factor gets the double one, the same
+    /// bits as asking for it.
+    #[test]
+    fn an_ill_conditioned_matrix_gets_a_double_precision_factor() {
+        let (points, upper) = laplacian(1e-12, false);
+        let n = points.len();
+        let asked_single = Cholesky::new(&upper, &points, Precision::Single).unwrap();
+        assert!(!asked_single.is_single());
+        let double = Cholesky::new(&upper, &points, Precision::Double).unwrap();
+        let ((_, xs), (_, xd)) = (solved(&asked_single, n), solved(&double, n));
+        assert!((0..n).all(|i| (0..3).all(|k| xs[(i, k)].to_bits() == xd[(i, k)].to_bits())));
     }
 
     /// The compressed columns against a dense sum of the same entries, repeats and all,

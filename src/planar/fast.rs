@@ -83,7 +83,8 @@ pub fn project_planar_fast(
                 }
             }
         }
-        Cholesky::new(&upper, &points).map_err(|e| format!("the Laplacian: {}", e))
+        Cholesky::new(&upper, &points, crate::linalg::cholesky::Precision::Double)
+            .map_err(|e| format!("the Laplacian: {}", e))
     };
     let mut factor = factorize(&wt)?;
     let mut aim = vec![s.aim; triangles.len()];

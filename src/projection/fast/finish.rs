@@ -2,6 +2,7 @@
 //! leaves over the bound, one run per connected cluster (the rest of the mesh held), and
 //! the snap of a sliding boundary onto its exact sets before the certificate.
 
+use crate::linalg::cholesky::Precision;
 use nalgebra::{Matrix3, Matrix4x3};
 use rayon::prelude::*;
 use std::ops::RangeInclusive;
@@ -294,8 +295,16 @@ pub(super) fn finish_cluster(
 pub(super) fn closest_to(problem: &Problem, w: &[Point], target: &[Point]) -> Option<Vec<Point>> {
     let grads: Vec<Matrix4x3<f64>> =
         problem.reference.r_inv.iter().map(crate::projection::qp::gradient_operator).collect();
-    let global =
-        Global::new(problem, grads, crate::projection::unknowns(problem), w, Measure::Distortion, false).ok()?;
+    let global = Global::new(
+        problem,
+        grads,
+        crate::projection::unknowns(problem),
+        w,
+        Measure::Distortion,
+        false,
+        Precision::Double,
+    )
+    .ok()?;
     let b = crate::projection::differentials(w, problem.tets, &global.grads);
     let b_target = crate::projection::differentials(target, problem.tets, &global.grads);
     let correction: Vec<(Option<Matrix3<f64>>, f64, f64)> =

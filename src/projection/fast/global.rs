@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use crate::boundary::slide::Anchor;
 use crate::linalg::bounded::{project_ssvd, Measure};
-use crate::linalg::cholesky::Cholesky;
+use crate::linalg::cholesky::{Cholesky, Precision};
 use crate::linalg::ssvd::ssvd;
 use crate::mesh::Point;
 use crate::projection::qp::Unknowns;
@@ -94,7 +94,9 @@ impl<'a> Global<'a> {
     /// Assembles and factors L_ff = sum_j w_j s^2 G_j G_j^T over the free vertices
     /// (sequentially, so the bits do not depend on the thread count), its fill-reducing
     /// order guided by the vertices' `positions`. With `with_faces` and a sliding
-    /// boundary, the boundary faces' terms join (`super::faces`).
+    /// boundary, the boundary faces' terms join (`super::faces`). The factor is kept in
+    /// `precision`: Single for the loop's steps, whose errors the next step corrects
+    /// (`crate::linalg::cholesky`), Double for a step that must be exact.
     pub(super) fn new(
         problem: &'a Problem<'a>,
         grads: Vec<Matrix4x3<f64>>,
@@ -102,6 +104,7 @@ impl<'a> Global<'a> {
         positions: &[Point],
         measure: Measure,
         with_faces: bool,
+        precision: Precision,
     ) -> Result<Self, String> {
         let total: f64 = problem.reference.weight.iter().sum();
         let weight: Vec<f64> = problem.reference.weight.iter().map(|w| w / total).collect();
@@ -132,7 +135,7 @@ impl<'a> Global<'a> {
                 points[*i as usize] = *p;
             }
         }
-        let factor = Cholesky::new(&upper, &points).map_err(|e| format!("the Laplacian: {}", e))?;
+        let factor = Cholesky::new(&upper, &points, precision).map_err(|e| format!("the Laplacian: {}", e))?;
         let incidence = incidence(problem.tets, problem.pinned.len());
         let anchors = Mutex::new(Vec::new());
         Ok(Global { problem, grads, weight, unknowns, scale, factor, incidence, mu, measure, faces, anchors })

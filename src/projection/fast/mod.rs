@@ -38,6 +38,7 @@ mod global;
 pub(crate) use finish::moving_vertices;
 pub use finish::{finish_clusters, Finished};
 
+use crate::linalg::cholesky::Precision;
 use anderson::*;
 use finish::*;
 use global::*;
@@ -143,7 +144,15 @@ pub fn project_fast(
     let k = settings.k;
     let mut aim = vec![fast.aim.unwrap_or(DEFAULT_AIM).clamp(0.5, 1.0); problem.tets.len()];
     let mut state = LoopState::new(source, certify_with(source, problem.tets, problem.reference, k, settings.measure));
-    let global = match Global::new(problem, grads.clone(), unknowns.clone(), source, settings.measure, true) {
+    let global = match Global::new(
+        problem,
+        grads.clone(),
+        unknowns.clone(),
+        source,
+        settings.measure,
+        true,
+        Precision::Single,
+    ) {
         Ok(g) => g,
         Err(e) => {
             return state.finish(Ending::NotReached(StopReason::Factorisation(e.to_string())), problem, source, &grads)
