@@ -8,11 +8,14 @@
 //! sequentially, so the choice and the bits do not depend on the thread count.
 //!
 //! The factor may be kept in single precision (`Precision::Single`): half the memory,
-//! and half the memory traffic of each solve, which is memory-bound. That serves the
-//! fast method's global step, which solves for a correction of the current map (its
-//! right-hand side is the energy's gradient there): an error relative to that correction
-//! is corrected in turn by the next step, and the fixed points, where the gradient
-//! vanishes, are those of the exact step. A single-precision factor is kept only when a
+//! and a factorisation that takes about two thirds of the time. Each solve is then
+//! refined once: x = L^-T L^-1 b in single precision, then x += L^-T L^-1 (b - A x) with
+//! the residual in double precision, which leaves about the square of the single solve's
+//! relative error (1e-7 where that is 1e-4). Two single-precision solves read as many
+//! bytes as one in double precision, so a refined solve costs about what a double one
+//! does. The single solve alone was not enough: on Table 2's large deformations the fast
+//! method's Anderson acceleration then took two or three times the iterations
+//! (benchmarks/results/tuning.md). A single-precision factor is kept only when a refined
 //! test solve recovers a known vector within `SINGLE_TOLERANCE`; an ill-conditioned
 //! matrix gets a double-precision one.
 
@@ -37,9 +40,10 @@ pub(crate) enum Precision {
     Double,
 }
 
-/// The factor's entries, in the precision it was kept in.
+/// The factor's entries, in the precision it was kept in; a single-precision factor
+/// keeps the matrix (its lower triangle) for the residuals of the refinement.
 enum Values {
-    Single(Vec<f32>),
+    Single(Vec<f32>, SparseColMat<usize, f64>),
     Double(Vec<f64>),
 }
 
@@ -49,9 +53,9 @@ pub(crate) struct Cholesky {
     values: Values,
 }
 
-/// The largest relative error (2-norm) of the test solve with which a single-precision
-/// factor is kept.
-const SINGLE_TOLERANCE: f64 = 1e-3;
+/// The largest relative error (2-norm) of the refined test solve with which a
+/// single-precision factor is kept.
+const SINGLE_TOLERANCE: f64 = 1e-5;
 
 impl Cholesky {
     /// Factors the n x n matrix given by its upper-triangle entries (i <= j; repeated
@@ -78,12 +82,15 @@ impl Cholesky {
                 a.val().iter().map(|&v| v as f32).collect(),
             );
             if let Ok(values) = factor_single(&symbolic, &single) {
-                let factor = Cholesky { symbolic, values: Values::Single(values) };
-                if factor.test_error(&a) <= SINGLE_TOLERANCE {
+                drop(single);
+                let factor = Cholesky { symbolic, values: Values::Single(values, a) };
+                if factor.test_error() <= SINGLE_TOLERANCE {
                     return Ok(factor);
                 }
-                let values = factor_double(&factor.symbolic, &a)?;
-                return Ok(Cholesky { symbolic: factor.symbolic, values: Values::Double(values) });
+                // the single-precision factor is dropped before the double one is made
+                let Cholesky { symbolic, values: Values::Single(_, a) } = factor else { unreachable!() };
+                let values = factor_double(&symbolic, &a)?;
+                return Ok(Cholesky { symbolic, values: Values::Double(values) });
             }
         }
         let values = factor_double(&symbolic, &a)?;
@@ -93,19 +100,25 @@ impl Cholesky {
     /// Whether the factor is kept in single precision.
     #[cfg(test)]
     pub(crate) fn is_single(&self) -> bool {
-        matches!(self.values, Values::Single(_))
+        matches!(self.values, Values::Single(..))
     }
 
-    /// Overwrites `rhs` (n x m) with A^-1 rhs.
+    /// Overwrites `rhs` (n x m) with A^-1 rhs (refined once with a single-precision
+    /// factor).
     pub(crate) fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) {
         match &self.values {
             Values::Double(values) => solve_double(&self.symbolic, values, rhs),
-            Values::Single(values) => {
-                let mut single = faer::Mat::<f32>::from_fn(rhs.nrows(), rhs.ncols(), |i, j| rhs[(i, j)] as f32);
+            Values::Single(values, a) => {
+                let (n, m) = (rhs.nrows(), rhs.ncols());
+                let mut single = faer::Mat::<f32>::from_fn(n, m, |i, j| rhs[(i, j)] as f32);
                 solve_single(&self.symbolic, values, single.as_mut());
+                let x = faer::Mat::<f64>::from_fn(n, m, |i, j| single[(i, j)] as f64);
+                let ax = apply(a, &x);
+                let mut r = faer::Mat::<f32>::from_fn(n, m, |i, j| (rhs[(i, j)] - ax[(i, j)]) as f32);
+                solve_single(&self.symbolic, values, r.as_mut());
                 for j in 0..rhs.ncols() {
                     for i in 0..rhs.nrows() {
-                        rhs[(i, j)] = single[(i, j)] as f64;
+                        rhs[(i, j)] = x[(i, j)] + r[(i, j)] as f64;
                     }
                 }
             }
@@ -113,19 +126,12 @@ impl Cholesky {
     }
 
     /// |x - y| / |y| for x the solve of A y, y a fixed vector with entries in [-1, 1]
-    /// (`a`: the lower triangle of A).
-    fn test_error(&self, a: &SparseColMat<usize, f64>) -> f64 {
+    /// (0 for a double-precision factor, which is not tested).
+    fn test_error(&self) -> f64 {
+        let Values::Single(_, a) = &self.values else { return 0.0 };
         let n = a.ncols();
         let y: Vec<f64> = (0..n).map(|i| ((i as f64 + 1.0) * 0.618_033_988_749_894_9).fract() * 2.0 - 1.0).collect();
-        let mut x = faer::Mat::<f64>::zeros(n, 1);
-        for c in 0..n {
-            for (&r, &v) in a.symbolic().row_idx_of_col_raw(c).iter().zip(a.val_of_col(c)) {
-                x[(r, 0)] += v * y[c];
-                if r != c {
-                    x[(c, 0)] += v * y[r];
-                }
-            }
-        }
+        let mut x = apply(a, &faer::Mat::<f64>::from_fn(n, 1, |i, _| y[i]));
         self.solve_in_place(x.as_mut());
         let error: f64 = (0..n).map(|i| (x[(i, 0)] - y[i]).powi(2)).sum();
         let norm: f64 = y.iter().map(|v| v * v).sum();
@@ -136,6 +142,23 @@ impl Cholesky {
             relative
         }
     }
+}
+
+/// A x for the symmetric A whose lower triangle is `a` (sequential: the same bits for
+/// any thread count).
+fn apply(a: &SparseColMat<usize, f64>, x: &faer::Mat<f64>) -> faer::Mat<f64> {
+    let mut ax = faer::Mat::<f64>::zeros(x.nrows(), x.ncols());
+    for c in 0..a.ncols() {
+        for (&r, &v) in a.symbolic().row_idx_of_col_raw(c).iter().zip(a.val_of_col(c)) {
+            for k in 0..x.ncols() {
+                ax[(r, k)] += v * x[(c, k)];
+                if r != c {
+                    ax[(c, k)] += v * x[(r, k)];
+                }
+            }
+        }
+    }
+    ax
 }
 
 /// `$factor`: the numeric factor of `a` (lower triangle) by `symbolic`; `$solve`:
@@ -316,11 +339,11 @@ mod tests {
         assert!(worst < 1e-9, "residual {:e}", worst);
     }
 
-    /// A single-precision factor of a Laplacian with one vertex held is kept, and its solves
-    /// agree with the double-precision ones within `SINGLE_TOLERANCE` in the energy norm
-    /// (which measures the differentials of a map, what the fast method's steps are
-    /// for), relative, and no closer than single precision can (so it is not a double
-    /// factor in disguise).
+    /// A single-precision factor of a Laplacian with one vertex held is kept, and its
+    /// refined solves agree with the double-precision ones within `SINGLE_TOLERANCE` in
+    /// the energy norm (which measures the differentials of a map, what the fast method's
+    /// steps are for), relative, but not bit for bit (so it is not a double factor in
+    /// disguise).
     #[test]
     fn a_single_precision_factor_solves_within_its_tolerance() {
         let (points, upper) = laplacian(0.0, true);
@@ -330,7 +353,7 @@ mod tests {
         let double = Cholesky::new(&upper, &points, Precision::Double).unwrap();
         let ((_, xs), (_, xd)) = (solved(&single, n), solved(&double, n));
         let relative = energy(&upper, &(&xs - &xd)) / energy(&upper, &xd);
-        assert!(relative <= SINGLE_TOLERANCE && relative > 1e-12, "relative difference {:e}", relative);
+        assert!(relative <= SINGLE_TOLERANCE && relative > 0.0, "relative difference {:e}", relative);
     }
 
     /// With a shift of 1e-12 the Laplacian's condition number is near 1e13, beyond single
