@@ -33,8 +33,9 @@ use crate::mesh::Point;
 /// The precision a factor is asked to be kept in (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Precision {
-    /// f32 when the test solve allows it, else f64: for solves whose errors the caller
-    /// corrects (the fast method's global step).
+    /// f32, each solve refined once, when the refined test solve allows it, else f64:
+    /// for solves that need not be exact to the last bits (the fast method's global
+    /// step, whose next step corrects what this one missed).
     Single,
     /// f64: for solves that must be accurate.
     Double,

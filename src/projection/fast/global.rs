@@ -95,8 +95,9 @@ impl<'a> Global<'a> {
     /// (sequentially, so the bits do not depend on the thread count), its fill-reducing
     /// order guided by the vertices' `positions`. With `with_faces` and a sliding
     /// boundary, the boundary faces' terms join (`super::faces`). The factor is kept in
-    /// `precision`: Single for the loop's steps, whose errors the next step corrects
-    /// (`crate::linalg::cholesky`), Double for a step that must be exact.
+    /// `precision`: Single for the loop's steps (`crate::linalg::cholesky`: half the
+    /// memory; the next step corrects what one misses), Double for a step that must be
+    /// exact.
     pub(super) fn new(
         problem: &'a Problem<'a>,
         grads: Vec<Matrix4x3<f64>>,
