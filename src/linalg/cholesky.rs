@@ -88,8 +88,9 @@ impl Cholesky {
                 if factor.test_error() <= SINGLE_TOLERANCE {
                     return Ok(factor);
                 }
-                // the single-precision factor is dropped before the double one is made
-                let Cholesky { symbolic, values: Values::Single(_, a) } = factor else { unreachable!() };
+                let Cholesky { symbolic, values: Values::Single(single, a) } = factor else { unreachable!() };
+                // freed before the double-precision factor is made, not after
+                drop(single);
                 let values = factor_double(&symbolic, &a)?;
                 return Ok(Cholesky { symbolic, values: Values::Double(values) });
             }
