@@ -2,9 +2,10 @@
 //! volume-weighted Laplacian of the fast method), with faer's supernodal factorisation.
 //! The elimination order is the one of two with the smaller factor: faer's approximate
 //! minimum degree (AMD), or the nested dissection of [`super::ordering`]. Neither wins
-//! everywhere: nested dissection's factor is smaller on Table 2's unit cubes, AMD's on
-//! the TetGen and CGAL meshes tried, and trying both costs little beside the factorisation
-//! (measurements in benchmarks/results/tuning.md). Factoring and solving run
+//! everywhere: nested dissection's factor is smaller on large meshes (Table 2's unit
+//! cubes, a 1M-tet CGAL mesh, where it is half AMD's), AMD's on small and mid-size ones,
+//! and trying both costs little beside the factorisation (measurements in
+//! benchmarks/results/tuning.md). Factoring and solving run
 //! sequentially, so the choice and the bits do not depend on the thread count.
 //!
 //! The factor may be kept in single precision (`Precision::Single`): half the memory,

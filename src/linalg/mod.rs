@@ -7,12 +7,14 @@
 //! * [`bounded`]: Theorem 1 (Section 4.1, Appendix A): the closest K-bounded-distortion
 //!   matrix Pr(A) = U diag(x) V^T, x the nearest point of the polyhedral cone T_K
 //!   (eq. 8) to sigma(A) (eq. 7), in closed form; and the distortion sigma_1 / sigma_3.
-//! * [`cholesky`], [`ordering`]: the sparse Cholesky factor of the fast method's
-//!   Laplacian, in a nested-dissection order.
+//! * [`cholesky`], [`ordering`], [`separator`], [`graph`]: the sparse Cholesky factor
+//!   of the fast method's Laplacian, in a nested-dissection order.
 
 pub mod bounded;
 pub mod cholesky;
+pub mod graph;
 pub mod ordering;
+pub mod separator;
 pub mod ssvd;
 pub mod ssvd2;
 

@@ -3,199 +3,118 @@
 //!
 //! Split a part of the graph by a small separator: order the vertices on one side, then
 //! those on the other (each recursively), then the separator last, so eliminating one
-//! side never fills in the other. Each part tries four balanced separators and keeps the
-//! smallest: the vertices next to a median plane across each coordinate axis (on the
-//! side above it), and the middle level of a breadth-first search from a pseudo-
-//! peripheral vertex. The planes suit meshes in their own geometry; the levels follow
-//! the graph where the positions given are twisted or folded (a deformed map).
+//! side never fills in the other. A part of more than `MULTILEVEL` vertices is split by
+//! the multilevel method of [`super::separator`] (coarsen, split the coarsest, refine on
+//! the way back). A smaller one tries four balanced separators and keeps the smallest: the
+//! vertices next to a median plane across each coordinate axis (on the side above it),
+//! and the middle level of a breadth-first search from a pseudo-peripheral vertex, made
+//! smaller by a minimum vertex cover (also in [`super::separator`]). Each part is a
+//! graph of its own, and the two sides of a large part are ordered in parallel; the
+//! order does not depend on the thread count.
 //! It is no general replacement for minimum degree: see [`super::cholesky`] for where
 //! each wins.
 
+use super::graph::Graph;
+use super::separator::{cover, multilevel, Side};
 use crate::mesh::Point;
 
 /// Below this many unknowns a part is ordered as it comes.
-const LEAF: usize = 64;
+const LEAF: usize = 16;
+
+/// Parts of more than this many unknowns are split by the multilevel method, the others
+/// by the plane and level cuts.
+const MULTILEVEL: usize = 500;
+
+/// Parts of more than this many unknowns order their two sides in parallel.
+const PARALLEL: usize = 5000;
 
 /// The elimination order of the unknowns at `points` linked by `edges` (pairs of
 /// unknown indices, either orientation; self-pairs ignored): `order[k]` is the unknown
 /// eliminated k-th. Deterministic: ties between equal coordinates go by index.
 pub(crate) fn nested_dissection(points: &[Point], edges: &[(u32, u32)]) -> Vec<usize> {
     let n = points.len();
-    let mut d = Dissection {
-        points,
-        neighbours: adjacency(n, edges),
-        part: vec![0; n],
-        seen: vec![0; n],
-        level: vec![0; n],
-        stamp: 0,
-        order: Vec::with_capacity(n),
+    dissect(Graph::from_edges(n, edges), (0..n).collect(), points)
+}
+
+/// The elimination order of the vertices of `graph`, given by their unknowns `ids`.
+fn dissect(graph: Graph, ids: Vec<usize>, points: &[Point]) -> Vec<usize> {
+    if graph.len() <= LEAF {
+        return ids;
+    }
+    let mut level = Vec::new();
+    let first = graph.search(0, &mut level);
+    if first.len() < graph.len() {
+        // disconnected: the components share no edge and need no separator
+        let components = graph.components();
+        let parts: Vec<(Graph, Vec<usize>)> = components.iter().map(|c| part(&graph, &ids, c)).collect();
+        drop(graph);
+        return parts.into_iter().flat_map(|(g, i)| dissect(g, i, points)).collect();
+    }
+    let side = if graph.len() > MULTILEVEL {
+        multilevel(&graph)
+    } else {
+        let far = *first.last().expect("the start is reached");
+        geometric_cut(&graph, &ids, points, far)
     };
-    d.dissect((0..n).collect());
-    d.order
+    let of = |s: Side| (0..graph.len()).filter(|&v| side[v] == s).collect::<Vec<usize>>();
+    let separator: Vec<usize> = of(Side::Separator).into_iter().map(|v| ids[v]).collect();
+    let (before, after) = (part(&graph, &ids, &of(Side::Before)), part(&graph, &ids, &of(Side::After)));
+    let parallel = graph.len() > PARALLEL;
+    drop(graph);
+    let recurse = |(g, i): (Graph, Vec<usize>)| dissect(g, i, points);
+    let (mut order, rest) =
+        if parallel { rayon::join(|| recurse(before), || recurse(after)) } else { (recurse(before), recurse(after)) };
+    order.extend(rest);
+    order.extend(separator);
+    order
 }
 
-/// A part split in three, each ascending: no edge joins `before` and `after`.
-struct Cut {
-    before: Vec<usize>,
-    separator: Vec<usize>,
-    after: Vec<usize>,
+/// The subgraph on `keep` (ascending) with its unknowns.
+fn part(graph: &Graph, ids: &[usize], keep: &[usize]) -> (Graph, Vec<usize>) {
+    (graph.subgraph(keep), keep.iter().map(|&v| ids[v]).collect())
 }
 
-/// The graph and per-vertex scratch, reused across parts: the part a vertex is in and
-/// the mark (a search, or a side of a plane) that last touched it, both by fresh
-/// stamps so nothing needs resetting, and its level in the last search.
-struct Dissection<'a> {
-    points: &'a [Point],
-    neighbours: Adjacency,
-    part: Vec<u32>,
-    seen: Vec<u32>,
-    level: Vec<u32>,
-    stamp: u32,
-    order: Vec<usize>,
+/// The smallest of the level cut from `far` (a pseudo-peripheral vertex: the last one
+/// a search reached) and the three plane cuts of the connected `graph`, whose vertex v
+/// sits at `points[ids[v]]`, made smaller by a minimum cover.
+fn geometric_cut(graph: &Graph, ids: &[usize], points: &[Point], far: usize) -> Vec<Side> {
+    let n = graph.len();
+    let mut candidates = vec![level_cut(graph, far)];
+    for axis in [0, 1, 2] {
+        let mut sorted: Vec<usize> = (0..n).collect();
+        let mid = n / 2;
+        let key = |v: usize| points[ids[v]][axis];
+        sorted.select_nth_unstable_by(mid, |&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
+        let mut below = vec![false; n];
+        sorted[..mid].iter().for_each(|&v| below[v] = true);
+        candidates.push(sides_of(graph, |v| below[v]));
+    }
+    let separator = |side: &[Side]| side.iter().filter(|&&s| s == Side::Separator).count();
+    let mut best = candidates.into_iter().min_by_key(|side| separator(side)).expect("four candidates");
+    cover(graph, &mut best);
+    best
 }
 
-impl Dissection<'_> {
-    /// Appends the order of the vertices of `part` (ascending) to `order`.
-    fn dissect(&mut self, part: Vec<usize>) {
-        if part.len() <= LEAF {
-            self.order.extend(part);
-            return;
-        }
-        let id = self.fresh();
-        part.iter().for_each(|&v| self.part[v] = id);
-        // two sweeps find a pseudo-peripheral vertex; the second gives the levels
-        let far = *self.search(part[0], id).last().expect("the start is reached");
-        let reached = self.search(far, id);
-        if reached.len() < part.len() {
-            // disconnected: a component and the rest share no edge and need no separator
-            let sweep = self.stamp;
-            let (component, rest) = part.iter().partition(|&&v| self.seen[v] == sweep);
-            self.dissect(component);
-            self.dissect(rest);
-            return;
-        }
-        let mut best = self.level_cut(&part, &reached, id);
-        for axis in 0..3 {
-            let cut = self.plane_cut(&part, axis);
-            if cut.separator.len() < best.separator.len() {
-                best = cut;
-            }
-        }
-        self.dissect(best.before);
-        self.dissect(best.after);
-        self.order.extend(best.separator);
-    }
-
-    /// A new stamp.
-    fn fresh(&mut self) -> u32 {
-        self.stamp += 1;
-        self.stamp
-    }
-
-    /// Breadth-first search from `start` over the vertices of part `id`: the vertices in
-    /// the order reached, each with its `level` set and `seen` marked with a fresh stamp.
-    fn search(&mut self, start: usize, id: u32) -> Vec<usize> {
-        let stamp = self.fresh();
-        let mut queue = vec![start];
-        self.seen[start] = stamp;
-        self.level[start] = 0;
-        let mut i = 0;
-        while i < queue.len() {
-            let v = queue[i];
-            for &u in self.neighbours.of(v) {
-                let u = u as usize;
-                if self.part[u] == id && self.seen[u] != stamp {
-                    self.seen[u] = stamp;
-                    self.level[u] = self.level[v] + 1;
-                    queue.push(u);
-                }
-            }
-            i += 1;
-        }
-        queue
-    }
-
-    /// The cut at the level by which the search (`reached`, covering the connected
-    /// `part` `id`) has seen half the part: its vertices with a neighbour in the next
-    /// level separate (the whole level when it is the last).
-    fn level_cut(&self, part: &[usize], reached: &[usize], id: u32) -> Cut {
-        let middle = self.level[reached[part.len() / 2]];
-        let last = self.level[*reached.last().expect("non-empty")];
-        let separates = |v: usize| {
-            self.level[v] == middle
-                && (middle == last
-                    || self
-                        .neighbours
-                        .of(v)
-                        .iter()
-                        .any(|&u| self.part[u as usize] == id && self.level[u as usize] == middle + 1))
-        };
-        let (separator, sides): (Vec<usize>, Vec<usize>) = part.iter().partition(|&&v| separates(v));
-        let (after, before) = sides.iter().partition(|&&v| self.level[v] > middle);
-        Cut { before, separator, after }
-    }
-
-    /// The cut at the median of coordinate `axis`: the vertices above it with a neighbour
-    /// below separate.
-    fn plane_cut(&mut self, part: &[usize], axis: usize) -> Cut {
-        let mut sorted = part.to_vec();
-        let points = self.points;
-        let mid = sorted.len() / 2;
-        sorted.select_nth_unstable_by(mid, |&a, &b| points[a][axis].total_cmp(&points[b][axis]).then(a.cmp(&b)));
-        let below = self.fresh();
-        sorted[..mid].iter().for_each(|&v| self.seen[v] = below);
-        let separates =
-            |v: usize| self.seen[v] != below && self.neighbours.of(v).iter().any(|&u| self.seen[u as usize] == below);
-        let (separator, sides): (Vec<usize>, Vec<usize>) = part.iter().partition(|&&v| separates(v));
-        let (before, after) = sides.iter().partition(|&&v| self.seen[v] == below);
-        Cut { before, separator, after }
-    }
+/// The split with `Before` where `is_before` holds and the separator the other vertices
+/// next to one of them.
+fn sides_of(graph: &Graph, is_before: impl Fn(usize) -> bool) -> Vec<Side> {
+    (0..graph.len())
+        .map(|v| match is_before(v) {
+            true => Side::Before,
+            false if graph.of(v).any(|(u, _)| is_before(u)) => Side::Separator,
+            false => Side::After,
+        })
+        .collect()
 }
 
-/// Neighbour lists in compressed form.
-struct Adjacency {
-    start: Vec<usize>,
-    list: Vec<u32>,
-}
-
-impl Adjacency {
-    fn of(&self, v: usize) -> &[u32] {
-        &self.list[self.start[v]..self.start[v + 1]]
-    }
-}
-
-/// Both orientations of every edge between distinct unknowns, each once.
-fn adjacency(n: usize, edges: &[(u32, u32)]) -> Adjacency {
-    let mut start = vec![0usize; n + 1];
-    for &(a, b) in edges.iter().filter(|(a, b)| a != b) {
-        start[a as usize + 1] += 1;
-        start[b as usize + 1] += 1;
-    }
-    for v in 0..n {
-        start[v + 1] += start[v];
-    }
-    let mut fill = start.clone();
-    let mut list = vec![0u32; start[n]];
-    for &(a, b) in edges.iter().filter(|(a, b)| a != b) {
-        list[fill[a as usize]] = b;
-        fill[a as usize] += 1;
-        list[fill[b as usize]] = a;
-        fill[b as usize] += 1;
-    }
-    // a mesh edge comes once per tet around it: keep one copy
-    let mut unique = Adjacency { start: vec![0; n + 1], list: Vec::with_capacity(list.len() / 4) };
-    for v in 0..n {
-        let row = &mut list[start[v]..start[v + 1]];
-        row.sort_unstable();
-        let first = unique.list.len();
-        for &u in row.iter() {
-            if unique.list.len() == first || unique.list.last() != Some(&u) {
-                unique.list.push(u);
-            }
-        }
-        unique.start[v + 1] = unique.list.len();
-    }
-    unique
+/// The cut at the level by which a search from `far` has seen half the connected
+/// `graph`: the levels below it before, the vertices of that level and the ones above
+/// it after, so its vertices next to the level below separate.
+fn level_cut(graph: &Graph, far: usize) -> Vec<Side> {
+    let mut level = Vec::new();
+    let reached = graph.search(far, &mut level);
+    let middle = level[reached[graph.len() / 2]].max(1);
+    sides_of(graph, |v| level[v] < middle)
 }
 
 #[cfg(test)]
