@@ -58,6 +58,11 @@ fn dissect(graph: Graph, ids: Vec<usize>, points: &[Point]) -> Vec<usize> {
     };
     let of = |s: Side| (0..graph.len()).filter(|&v| side[v] == s).collect::<Vec<usize>>();
     let separator: Vec<usize> = of(Side::Separator).into_iter().map(|v| ids[v]).collect();
+    if separator.is_empty() {
+        // a connected part splits only with a separator; should a split leave it whole,
+        // order it as it comes rather than split it again
+        return ids;
+    }
     let (before, after) = (part(&graph, &ids, &of(Side::Before)), part(&graph, &ids, &of(Side::After)));
     let parallel = graph.len() > PARALLEL;
     drop(graph);
@@ -178,5 +183,20 @@ mod tests {
         let natural: Vec<usize> = (0..n).collect();
         // a path has no fill in its natural order; dissection adds a little, never much
         assert!(fill(n, &e, &order) < 2 * fill(n, &e, &natural));
+    }
+
+    #[test]
+    fn odd_graphs_get_a_permutation() {
+        // a complete graph, a star (which does not coarsen) and a long path, all at one
+        // point: no split may lose, repeat or loop on a vertex
+        let complete: Vec<(u32, u32)> = (0..40).flat_map(|a| (a + 1..40).map(move |b| (a, b))).collect();
+        let star: Vec<(u32, u32)> = (1..700).map(|b| (0, b)).collect();
+        let path: Vec<(u32, u32)> = (0..2999).map(|a| (a, a + 1)).collect();
+        for (n, e) in [(40, complete), (700, star), (3000, path)] {
+            let order = nested_dissection(&vec![[0.0; 3]; n], &e);
+            let mut seen = order.clone();
+            seen.sort_unstable();
+            assert_eq!(seen, (0..n).collect::<Vec<_>>());
+        }
     }
 }
