@@ -15,7 +15,7 @@
 //! each wins.
 
 use super::graph::Graph;
-use super::separator::{cover, multilevel, Side};
+use super::separator::{cover, multilevel, split_by, Side};
 use crate::mesh::Point;
 
 /// Below this many unknowns a part is ordered as it comes.
@@ -92,24 +92,12 @@ fn geometric_cut(graph: &Graph, ids: &[usize], points: &[Point], far: usize) -> 
         sorted.select_nth_unstable_by(mid, |&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
         let mut below = vec![false; n];
         sorted[..mid].iter().for_each(|&v| below[v] = true);
-        candidates.push(sides_of(graph, |v| below[v]));
+        candidates.push(split_by(graph, |v| below[v]));
     }
     let separator = |side: &[Side]| side.iter().filter(|&&s| s == Side::Separator).count();
     let mut best = candidates.into_iter().min_by_key(|side| separator(side)).expect("four candidates");
     cover(graph, &mut best);
     best
-}
-
-/// The split with `Before` where `is_before` holds and the separator the other vertices
-/// next to one of them.
-fn sides_of(graph: &Graph, is_before: impl Fn(usize) -> bool) -> Vec<Side> {
-    (0..graph.len())
-        .map(|v| match is_before(v) {
-            true => Side::Before,
-            false if graph.of(v).any(|(u, _)| is_before(u)) => Side::Separator,
-            false => Side::After,
-        })
-        .collect()
 }
 
 /// The cut at the level by which a search from `far` has seen half the connected
@@ -119,7 +107,7 @@ fn level_cut(graph: &Graph, far: usize) -> Vec<Side> {
     let mut level = Vec::new();
     let reached = graph.search(far, &mut level);
     let middle = level[reached[graph.len() / 2]].max(1);
-    sides_of(graph, |v| level[v] < middle)
+    split_by(graph, |v| level[v] < middle)
 }
 
 #[cfg(test)]

@@ -77,6 +77,18 @@ pub(super) fn weights(graph: &Graph, side: &[Side]) -> [u64; 3] {
     w
 }
 
+/// The split with `Before` where `is_before` holds and the separator the other vertices
+/// next to one of them (as a plane or a level cuts a part).
+pub(super) fn split_by(graph: &Graph, is_before: impl Fn(usize) -> bool) -> Vec<Side> {
+    (0..graph.len())
+        .map(|v| match is_before(v) {
+            true => Side::Before,
+            false if graph.of(v).any(|(u, _)| is_before(u)) => Side::Separator,
+            false => Side::After,
+        })
+        .collect()
+}
+
 /// Whether `side` separates `graph`: no edge joins `Before` and `After`.
 #[cfg(test)]
 fn separates(graph: &Graph, side: &[Side]) -> bool {
@@ -105,7 +117,7 @@ fn initial(graph: &Graph) -> Vec<Side> {
     let total = graph.total_weight();
     let mut best: Option<(u64, Vec<Side>)> = None;
     for k in 0..SEEDS.min(n) {
-        let mut side = vec![Side::After; n];
+        let mut region = vec![false; n];
         let mut grown = 0u64;
         let mut queue = vec![k * n / SEEDS];
         let mut queued = vec![false; n];
@@ -121,7 +133,7 @@ fn initial(graph: &Graph) -> Vec<Side> {
             }
             let v = queue[i];
             i += 1;
-            side[v] = Side::Before;
+            region[v] = true;
             grown += graph.weight[v] as u64;
             for (u, _) in graph.of(v) {
                 if !queued[u] {
@@ -130,11 +142,7 @@ fn initial(graph: &Graph) -> Vec<Side> {
                 }
             }
         }
-        for v in 0..n {
-            if side[v] == Side::After && graph.of(v).any(|(u, _)| side[u] == Side::Before) {
-                side[v] = Side::Separator;
-            }
-        }
+        let mut side = split_by(graph, |v| region[v]);
         refine(graph, &mut side);
         let w = weights(graph, &side)[Side::Separator.index()];
         if best.as_ref().is_none_or(|(b, _)| w < *b) {
@@ -389,7 +397,7 @@ impl<'a> Split<'a> {
 
 #[cfg(test)]
 mod tests {
-    use super::{cover, maximum_matching, multilevel, refine, separates, weights, Graph, Side};
+    use super::{cover, maximum_matching, multilevel, refine, separates, split_by, weights, Graph, Side};
 
     /// An nx x ny grid with both diagonals of every cell, as a `Graph`: the vertex at
     /// (i, j) is i + nx j. Each row is a path across, so no separator of the columns'
@@ -412,18 +420,6 @@ mod tests {
             }
         }
         Graph::from_edges(nx * ny, &edges)
-    }
-
-    /// The split with `Before` where `is_before` holds and the separator the other
-    /// vertices next to one of them (as a plane cut makes it).
-    fn split_by(graph: &Graph, is_before: impl Fn(usize) -> bool) -> Vec<Side> {
-        (0..graph.len())
-            .map(|v| match is_before(v) {
-                true => Side::Before,
-                false if graph.of(v).any(|(u, _)| is_before(u)) => Side::Separator,
-                false => Side::After,
-            })
-            .collect()
     }
 
     /// The size of a maximum matching by brute force over all subsets of edges.
