@@ -187,4 +187,18 @@ mod tests {
             assert_eq!(seen, (0..n).collect::<Vec<_>>());
         }
     }
+
+    #[test]
+    fn the_order_does_not_depend_on_the_thread_count() {
+        // 29,791 unknowns: the top parts are split by the multilevel method and their
+        // sides ordered in parallel
+        let mesh = Mesh::unit_cube(30);
+        let e = edges(&mesh);
+        let with = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a pool");
+            pool.install(|| nested_dissection(&mesh.vertices, &e))
+        };
+        assert_eq!(with(1), with(2));
+        assert_eq!(with(1), with(3));
+    }
 }
