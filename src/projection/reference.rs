@@ -31,16 +31,21 @@ impl Reference {
         let volume: Vec<f64> =
             (0..mesh.tets.len()).into_par_iter().map(|t| signed_volume(&mesh.tet_points(t))).collect();
         let weight = fill_degenerate_volumes(mesh, &volume);
-        let unit = regular_edges();
-        let unit_volume = unit.determinant() / 6.0;
-        let r_inv = weight
-            .par_iter()
-            .map(|&v| {
-                let scale = (v / unit_volume).cbrt();
-                (unit * scale).try_inverse().unwrap_or_else(Matrix3::identity)
-            })
-            .collect();
+        let r_inv = weight.par_iter().map(|&v| regular_inverse(v)).collect();
         Reference { r_inv, weight }
+    }
+
+    /// `regular`'s frames for some tets alone (`tets` over the input positions
+    /// `vertices`): the same R_j^-1 and weights, bit for bit, when every one of them has a
+    /// positive volume of its own; None when one has not, since `regular` gives such a tet
+    /// the volume of its neighbours.
+    pub fn regular_part(vertices: &[Point], tets: &[[u32; 4]]) -> Option<Reference> {
+        let weight: Vec<f64> = tets.iter().map(|t| signed_volume(&t.map(|v| vertices[v as usize]))).collect();
+        if !weight.iter().all(|&v| v > 0.0) {
+            return None;
+        }
+        let r_inv = weight.iter().map(|&v| regular_inverse(v)).collect();
+        Some(Reference { r_inv, weight })
     }
 
     /// The rest mesh's own tets (projection of the map rest -> current positions).
@@ -58,6 +63,13 @@ impl Reference {
         let (r_inv, weight) = frames?.into_iter().unzip();
         Some(Reference { r_inv, weight })
     }
+}
+
+/// R^-1 for the regular tet of `volume` (the identity for a volume that has none).
+fn regular_inverse(volume: f64) -> Matrix3<f64> {
+    let unit = regular_edges();
+    let scale = (volume / (unit.determinant() / 6.0)).cbrt();
+    (unit * scale).try_inverse().unwrap_or_else(Matrix3::identity)
 }
 
 /// Volumes with every non-positive entry replaced by the mean of its positive face

@@ -34,7 +34,7 @@ use std::collections::HashSet;
 use std::time::Instant;
 
 use crate::geom::predicates::orient3d;
-use crate::measure::quality::{aspect_ratio_distortion, regular_edges_inverse};
+use crate::measure::quality::{aspect_ratio_distortion, regular_edges_inverse, signed_volume};
 use crate::mesh::{Mesh, Point};
 use crate::projection::{self, fast::FastSettings, reference::Reference, Ending, Iteration, Problem, Settings};
 use crate::remesh::flip::Flip;
@@ -114,7 +114,8 @@ pub fn undo_flips(
     mut progress: impl FnMut(&Round),
 ) -> Unflipped {
     let fast = FastSettings { max_iterations: fast.max_iterations.min(ROUND_ITERATIONS), ..*fast };
-    let job = Job { input, made, pinned, settings, fast };
+    let degenerate = input.tets.iter().any(|t| !(signed_volume(&t.map(|v| input.vertices[v as usize])) > 0.0));
+    let job = Job { input, made, pinned, settings, fast, degenerate };
     let mut state =
         State { tets: flipped.tets.clone(), regions: flipped.regions.clone(), vertices: flipped.vertices.clone() };
     let mut queue = Queue::new(made.len());
@@ -172,6 +173,10 @@ struct Job<'a> {
     pinned: &'a [bool],
     settings: &'a Settings,
     fast: FastSettings,
+    /// Some input tet has no positive volume of its own. Its reference frame is then made
+    /// from its neighbours' volumes or the mesh's mean (`Reference::regular`), which a
+    /// change anywhere may move, so every new state is certified as a whole.
+    degenerate: bool,
 }
 
 impl Job<'_> {
@@ -211,13 +216,23 @@ impl Job<'_> {
             return undone;
         }
         let mut vertices = state.vertices.clone();
-        for (v, p) in finished.moved.into_iter().flatten().flatten() {
+        for &(v, p) in finished.moved.iter().flatten().flatten() {
             vertices[v as usize] = p;
+        }
+        // only the tets at the undone flips' vertices and at moved vertices changed
+        let mut marked = vec![false; vertices.len()];
+        undone.iter().flat_map(|&i| self.made[i].old.iter().flatten()).for_each(|&v| marked[v as usize] = true);
+        for (v, _) in finished.moved.iter().flatten().flatten() {
+            marked[*v as usize] = true;
         }
         let mut kept = state.clone();
         kept.apply(self.made, &undone);
         kept.vertices = vertices;
-        if !kept.certified(self.input, self.settings.k) {
+        let certified = match self.degenerate {
+            true => kept.certified(self.input, self.settings.k),
+            false => kept.certified_near(self.input, &marked, self.settings.k),
+        };
+        if !certified {
             costly.iter().for_each(|&i| queue.local_level[i] += 1);
             return Vec::new();
         }
@@ -469,6 +484,19 @@ impl State {
     fn certified(&self, input: &Mesh, k: f64) -> bool {
         projection::certificate::certify(&self.vertices, &self.tets, &reference(input, &self.tets, &self.regions), k)
             .holds()
+    }
+
+    /// `certified` for a state made from a certified one by changes at the `marked`
+    /// vertices alone (tets replaced there, vertices moved), on an input whose tets all
+    /// have positive volumes: the independent certificate of the tets that touch them,
+    /// with the frames `reference` gives them. The other tets kept their vertices, their
+    /// positions and their frames (each made from its own input volume).
+    fn certified_near(&self, input: &Mesh, marked: &[bool], k: f64) -> bool {
+        let near: Vec<[u32; 4]> = self.tets.iter().filter(|t| t.iter().any(|&v| marked[v as usize])).copied().collect();
+        match Reference::regular_part(&input.vertices, &near) {
+            Some(r) => projection::certificate::certify(&self.vertices, &near, &r, k).holds(),
+            None => self.certified(input, k),
+        }
     }
 }
 

@@ -1,7 +1,8 @@
 //! Tests of `unflip`.
 
-use super::spread;
+use super::{spread, State};
 use crate::linalg::test_util::Rng;
+use crate::mesh::Mesh;
 use crate::remesh::flip::Flip;
 
 /// The tets of an n x n x n grid of cubes, six per cube (Kuhn), on (n+1)^3 vertices.
@@ -64,4 +65,29 @@ fn spread_flips_have_apart_neighbourhoods_and_every_other_flip_meets_one() {
             );
         }
     }
+}
+
+#[test]
+fn the_check_at_changed_vertices_agrees_with_the_whole_certificate() {
+    // a Kuhn grid of the unit cube (every tet within K = 5) with three vertices moved at a
+    // time, some far enough to take a tet over the bound or invert it: the certificate of
+    // the tets at the moved vertices alone must say what the whole mesh's does
+    let input = Mesh::unit_cube(4);
+    let mut rng = Rng::new(11);
+    let mut seen = [0; 2];
+    for _ in 0..300 {
+        let mut state =
+            State { tets: input.tets.clone(), regions: input.regions.clone(), vertices: input.vertices.clone() };
+        let mut marked = vec![false; input.vertices.len()];
+        for _ in 0..3 {
+            let v = (rng.next_u64() % input.vertices.len() as u64) as usize;
+            marked[v] = true;
+            // the grid's spacing is 0.25
+            state.vertices[v].iter_mut().for_each(|c| *c += 0.3 * (rng.uniform() - 0.5));
+        }
+        let whole = state.certified(&input, 5.0);
+        assert_eq!(state.certified_near(&input, &marked, 5.0), whole);
+        seen[whole as usize] += 1;
+    }
+    assert!(seen[0] > 20 && seen[1] > 20, "certified / not: {:?}", seen);
 }
