@@ -284,6 +284,25 @@ fn check_cell(file: &Path, kind: &str, index: usize, cell: &[u32], n: usize) -> 
     Ok(())
 }
 
+/// The tets at each of `n` vertices, in compressed rows: `at[start[v]..start[v + 1]]`
+/// are the tets that touch vertex v, in tet order.
+pub(crate) fn tets_at_vertices(tets: &[[u32; 4]], n: usize) -> (Vec<usize>, Vec<u32>) {
+    let mut start = vec![0usize; n + 1];
+    tets.iter().flatten().for_each(|&v| start[v as usize + 1] += 1);
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut at = vec![0u32; start[n]];
+    for (j, t) in tets.iter().enumerate() {
+        for &v in t {
+            at[fill[v as usize]] = j as u32;
+            fill[v as usize] += 1;
+        }
+    }
+    (start, at)
+}
+
 /// For each tet, the tet across each of its four faces (None on the boundary or at a
 /// non-manifold face).
 pub(crate) fn face_neighbours(tets: &[[u32; 4]]) -> Vec<[Option<u32>; 4]> {

@@ -243,7 +243,7 @@ impl Job<'_> {
 
     /// Undoes the flips `costly` on a copy of `state` and runs the fast method on their
     /// region (`REGION_RINGS` rings around their restored tets, the rest held); keeps the
-    /// result if the whole mesh is certified. Returns whether it was, and the iterations
+    /// result if the mesh is certified (the tets it changed, `State::certified_near`). Returns whether it was, and the iterations
     /// run (added to `history`).
     fn try_batch(
         &self,
@@ -257,7 +257,7 @@ impl Job<'_> {
         let reference = reference(self.input, &next.tets, &next.regions);
         let problem = Problem { tets: &next.tets, reference: &reference, pinned: self.pinned, slide: None };
         let rings = REGION_RINGS << costly.iter().map(|&i| queue.refused_alone[i]).max().unwrap_or(0);
-        let part = region(&problem, &restored_tets(self.made, costly), rings);
+        let (part, moving) = region(&problem, &restored_tets(self.made, costly), rings);
         let o = projection::fast::project_fast(
             &part.problem(),
             &part.positions(&next.vertices),
@@ -267,22 +267,34 @@ impl Job<'_> {
         );
         let iterations = o.history.len();
         history.extend(o.history);
-        let mut best = next.vertices.clone();
-        for (v, p) in part.moved(&o.best) {
-            best[v as usize] = p;
-        }
+        // the tets that changed: those at moving vertices and the restored ones
+        let mut marked = moving;
+        costly.iter().flat_map(|&i| self.made[i].old.iter().flatten()).for_each(|&v| marked[v as usize] = true);
         if o.ending == Ending::Certified {
             for (v, p) in part.moved(&o.vertices) {
                 next.vertices[v as usize] = p;
             }
-            // the whole mesh, with the reference already built for these tets
-            if projection::certificate::certify(&next.vertices, &next.tets, &reference, self.settings.k).holds() {
+            let certified = match self.degenerate {
+                // the whole mesh, with the reference already built for these tets
+                true => {
+                    projection::certificate::certify(&next.vertices, &next.tets, &reference, self.settings.k).holds()
+                }
+                false => next.certified_near(self.input, &marked, self.settings.k),
+            };
+            if certified {
                 *state = next;
                 queue.accepted(costly);
                 return (true, iterations);
             }
         }
-        queue.refused(costly, suspects(self.made, costly, &next.tets, &best, self.settings.k));
+        let mut best = next.vertices.clone();
+        for (v, p) in part.moved(&o.best) {
+            best[v as usize] = p;
+        }
+        // only those can be over the bound: the others are the certified state's, unmoved
+        let changed: Vec<[u32; 4]> =
+            next.tets.iter().filter(|t| t.iter().any(|&v| marked[v as usize])).copied().collect();
+        queue.refused(costly, suspects(self.made, costly, &changed, &best, self.settings.k));
         (false, iterations)
     }
 }
@@ -294,13 +306,13 @@ fn restored_tets(made: &[Flip], which: &[usize]) -> HashSet<[u32; 4]> {
 
 /// The part of `problem` that the tets `restored` (vertices sorted) and `rings` rings of
 /// neighbours around them make: the tets touching those vertices, which move (unless
-/// pinned), the others held.
-fn region(problem: &Problem, restored: &HashSet<[u32; 4]>, rings: usize) -> projection::Part {
+/// pinned), the others held; and, per vertex, whether it moves.
+fn region(problem: &Problem, restored: &HashSet<[u32; 4]>, rings: usize) -> (projection::Part, Vec<bool>) {
     let seeds: Vec<bool> = problem.tets.iter().map(|t| restored.contains(&sorted4(*t))).collect();
     let moving = projection::fast::moving_vertices(problem, &seeds, rings);
     let near: Vec<usize> =
         (0..problem.tets.len()).filter(|&j| problem.tets[j].iter().any(|&v| moving[v as usize])).collect();
-    projection::Part::new(problem, &near, |v| moving[v as usize])
+    (projection::Part::new(problem, &near, |v| moving[v as usize]), moving)
 }
 
 /// Which flips are undone or set aside, and how many to try in the next round.
@@ -379,9 +391,9 @@ impl Queue {
     }
 }
 
-/// The flips of a refused batch (`tried`) whose restored tets touch a tet that the best
-/// iterate of the round left over the bound or inverted: setting them aside lets the rest
-/// of the batch be tried again at once instead of halving it.
+/// The flips of a refused batch (`tried`) whose restored tets touch a tet of `tets` (those
+/// the round changed) that its best iterate left over the bound or inverted: setting them
+/// aside lets the rest of the batch be tried again at once instead of halving it.
 fn suspects(made: &[Flip], tried: &[usize], tets: &[[u32; 4]], vertices: &[Point], k: f64) -> Vec<usize> {
     let r = regular_edges_inverse();
     let bad: HashSet<u32> = tets.iter().filter(|t| !(tet_k(t, vertices, &r) <= k)).flatten().copied().collect();
@@ -398,19 +410,7 @@ fn spread(made: &[Flip], costly: &[usize], tets: &[[u32; 4]], vertices: usize, r
     }
     // the tets at each vertex, in compressed rows: one pass, no vector per vertex
     // (benchmarks/results/tuning.md)
-    let mut start = vec![0usize; vertices + 1];
-    tets.iter().flatten().for_each(|&v| start[v as usize + 1] += 1);
-    for v in 0..vertices {
-        start[v + 1] += start[v];
-    }
-    let mut fill = start.clone();
-    let mut at = vec![0u32; start[vertices]];
-    for (j, t) in tets.iter().enumerate() {
-        for &v in t {
-            at[fill[v as usize]] = j as u32;
-            fill[v as usize] += 1;
-        }
-    }
+    let (start, at) = crate::mesh::tets_at_vertices(tets, vertices);
     // rings grown layer by layer from each flip's five vertices: `seen[v] == n` marks the
     // vertices reached for the n-th flip, so a layer visits only the last one's tets
     let mut seen = vec![usize::MAX; vertices];

@@ -199,23 +199,37 @@ pub fn finish_clusters(
 }
 
 /// The vertices the local finish may move: those of the `stubborn` tets and `rings`
-/// rings of neighbours, unless pinned.
+/// rings of neighbours, unless pinned. The rings grow layer by layer through the tets at
+/// each vertex (pinned vertices pass them on), so wide rings cost their own size, not a
+/// pass over the mesh each.
 pub(crate) fn moving_vertices(problem: &Problem, stubborn: &[bool], rings: usize) -> Vec<bool> {
-    let mut free = vec![false; problem.pinned.len()];
-    for (t, &s) in problem.tets.iter().zip(stubborn) {
+    let (tets, n) = (problem.tets, problem.pinned.len());
+    let mut reached = vec![false; n];
+    let mut layer: Vec<u32> = Vec::new();
+    let mut reach = |v: u32, layer: &mut Vec<u32>| {
+        if !reached[v as usize] {
+            reached[v as usize] = true;
+            layer.push(v);
+        }
+    };
+    for (t, &s) in tets.iter().zip(stubborn) {
         if s {
-            t.iter().for_each(|&v| free[v as usize] = true);
+            t.iter().for_each(|&v| reach(v, &mut layer));
         }
     }
-    for _ in 0..rings {
-        let grow: Vec<bool> = problem.tets.iter().map(|t| t.iter().any(|&v| free[v as usize])).collect();
-        for (t, g) in problem.tets.iter().zip(grow) {
-            if g {
-                t.iter().for_each(|&v| free[v as usize] = true);
+    if rings > 0 {
+        let (start, at) = crate::mesh::tets_at_vertices(tets, n);
+        for _ in 0..rings {
+            let mut next = Vec::new();
+            for &v in &layer {
+                for &j in &at[start[v as usize]..start[v as usize + 1]] {
+                    tets[j as usize].iter().for_each(|&w| reach(w, &mut next));
+                }
             }
+            layer = next;
         }
     }
-    free.iter().zip(problem.pinned).map(|(&f, &p)| f && !p).collect()
+    reached.iter().zip(problem.pinned).map(|(&f, &p)| f && !p).collect()
 }
 
 /// Per vertex, its cluster among the `moving` vertices (None when not moving), and the
