@@ -180,6 +180,17 @@ struct Job<'a> {
 }
 
 impl Job<'_> {
+    /// Whether `state`, made from a certified state by changes at the `marked` vertices
+    /// alone, is certified: by the certificate of the tets at those vertices
+    /// (`State::certified_near`), or of the whole mesh when the input has a tet of no
+    /// volume of its own.
+    fn certified(&self, state: &State, marked: &[bool]) -> bool {
+        match self.degenerate {
+            true => state.certified(self.input, self.settings.k),
+            false => state.certified_near(self.input, marked, self.settings.k),
+        }
+    }
+
     /// Undoes those of the flips `costly` whose restored tets Algorithm 1 certifies on
     /// their neighbourhood alone (`fast::finish_clusters` with `rings`, everything else
     /// held), each cluster kept or not on its own; the others stay flipped, their vertices
@@ -228,11 +239,7 @@ impl Job<'_> {
         let mut kept = state.clone();
         kept.apply(self.made, &undone);
         kept.vertices = vertices;
-        let certified = match self.degenerate {
-            true => kept.certified(self.input, self.settings.k),
-            false => kept.certified_near(self.input, &marked, self.settings.k),
-        };
-        if !certified {
+        if !self.certified(&kept, &marked) {
             costly.iter().for_each(|&i| queue.local_level[i] += 1);
             return Vec::new();
         }
@@ -243,8 +250,8 @@ impl Job<'_> {
 
     /// Undoes the flips `costly` on a copy of `state` and runs the fast method on their
     /// region (`REGION_RINGS` rings around their restored tets, the rest held); keeps the
-    /// result if the mesh is certified (the tets it changed, `State::certified_near`). Returns whether it was, and the iterations
-    /// run (added to `history`).
+    /// result if it is certified (`Job::certified`). Returns whether it was, and the
+    /// iterations run (added to `history`).
     fn try_batch(
         &self,
         state: &mut State,
@@ -274,14 +281,7 @@ impl Job<'_> {
             for (v, p) in part.moved(&o.vertices) {
                 next.vertices[v as usize] = p;
             }
-            let certified = match self.degenerate {
-                // the whole mesh, with the reference already built for these tets
-                true => {
-                    projection::certificate::certify(&next.vertices, &next.tets, &reference, self.settings.k).holds()
-                }
-                false => next.certified_near(self.input, &marked, self.settings.k),
-            };
-            if certified {
+            if self.certified(&next, &marked) {
                 *state = next;
                 queue.accepted(costly);
                 return (true, iterations);
